@@ -1,0 +1,76 @@
+# SPDX-License-Identifier: MIT
+cmake_minimum_required(VERSION 3.25)
+project(ipend VERSION 0.1.0 DESCRIPTION "Exact, fast equations of motion of a cart carrying n pendulum links"
+        LANGUAGES CXX)
+
+if(CMAKE_CURRENT_SOURCE_DIR STREQUAL CMAKE_SOURCE_DIR)
+  set(IPEND_TOP_LEVEL ON)
+else()
+  set(IPEND_TOP_LEVEL OFF)
+endif()
+
+option(IPEND_BUILD_TESTS "Build the ipend tests" ${IPEND_TOP_LEVEL})
+option(IPEND_BUILD_CLI "Build the ipend command-line tool" ${IPEND_TOP_LEVEL})
+option(IPEND_BUILD_EXAMPLES "Build the ipend example programs" ${IPEND_TOP_LEVEL})
+option(IPEND_BUILD_BENCHMARKS "Build the ipend benchmarks (needs Google Benchmark)" OFF)
+option(IPEND_SANITIZE "Build our own targets with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(IPEND_INSTALL "Generate the install target" ${IPEND_TOP_LEVEL})
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES AND IPEND_TOP_LEVEL)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+include(GNUInstallDirs)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+# The library: header-only, Eigen only. ipend/simulate.hpp also needs Boost.Odeint (headers).
+add_library(ipend INTERFACE)
+add_library(ipend::ipend ALIAS ipend)
+target_include_directories(ipend INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(ipend INTERFACE Eigen3::Eigen)
+target_compile_features(ipend INTERFACE cxx_std_17)
+
+# Flags for our own targets only; nothing here reaches consumers of ipend::ipend.
+add_library(ipend_project_options INTERFACE)
+target_compile_options(ipend_project_options INTERFACE -Wall -Wextra -Wpedantic -Werror)
+if(IPEND_SANITIZE)
+  target_compile_options(ipend_project_options INTERFACE -fsanitize=address,undefined
+                                                         -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  target_link_options(ipend_project_options INTERFACE -fsanitize=address,undefined)
+endif()
+
+if(IPEND_BUILD_CLI OR IPEND_BUILD_EXAMPLES OR IPEND_BUILD_TESTS OR IPEND_BUILD_BENCHMARKS)
+  find_package(Boost 1.74 REQUIRED)
+  find_package(nlohmann_json 3.10 REQUIRED)
+endif()
+
+if(IPEND_BUILD_CLI)
+  add_subdirectory(src)
+endif()
+if(IPEND_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(IPEND_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(IPEND_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+
+if(IPEND_INSTALL)
+  include(CMakePackageConfigHelpers)
+  install(DIRECTORY include/ipend DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(TARGETS ipend EXPORT ipendTargets)
+  install(EXPORT ipendTargets NAMESPACE ipend:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ipend)
+  configure_package_config_file(cmake/ipendConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/ipendConfig.cmake
+                                INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ipend)
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/ipendConfigVersion.cmake
+                                   COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/ipendConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/ipendConfigVersion.cmake
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ipend)
+  if(TARGET ipend_cli)
+    install(TARGETS ipend_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
+endif()

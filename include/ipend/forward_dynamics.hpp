@@ -1,0 +1,55 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include "crba.hpp"
+#include "rnea.hpp"
+
+namespace ipend {
+
+/// Forward dynamics by CRBA + RNEA + Cholesky: q̈ = M⁻¹(Q − h), Q = (F, 0, …, 0).
+///
+/// u is the model's input: the cart force F for `input: force`, the cart acceleration ẍ for
+/// `input: acceleration`. When ẍ is known (acceleration input, or the simplified model's
+/// ẍ = F / (m0 + Σm)), the link rows M_θθ θ̈ = −h_θ − M_θx ẍ are solved for θ̈ (MODEL.md §5).
+/// data.force receives the cart force: u itself, or the force that produces ẍ.
+template <typename Scalar, int N, typename DQ, typename DV>
+const typename Data<Scalar, N>::VectorV& forward_dynamics_crba(const Model<Scalar, N>& model,
+                                                               Data<Scalar, N>& data,
+                                                               const Eigen::MatrixBase<DQ>& q,
+                                                               const Eigen::MatrixBase<DV>& v,
+                                                               const Scalar& u) {
+  detail::require_finite("u", u);
+  crba(model, data, q);
+  bias_forces(model, data, q, v);
+  const int n = model.links();
+  if (model.input() == Input::force && !model.simplified()) {
+    data.qdd = -data.h;
+    data.qdd(0) += u;
+    data.llt.compute(data.M);
+    data.llt.solveInPlace(data.qdd);
+    data.force = u;
+    return data.qdd;
+  }
+  const Scalar xdd = model.input() == Input::acceleration ? u : Scalar(u / model.total_mass());
+  data.Mlinks = data.M.bottomRightCorner(n, n);
+  data.rhs_links = -data.h.tail(n);
+  data.rhs_links.noalias() -= data.M.col(0).tail(n) * xdd;
+  data.llt_links.compute(data.Mlinks);
+  data.llt_links.solveInPlace(data.rhs_links);
+  data.qdd(0) = xdd;
+  data.qdd.tail(n) = data.rhs_links;
+  data.force = model.input() == Input::force ? u : Scalar(data.M.row(0).dot(data.qdd) + data.h(0));
+  return data.qdd;
+}
+
+/// Forward dynamics q̈ = f(q, v, u); see forward_dynamics_crba for u and data.force.
+template <typename Scalar, int N, typename DQ, typename DV>
+const typename Data<Scalar, N>::VectorV& forward_dynamics(const Model<Scalar, N>& model,
+                                                          Data<Scalar, N>& data,
+                                                          const Eigen::MatrixBase<DQ>& q,
+                                                          const Eigen::MatrixBase<DV>& v,
+                                                          const Scalar& u) {
+  return forward_dynamics_crba(model, data, q, v, u);
+}
+
+}  // namespace ipend

@@ -1,0 +1,299 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <Eigen/StdVector>
+
+#include "check.hpp"
+#include "description.hpp"
+#include "spatial.hpp"
+
+namespace ipend {
+
+/// Sizes for a model of N links (N = Eigen::Dynamic: chosen at run time).
+template <int N>
+struct Sizes {
+  static_assert(N == Eigen::Dynamic || N >= 1, "a model needs at least one link");
+  /// Generalized coordinates q = (x, θ_1, …, θ_n): n + 1; also the number of bodies (cart first).
+  static constexpr int NV = N == Eigen::Dynamic ? Eigen::Dynamic : N + 1;
+};
+
+/// The immutable model: a validated Description turned into the canonical chain's parameters.
+///
+/// Internally the chain uses joint angles ψ (ψ_1 = φ_1, ψ_i = φ_i − φ_{i−1}, clockwise), so the
+/// algorithms are the textbook tree algorithms; the user's coordinates q (MODEL.md §2, any frame,
+/// absolute or relative angles) are an affine map ψ = ψ_ref + T q, T constant, applied on the way
+/// in and out (M_q = Tᵀ M_ψ T, h_q = Tᵀ h_ψ).
+template <typename Scalar_ = double, int N = Eigen::Dynamic>
+class Model {
+ public:
+  using Scalar = Scalar_;
+  static constexpr int Links = N;
+  static constexpr int NV = Sizes<N>::NV;
+  using VectorV = Eigen::Matrix<Scalar, NV, 1>;
+
+  /// Validates d (throws InvalidArgument naming the field) and builds the model.
+  explicit Model(const Description& d) : desc_(d) {
+    validate(d);
+    if (N != Eigen::Dynamic && static_cast<int>(d.links.size()) != N)
+      detail::fail("links", "this Model is built for " + std::to_string(N) + " links, got " +
+                                std::to_string(d.links.size()));
+    n_ = static_cast<int>(d.links.size());
+    const int nv = n_ + 1;
+    mass_.resize(nv);
+    com_.resize(nv);
+    weight_position_.resize(nv);
+    has_weight_.assign(nv, false);
+    first_moment_.resize(nv);
+    pivot_inertia_.resize(nv);
+    length_.resize(nv);
+    damping_.resize(nv);
+    mass_(0) = Scalar(d.cart.mass);
+    com_(0) = Scalar(0);
+    weight_position_(0) = Scalar(0);
+    first_moment_(0) = Scalar(0);
+    pivot_inertia_(0) = Scalar(0);
+    length_(0) = Scalar(0);
+    damping_(0) = Scalar(d.simplified ? 0.0 : d.cart.damping);
+    double total = d.cart.mass;
+    for (int i = 1; i <= n_; ++i) {
+      const LinkSpec& l = d.links[i - 1];
+      const double c = l.com.value_or(0.5 * l.length);
+      const double J = l.inertia.value_or(l.mass * l.length * l.length / 12.0);
+      double m = l.mass, h = l.mass * c, Io = J + l.mass * c * c;
+      const WeightSpec& w = l.weight;
+      const double p = w.position.value_or(l.length);
+      com_(i) = Scalar(c);
+      weight_position_(i) = Scalar(p);
+      if (w.shape != Shape::none && w.mass != 0.0) {
+        has_weight_[i] = true;
+        m += w.mass;
+        h += w.mass * p;
+        Io += weight_inertia(w) + w.mass * p * p;
+      }
+      total += m;
+      mass_(i) = Scalar(m);
+      first_moment_(i) = Scalar(h);
+      pivot_inertia_(i) = Scalar(Io);
+      length_(i) = Scalar(l.length);
+      damping_(i) = Scalar(d.simplified ? 0.0 : l.damping);
+    }
+    total_mass_ = Scalar(total);
+    gravity_ = Scalar(d.gravity);
+    sign_ = Scalar(d.frame.direction == Direction::cw ? 1 : -1);
+    quarter_ = quarter_turns(d.frame.reference);
+  }
+
+  /// The same model with another scalar type (e.g. an autodiff scalar for derivatives).
+  template <typename Other>
+  Model<Other, N> cast() const {
+    return Model<Other, N>(desc_);
+  }
+
+  const Description& description() const { return desc_; }
+  int links() const { return n_; }
+  /// Number of generalized coordinates, n + 1.
+  int nv() const { return n_ + 1; }
+  /// Body i (0 = cart, 1..n = links incl. weight): mass, first moment m·c along the link,
+  /// inertia about its pivot, length (0 for the cart), damping (δ, 0 in the simplified model).
+  const VectorV& mass() const { return mass_; }
+  const VectorV& first_moment() const { return first_moment_; }
+  const VectorV& pivot_inertia() const { return pivot_inertia_; }
+  const VectorV& length() const { return length_; }
+  const VectorV& damping() const { return damping_; }
+  /// Body i: CoG distance c_i of the bare link, and the weight's distance from the pivot.
+  const VectorV& com() const { return com_; }
+  const VectorV& weight_position() const { return weight_position_; }
+  /// Whether link i carries a weight of non-zero mass (a zero mass is exactly no weight).
+  bool has_weight(int i) const { return has_weight_[static_cast<std::size_t>(i)]; }
+  /// m0 + Σ m_i + Σ m_w.
+  const Scalar& total_mass() const { return total_mass_; }
+  const Scalar& gravity() const { return gravity_; }
+  /// s = +1 for cw, −1 for ccw.
+  const Scalar& sign() const { return sign_; }
+  /// φ_ref in quarter turns (top 0, right 1, bottom 2, left −1).
+  int quarter() const { return quarter_; }
+  bool absolute_angles() const { return desc_.angles == Angles::absolute; }
+  bool absolute_friction() const { return desc_.friction == Friction::absolute; }
+  bool simplified() const { return desc_.simplified; }
+  Input input() const { return desc_.input; }
+
+ private:
+  Description desc_;
+  int n_ = 0;
+  VectorV mass_, com_, weight_position_, first_moment_, pivot_inertia_, length_, damping_;
+  std::vector<bool> has_weight_;
+  Scalar total_mass_{0}, gravity_{0}, sign_{1};
+  int quarter_ = 0;
+};
+
+/// Preallocated workspace for one Model: every algorithm writes here and returns a const
+/// reference into it. Build once (this allocates for Eigen::Dynamic); calls do not allocate.
+template <typename Scalar_ = double, int N = Eigen::Dynamic>
+struct Data {
+  using Scalar = Scalar_;
+  static constexpr int NV = Sizes<N>::NV;
+  using VectorV = Eigen::Matrix<Scalar, NV, 1>;
+  using MatrixV = Eigen::Matrix<Scalar, NV, NV>;
+  using VectorN = Eigen::Matrix<Scalar, N, 1>;
+  using MatrixN = Eigen::Matrix<Scalar, N, N>;
+  using Vec3 = spatial::Vec3<Scalar>;
+  using Mat3 = spatial::Mat3<Scalar>;
+  using Motions = Eigen::Matrix<Scalar, 3, NV>;
+  using Mat3s = std::conditional_t<N == Eigen::Dynamic,
+                                   std::vector<Mat3, Eigen::aligned_allocator<Mat3>>,
+                                   std::array<Mat3, (N == Eigen::Dynamic ? 1 : N + 1)>>;
+  using Points = Eigen::Matrix<Scalar, 2, NV>;
+  using LinkPoints = Eigen::Matrix<Scalar, 2, N>;
+
+  explicit Data(const Model<Scalar, N>& model)
+      : llt(model.nv()), llt_links(model.links()) {
+    const int n = model.links(), nv = n + 1;
+    cos_psi = VectorV::Ones(nv);
+    sin_psi = VectorV::Zero(nv);
+    dpsi = VectorV::Zero(nv);
+    ddpsi = VectorV::Zero(nv);
+    tau = VectorV::Zero(nv);
+    v = Motions::Zero(3, nv);
+    a = Motions::Zero(3, nv);
+    f = Motions::Zero(3, nv);
+    if constexpr (N == Eigen::Dynamic) IC.resize(nv);
+    for (Mat3& m : IC) m.setZero();
+    M = MatrixV::Zero(nv, nv);
+    h = VectorV::Zero(nv);
+    g = VectorV::Zero(nv);
+    Q = VectorV::Zero(nv);
+    qdd = VectorV::Zero(nv);
+    rhs = VectorV::Zero(nv);
+    work = VectorV::Zero(nv);
+    Mlinks = MatrixN::Zero(n, n);
+    rhs_links = VectorN::Zero(n);
+    pivots = Points::Zero(2, nv);
+    cogs = LinkPoints::Zero(2, n);
+    weights = LinkPoints::Zero(2, n);
+    phi = VectorN::Zero(n);
+  }
+
+  // Canonical chain state (index 0 = cart: cos/sin unused, dpsi(0) = ẋ).
+  VectorV cos_psi, sin_psi, dpsi, ddpsi, tau;
+  // RNEA: body velocities v, accelerations a (incl. gravity), forces f.
+  Motions v, a, f;
+  // CRBA composite inertias.
+  Mat3s IC;
+  // Results in user coordinates.
+  MatrixV M;    ///< joint-space inertia matrix
+  VectorV h;    ///< bias forces
+  VectorV g;    ///< gravity forces
+  VectorV Q;    ///< generalized forces of inverse dynamics
+  VectorV qdd;  ///< accelerations of forward dynamics
+  Scalar force{0};  ///< cart force F of the last forward dynamics (the input, or implied by ẍ)
+  // Forward dynamics workspaces.
+  VectorV rhs, work;
+  Eigen::LLT<MatrixV> llt;
+  MatrixN Mlinks;
+  VectorN rhs_links;
+  Eigen::LLT<MatrixN> llt_links;
+  // Kinematics: pivots p_1..p_{n+1} (the last one is the tip), CoGs, weight centres, φ.
+  Points pivots;
+  LinkPoints cogs, weights;
+  VectorN phi;
+};
+
+/// Xup_i, the transform from body i−1 to body i (i ≥ 1) at the angles of the last joint_angles.
+template <typename Scalar, int N>
+spatial::JointTransform<Scalar> Xup(const Model<Scalar, N>& model, const Data<Scalar, N>& data,
+                                    int i) {
+  return {data.cos_psi(i), data.sin_psi(i), model.length()(i - 1)};
+}
+
+namespace detail {
+
+/// (sin, cos) of k·π/2 + a, exact for the quarter turn.
+template <typename Scalar>
+void quarter_sincos(int k, const Scalar& a, Scalar& s, Scalar& c) {
+  using std::cos;
+  using std::sin;
+  const Scalar sa = sin(a), ca = cos(a);
+  switch (((k % 4) + 4) % 4) {
+    case 0: s = sa; c = ca; break;
+    case 1: s = ca; c = -sa; break;
+    case 2: s = -sa; c = -ca; break;
+    default: s = -ca; c = sa; break;
+  }
+}
+
+}  // namespace detail
+
+/// Maps user coordinates to the canonical chain: sin/cos of every joint angle ψ_i and, when v is
+/// given, ψ̇ = T v. Absolute angles: ψ_1 = φ_ref + s θ_1, ψ_i = s(θ_i − θ_{i−1});
+/// relative: ψ_1 = φ_ref + s θ_1, ψ_i = s θ_i.
+template <typename Scalar, int N, typename DQ>
+void joint_angles(const Model<Scalar, N>& model, Data<Scalar, N>& data,
+                  const Eigen::MatrixBase<DQ>& q) {
+  using std::cos;
+  using std::sin;
+  const int n = model.links();
+  detail::require_vector("q", q, n + 1);
+  const Scalar& s = model.sign();
+  detail::quarter_sincos(model.quarter(), Scalar(s * q(1)), data.sin_psi(1), data.cos_psi(1));
+  for (int i = 2; i <= n; ++i) {
+    const Scalar psi = model.absolute_angles() ? Scalar(s * (q(i) - q(i - 1))) : Scalar(s * q(i));
+    data.sin_psi(i) = sin(psi);
+    data.cos_psi(i) = cos(psi);
+  }
+}
+
+/// ψ̇ = T v (or ψ̈ = T q̈): x unchanged, angles as in joint_angles without the offset.
+template <typename Scalar, int N, typename DV, typename DOut>
+void to_joint_rates(const Model<Scalar, N>& model, const Eigen::MatrixBase<DV>& v,
+                    Eigen::MatrixBase<DOut>& out) {
+  const int n = model.links();
+  const Scalar& s = model.sign();
+  out(0) = v(0);
+  if (model.absolute_angles()) {
+    out(1) = s * v(1);
+    out.tail(n - 1) = s * (v.tail(n - 1) - v.segment(1, n - 1));
+  } else {
+    out.tail(n) = s * v.tail(n);
+  }
+}
+
+/// v = T⁻¹ ψ̇: absolute θ̇_i = s Σ_{k≤i} ψ̇_k; relative θ̇_i = s ψ̇_i. In place.
+template <typename Scalar, int N, typename D>
+void from_joint_rates(const Model<Scalar, N>& model, Eigen::MatrixBase<D>& x) {
+  const int n = model.links();
+  const Scalar& s = model.sign();
+  for (int i = 2; i <= n && model.absolute_angles(); ++i) x(i) += x(i - 1);
+  for (int i = 1; i <= n; ++i) x(i) *= s;
+}
+
+/// y ← Tᵀ y for a joint-space force y (absolute: y_j ← s(y_j − y_{j+1}), y_n ← s y_n). In place.
+template <typename Scalar, int N, typename D>
+void forces_to_user(const Model<Scalar, N>& model, Eigen::MatrixBase<D>& y) {
+  const int n = model.links();
+  for (int j = 1; j < n && model.absolute_angles(); ++j) y(j) -= y(j + 1);
+  for (int j = 1; j <= n; ++j) y(j) *= model.sign();
+}
+
+/// M ← Tᵀ M T (columns, then rows, as forces_to_user). In place.
+template <typename Scalar, int N, typename D>
+void inertia_to_user(const Model<Scalar, N>& model, Eigen::MatrixBase<D>& M) {
+  const int n = model.links();
+  for (int j = 1; j < n && model.absolute_angles(); ++j) {
+    M.col(j) -= M.col(j + 1);
+  }
+  for (int j = 1; j < n && model.absolute_angles(); ++j) {
+    M.row(j) -= M.row(j + 1);
+  }
+  M.col(0).tail(n) *= model.sign();
+  M.row(0).tail(n) *= model.sign();
+}
+
+}  // namespace ipend

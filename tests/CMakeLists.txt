@@ -1,0 +1,21 @@
+# SPDX-License-Identifier: MIT
+find_package(doctest REQUIRED)
+include(doctest)
+
+# One executable, one source file per algorithm or feature; every TEST_CASE is a CTest test.
+file(GLOB IPEND_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+add_executable(ipend_tests main.cpp ${IPEND_TEST_SOURCES})
+target_link_libraries(ipend_tests PRIVATE ipend::ipend Boost::headers nlohmann_json::nlohmann_json
+                                          doctest::doctest ipend_project_options)
+target_compile_definitions(ipend_tests PRIVATE IPEND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(TARGET ipend_cli)
+  target_compile_definitions(ipend_tests PRIVATE IPEND_CLI="$<TARGET_FILE:ipend_cli>")
+  add_dependencies(ipend_tests ipend_cli)
+endif()
+doctest_discover_tests(ipend_tests)
+
+# Allocation checks need EIGEN_RUNTIME_NO_MALLOC before Eigen is included: a separate executable.
+add_executable(ipend_no_malloc_tests main.cpp no_malloc.cpp)
+target_link_libraries(ipend_no_malloc_tests PRIVATE ipend::ipend Boost::headers doctest::doctest
+                                                    ipend_project_options)
+doctest_discover_tests(ipend_no_malloc_tests TEST_PREFIX "no_malloc: ")

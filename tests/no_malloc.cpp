@@ -1,0 +1,54 @@
+// SPDX-License-Identifier: MIT
+// After Data is built, the algorithms must not touch the heap: Eigen aborts on any allocation
+// while set_is_malloc_allowed(false) is in force.
+#define EIGEN_RUNTIME_NO_MALLOC
+#include <Eigen/Core>
+#include <doctest/doctest.h>
+#include <ipend/ipend.hpp>
+
+#include "support.hpp"
+
+using namespace ipend;
+
+template <typename Scalar, int N>
+void run_without_malloc(const Description& d) {
+  const Model<Scalar, N> model(d);
+  Data<Scalar, N> data(model);
+  using V = typename Data<Scalar, N>::VectorV;
+  V q = V::Constant(model.nv(), Scalar(0.3)), v = V::Constant(model.nv(), Scalar(-0.2));
+  V qdd = V::Constant(model.nv(), Scalar(0.1));
+  Eigen::internal::set_is_malloc_allowed(false);
+  crba(model, data, q);
+  bias_forces(model, data, q, v);
+  gravity_forces(model, data, q);
+  rnea(model, data, q, v, qdd);
+  forward_dynamics(model, data, q, v, Scalar(0.5));
+  kinetic_energy(model, data, q, v);
+  potential_energy(model, data, q);
+  positions(model, data, q);
+  Eigen::internal::set_is_malloc_allowed(true);
+  CHECK(data.qdd.allFinite());
+}
+
+TEST_CASE("no heap allocation per call: compile-time link count") {
+  run_without_malloc<double, 1>(test::chain(1));
+  run_without_malloc<double, 2>(test::chain(2));
+  run_without_malloc<float, 3>(test::chain(3));
+  run_without_malloc<double, 5>(test::chain(5));
+}
+
+TEST_CASE("no heap allocation per call: run-time link count") {
+  for (int n : {1, 2, 10, 100}) run_without_malloc<double, Eigen::Dynamic>(test::chain(n));
+}
+
+TEST_CASE("no heap allocation per call: every model option") {
+  Description d = test::chain(4);
+  d.angles = Angles::relative;
+  d.friction = Friction::absolute;
+  run_without_malloc<double, Eigen::Dynamic>(d);
+  d.input = Input::acceleration;
+  run_without_malloc<double, Eigen::Dynamic>(d);
+  d.input = Input::force;
+  d.simplified = true;
+  run_without_malloc<double, 4>(d);
+}

@@ -1,0 +1,117 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// Shared test support: scalar types, a tolerance comparator, reference models, random states.
+
+#include <cmath>
+#include <random>
+#include <sstream>
+#include <string>
+#include <type_traits>
+
+#include <doctest/doctest.h>
+#include <ipend/ipend.hpp>
+#include <unsupported/Eigen/AutoDiff>
+
+namespace ipend::test {
+
+using AD = Eigen::AutoDiffScalar<Eigen::VectorXd>;
+
+/// The scalar types every algorithm must work with.
+#define IPEND_SCALARS double, float, long double, ::ipend::test::AD
+
+/// Per-type tolerance: a few hundred ulps of the type, but autodiff computes in double.
+template <typename Scalar>
+double tolerance() {
+  if constexpr (std::is_same_v<Scalar, float>) return 2e-4;
+  else return 1e-10;
+}
+
+/// |a − b| ≤ atol + rtol·max(|a|, |b|).
+inline bool close(double a, double b, double atol, double rtol) {
+  return std::abs(a - b) <= atol + rtol * std::max(std::abs(a), std::abs(b));
+}
+
+/// Largest |a − b| / (atol/rtol + max(|a|,|b|)) over all entries, to report and compare with 1.
+template <typename A, typename B>
+double worst(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b, double atol, double rtol) {
+  REQUIRE(a.rows() == b.rows());
+  REQUIRE(a.cols() == b.cols());
+  double w = 0;
+  for (Eigen::Index i = 0; i < a.rows(); ++i)
+    for (Eigen::Index j = 0; j < a.cols(); ++j) {
+      const double x = value_of(a(i, j)), y = value_of(b(i, j));
+      const double err = std::abs(x - y) / (atol + rtol * std::max(std::abs(x), std::abs(y)));
+      w = std::max(w, std::isnan(err) ? 1e300 : err);
+    }
+  return w;
+}
+
+/// Checks every entry of a against b with an absolute + relative tolerance.
+#define IPEND_CHECK_CLOSE(a, b, atol, rtol)                                            \
+  do {                                                                                 \
+    const double ipend_w_ = ::ipend::test::worst((a), (b), (atol), (rtol));            \
+    INFO("worst scaled error " << ipend_w_ << " of " #a " vs " #b);                    \
+    CHECK(ipend_w_ <= 1.0);                                                            \
+  } while (0)
+
+/// A uniform rod link.
+inline LinkSpec rod(double mass, double length, double damping = 0.0) {
+  LinkSpec l;
+  l.mass = mass;
+  l.length = length;
+  l.damping = damping;
+  return l;
+}
+
+/// Bogdanov's double pendulum on a cart (MODEL.md §8): m0 1.5, m1 0.5, m2 0.75, L1 0.5, L2 0.75.
+inline Description bogdanov() {
+  Description d;
+  d.cart.mass = 1.5;
+  d.links = {rod(0.5, 0.5), rod(0.75, 0.75)};
+  return d;
+}
+
+/// A varied n-link chain: non-uniform masses, lengths, CoGs, inertias and damping.
+inline Description chain(int n, unsigned seed = 1) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.5, 1.5);
+  Description d;
+  d.cart.mass = 2.0 * u(rng);
+  d.cart.damping = 0.3 * u(rng);
+  for (int i = 0; i < n; ++i) {
+    LinkSpec l = rod(0.3 * u(rng), 0.4 * u(rng), 0.02 * u(rng));
+    l.com = l.length * 0.5 * u(rng);
+    l.inertia = l.mass * l.length * l.length / 12.0 * u(rng);
+    d.links.push_back(l);
+  }
+  return d;
+}
+
+/// Random vector with entries in [−a, a].
+template <typename Scalar = double>
+Eigen::Matrix<Scalar, Eigen::Dynamic, 1> random_vector(int size, double a, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-a, a);
+  Eigen::Matrix<Scalar, Eigen::Dynamic, 1> v(size);
+  for (int i = 0; i < size; ++i) v(i) = Scalar(u(rng));
+  return v;
+}
+
+/// Casts a double vector to another scalar type.
+template <typename Scalar>
+Eigen::Matrix<Scalar, Eigen::Dynamic, 1> as(const Eigen::VectorXd& v) {
+  Eigen::Matrix<Scalar, Eigen::Dynamic, 1> r(v.size());
+  for (Eigen::Index i = 0; i < v.size(); ++i) r(i) = Scalar(v(i));
+  return r;
+}
+
+/// Every frame of MODEL.md §2.
+inline std::vector<Frame> all_frames() {
+  std::vector<Frame> frames;
+  for (Reference r : {Reference::top, Reference::right, Reference::bottom, Reference::left})
+    for (Direction d : {Direction::cw, Direction::ccw}) frames.push_back({r, d});
+  return frames;
+}
+
+inline std::string name(const Frame& f) { return std::string(to_string(f.reference)) + "/" + to_string(f.direction); }
+
+}  // namespace ipend::test
