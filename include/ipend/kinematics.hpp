@@ -48,6 +48,9 @@ void positions(const Model<Scalar, N>& model, Data<Scalar, N>& data, const Eigen
   }
 }
 
+// Autodiff note: `a += b` needs b evaluated to Scalar, so that AutoDiffScalar can size a's
+// derivatives to b's when a has none yet (Eigen's make_coherent works on plain vectors only).
+
 /// Potential energy V = g Σ_i (m_i y_ci + m_w y_w), zero at the pivot height y = 0.
 template <typename Scalar, int N, typename DQ>
 Scalar potential_energy(const Model<Scalar, N>& model, Data<Scalar, N>& data,
@@ -57,8 +60,8 @@ Scalar potential_energy(const Model<Scalar, N>& model, Data<Scalar, N>& data,
   Scalar V(0), y(0);
   for (int i = 1; i <= model.links(); ++i) {
     const Scalar cphi = cos(data.phi(i - 1));
-    V += model.mass()(i) * y + model.first_moment()(i) * cphi;
-    y += model.length()(i) * cphi;
+    V += Scalar(model.mass()(i) * y + model.first_moment()(i) * cphi);
+    y += Scalar(model.length()(i) * cphi);
   }
   return model.gravity() * V;
 }

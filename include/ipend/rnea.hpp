@@ -39,9 +39,9 @@ template <typename Scalar, int N>
 void add_friction(const Model<Scalar, N>& model, Data<Scalar, N>& data) {
   const int n = model.links();
   const typename Data<Scalar, N>::VectorV& d = model.damping();
-  data.tau(0) += d(0) * data.dpsi(0);
+  data.tau(0) += Scalar(d(0) * data.dpsi(0));
   if (!model.absolute_friction()) {
-    for (int i = 1; i <= n; ++i) data.tau(i) += d(i) * data.dpsi(i);
+    for (int i = 1; i <= n; ++i) data.tau(i) += Scalar(d(i) * data.dpsi(i));
     return;
   }
   Scalar phidot(0);

@@ -1,0 +1,96 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// An independent statement of MODEL.md §1–§4 for the tests: the absolute angles, the CoG and
+// weight positions and velocities, and T, V, D written straight from the definitions, with no
+// spatial algebra and no code shared with the library. Every autodiff sub-expression is
+// evaluated to S before it meets another: Eigen's AutoDiffScalar cannot add two unevaluated
+// expressions when only one of them carries derivatives.
+
+#include <cmath>
+
+#include <Eigen/Core>
+#include <ipend/description.hpp>
+
+namespace ipend::test {
+
+/// J_w of MODEL.md §3's table, written out again here.
+inline double table_inertia(const WeightSpec& w) {
+  const double m = w.mass, r = w.radius;
+  switch (w.shape) {
+    case Shape::sphere: return 2.0 / 5.0 * m * r * r;
+    case Shape::cylinder: return w.axis == Axis::normal ? m * r * r / 2.0 : m * (3 * r * r + w.height * w.height) / 12.0;
+    case Shape::ring: return m * (w.inner_radius * w.inner_radius + w.outer_radius * w.outer_radius) / 2.0;
+    case Shape::custom: return w.inertia;
+    default: return 0.0;
+  }
+}
+
+template <typename S>
+struct Lagrangian {
+  const Description& d;
+
+  /// φ_i and φ̇_i from user coordinates.
+  template <typename VQ, typename VV>
+  void angles(const VQ& q, const VV& v, Eigen::Matrix<S, Eigen::Dynamic, 1>& phi,
+              Eigen::Matrix<S, Eigen::Dynamic, 1>& dphi) const {
+    const int n = static_cast<int>(d.links.size());
+    const double ref = d.frame.reference == Reference::top      ? 0.0
+                       : d.frame.reference == Reference::right  ? M_PI / 2
+                       : d.frame.reference == Reference::bottom ? M_PI
+                                                                : -M_PI / 2;
+    const double s = d.frame.direction == Direction::cw ? 1.0 : -1.0;
+    phi.resize(n);
+    dphi.resize(n);
+    for (int i = 0; i < n; ++i) {
+      const bool from_ref = d.angles == Angles::absolute || i == 0;
+      phi(i) = (from_ref ? S(ref) : S(phi(i - 1))) + s * S(q(i + 1));
+      dphi(i) = (from_ref ? S(0) : S(dphi(i - 1))) + s * S(v(i + 1));
+    }
+  }
+
+  /// T and V of MODEL.md §4.
+  template <typename VQ, typename VV>
+  void energies(const VQ& q, const VV& v, S& T, S& V) const {
+    using std::cos;
+    using std::sin;
+    Eigen::Matrix<S, Eigen::Dynamic, 1> phi, dphi;
+    angles(q, v, phi, dphi);
+    S px = S(q(0)), py = S(0), vx = S(v(0)), vy = S(0);
+    T = S(0.5) * d.cart.mass * vx * vx;
+    V = S(0);
+    for (std::size_t i = 0; i < d.links.size(); ++i) {
+      const LinkSpec& l = d.links[i];
+      const double c = l.com ? *l.com : l.length / 2, J = l.inertia ? *l.inertia : l.mass * l.length * l.length / 12;
+      const S ex = sin(phi(i)), ey = cos(phi(i)), dex = cos(phi(i)) * dphi(i), dey = -sin(phi(i)) * dphi(i);
+      auto body = [&](double m, double r, double Jb) {
+        const S bx = vx + r * dex, by = vy + r * dey;
+        const S translation = 0.5 * m * S(bx * bx + by * by), rotation = 0.5 * Jb * S(dphi(i) * dphi(i));
+        T += S(translation + rotation);
+        V += S(m * d.gravity * (py + r * ey));
+      };
+      body(l.mass, c, J);
+      if (l.weight.shape != Shape::none)
+        body(l.weight.mass, l.weight.position ? *l.weight.position : l.length, table_inertia(l.weight));
+      px += S(l.length * ex);
+      py += S(l.length * ey);
+      vx += S(l.length * dex);
+      vy += S(l.length * dey);
+    }
+  }
+
+  /// Rayleigh dissipation D of MODEL.md §4 (zero in the simplified model).
+  template <typename VQ, typename VV>
+  S dissipation(const VQ& q, const VV& v) const {
+    if (d.simplified) return S(0);
+    Eigen::Matrix<S, Eigen::Dynamic, 1> phi, dphi;
+    angles(q, v, phi, dphi);
+    S D = S(0.5) * d.cart.damping * S(v(0)) * S(v(0));
+    for (std::size_t i = 0; i < d.links.size(); ++i) {
+      const S w = (d.friction == Friction::absolute || i == 0) ? S(dphi(i)) : S(dphi(i) - dphi(i - 1));
+      D += S(S(0.5) * d.links[i].damping * w * w);
+    }
+    return D;
+  }
+};
+
+}  // namespace ipend::test
