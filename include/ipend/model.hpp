@@ -294,6 +294,9 @@ void inertia_to_user(const Model<Scalar, N>& model, Eigen::MatrixBase<D>& M) {
   }
   M.col(0).tail(n) *= model.sign();
   M.row(0).tail(n) *= model.sign();
+  // Column-then-row differences round differently in (i, j) and (j, i): mirror the lower half.
+  for (int j = 1; j <= n && model.absolute_angles(); ++j)
+    for (int i = 0; i < j; ++i) M(i, j) = M(j, i);
 }
 
 }  // namespace ipend
