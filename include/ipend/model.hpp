@@ -231,26 +231,8 @@ void quarter_sincos(int k, const Scalar& a, Scalar& s, Scalar& c) {
 
 }  // namespace detail
 
-/// Maps user coordinates to the canonical chain: sin/cos of every joint angle ψ_i and, when v is
-/// given, ψ̇ = T v. Absolute angles: ψ_1 = φ_ref + s θ_1, ψ_i = s(θ_i − θ_{i−1});
-/// relative: ψ_1 = φ_ref + s θ_1, ψ_i = s θ_i.
-template <typename Scalar, int N, typename DQ>
-void joint_angles(const Model<Scalar, N>& model, Data<Scalar, N>& data,
-                  const Eigen::MatrixBase<DQ>& q) {
-  using std::cos;
-  using std::sin;
-  const int n = model.links();
-  detail::require_vector("q", q, n + 1);
-  const Scalar& s = model.sign();
-  detail::quarter_sincos(model.quarter(), Scalar(s * q(1)), data.sin_psi(1), data.cos_psi(1));
-  for (int i = 2; i <= n; ++i) {
-    const Scalar psi = model.absolute_angles() ? Scalar(s * (q(i) - q(i - 1))) : Scalar(s * q(i));
-    data.sin_psi(i) = sin(psi);
-    data.cos_psi(i) = cos(psi);
-  }
-}
-
-/// ψ̇ = T v (or ψ̈ = T q̈): x unchanged, angles as in joint_angles without the offset.
+/// ψ̇ = T v (or ψ̈ = T q̈, or ψ − ψ_ref = T q): x unchanged; absolute angles ψ̇_1 = s θ̇_1,
+/// ψ̇_i = s(θ̇_i − θ̇_{i−1}); relative angles ψ̇_i = s θ̇_i.
 template <typename Scalar, int N, typename DV, typename DOut>
 void to_joint_rates(const Model<Scalar, N>& model, const Eigen::MatrixBase<DV>& v,
                     Eigen::MatrixBase<DOut>& out) {
@@ -262,6 +244,24 @@ void to_joint_rates(const Model<Scalar, N>& model, const Eigen::MatrixBase<DV>& 
     out.tail(n - 1) = s * (v.tail(n - 1) - v.segment(1, n - 1));
   } else {
     out.tail(n) = s * v.tail(n);
+  }
+}
+
+/// Maps user coordinates to the canonical chain: sin/cos of every joint angle ψ_i.
+/// Absolute angles: ψ_1 = φ_ref + s θ_1, ψ_i = s(θ_i − θ_{i−1}); relative: ψ_i = s θ_i (i ≥ 2),
+/// i.e. ψ = ψ_ref + T q with T of to_joint_rates.
+template <typename Scalar, int N, typename DQ>
+void joint_angles(const Model<Scalar, N>& model, Data<Scalar, N>& data,
+                  const Eigen::MatrixBase<DQ>& q) {
+  using std::cos;
+  using std::sin;
+  const int n = model.links();
+  detail::require_vector("q", q, n + 1);
+  to_joint_rates(model, q, data.work);
+  detail::quarter_sincos(model.quarter(), data.work(1), data.sin_psi(1), data.cos_psi(1));
+  for (int i = 2; i <= n; ++i) {
+    data.sin_psi(i) = sin(data.work(i));
+    data.cos_psi(i) = cos(data.work(i));
   }
 }
 
