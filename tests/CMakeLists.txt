@@ -19,3 +19,14 @@ add_executable(ipend_no_malloc_tests main.cpp no_malloc.cpp)
 target_link_libraries(ipend_no_malloc_tests PRIVATE ipend::ipend Boost::headers doctest::doctest
                                                     ipend_project_options)
 doctest_discover_tests(ipend_no_malloc_tests TEST_PREFIX "no_malloc: ")
+
+# The installed package works for a consumer: find_package(ipend CONFIG) in a separate project.
+if(IPEND_INSTALL)
+  add_test(NAME downstream_find_package
+           COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/downstream
+                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/downstream -P ${CMAKE_CURRENT_SOURCE_DIR}/downstream/run.cmake)
+endif()
+# The README's usage example is examples/quickstart.cpp (test_readme.cpp checks they agree): it runs.
+if(TARGET quickstart)
+  add_test(NAME example_quickstart COMMAND quickstart)
+endif()

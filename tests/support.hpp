@@ -54,14 +54,7 @@ double worst(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b, doubl
     CHECK(ipend_w_ <= 1.0);                                                            \
   } while (0)
 
-/// A uniform rod link.
-inline LinkSpec rod(double mass, double length, double damping = 0.0) {
-  LinkSpec l;
-  l.mass = mass;
-  l.length = length;
-  l.damping = damping;
-  return l;
-}
+using ipend::rod;
 
 /// Bogdanov's double pendulum on a cart (MODEL.md §8): m0 1.5, m1 0.5, m2 0.75, L1 0.5, L2 0.75.
 inline Description bogdanov() {

@@ -82,6 +82,11 @@ TEST_CASE("each non-physical field gives its own message") {
          d.links[1].weight.inertia = 1e-3;
        },
        "links[1].weight.inertia: must be 0 for a weight of mass 0, got 0.001"},
+      {[](Description& d) {
+         d.links[0].com = 0.0;
+         d.links[0].inertia = 0.0;
+       },
+       "links[0]: has no moment of inertia about its pivot (com 0 and inertia 0): its angle has no dynamics"},
   };
   for (const Case& c : cases) {
     Description d = bogdanov();

@@ -47,6 +47,15 @@ struct LinkSpec {
   WeightSpec weight;
 };
 
+/// A thin homogeneous rod: c = L/2, J = m L²/12 (the defaults), with joint damping δ.
+inline LinkSpec rod(double mass, double length, double damping = 0.0) {
+  LinkSpec l;
+  l.mass = mass;
+  l.length = length;
+  l.damping = damping;
+  return l;
+}
+
 struct CartSpec {
   double mass = 0.0;
   double damping = 0.0;  ///< δ_0 [N·s/m]
@@ -71,26 +80,38 @@ struct Description {
 
 inline const char* to_string(Reference r) {
   switch (r) {
-    case Reference::top: return "top";
-    case Reference::right: return "right";
-    case Reference::bottom: return "bottom";
-    case Reference::left: return "left";
+    case Reference::top:
+      return "top";
+    case Reference::right:
+      return "right";
+    case Reference::bottom:
+      return "bottom";
+    case Reference::left:
+      return "left";
   }
   return "?";
 }
 inline const char* to_string(Direction d) { return d == Direction::cw ? "cw" : "ccw"; }
 inline const char* to_string(Angles a) { return a == Angles::absolute ? "absolute" : "relative"; }
-inline const char* to_string(Friction f) { return f == Friction::relative ? "relative" : "absolute"; }
+inline const char* to_string(Friction f) {
+  return f == Friction::relative ? "relative" : "absolute";
+}
 inline const char* to_string(Input i) { return i == Input::force ? "force" : "acceleration"; }
 inline const char* to_string(Axis a) { return a == Axis::normal ? "normal" : "along"; }
 inline const char* to_string(Shape s) {
   switch (s) {
-    case Shape::none: return "none";
-    case Shape::point: return "point";
-    case Shape::sphere: return "sphere";
-    case Shape::cylinder: return "cylinder";
-    case Shape::ring: return "ring";
-    case Shape::custom: return "custom";
+    case Shape::none:
+      return "none";
+    case Shape::point:
+      return "point";
+    case Shape::sphere:
+      return "sphere";
+    case Shape::cylinder:
+      return "cylinder";
+    case Shape::ring:
+      return "ring";
+    case Shape::custom:
+      return "custom";
   }
   return "?";
 }
@@ -131,8 +152,8 @@ inline Input parse_input(const std::string& text, const std::string& field = "in
   return detail::parse_enum(field, text, all);
 }
 inline Shape parse_shape(const std::string& text, const std::string& field = "shape") {
-  static constexpr Shape all[] = {Shape::none, Shape::point,  Shape::sphere,
-                                  Shape::cylinder, Shape::ring, Shape::custom};
+  static constexpr Shape all[] = {Shape::none,     Shape::point, Shape::sphere,
+                                  Shape::cylinder, Shape::ring,  Shape::custom};
   return detail::parse_enum(field, text, all);
 }
 inline Axis parse_axis(const std::string& text, const std::string& field = "axis") {
@@ -143,10 +164,14 @@ inline Axis parse_axis(const std::string& text, const std::string& field = "axis
 /// φ_ref of a reference position in units of a quarter turn (top 0, right 1, bottom 2, left −1).
 inline int quarter_turns(Reference r) {
   switch (r) {
-    case Reference::top: return 0;
-    case Reference::right: return 1;
-    case Reference::bottom: return 2;
-    case Reference::left: return -1;
+    case Reference::top:
+      return 0;
+    case Reference::right:
+      return 1;
+    case Reference::bottom:
+      return 2;
+    case Reference::left:
+      return -1;
   }
   return 0;
 }
@@ -155,14 +180,18 @@ inline int quarter_turns(Reference r) {
 inline double weight_inertia(const WeightSpec& w) {
   switch (w.shape) {
     case Shape::none:
-    case Shape::point: return 0.0;
-    case Shape::sphere: return 0.4 * w.mass * w.radius * w.radius;
+    case Shape::point:
+      return 0.0;
+    case Shape::sphere:
+      return 0.4 * w.mass * w.radius * w.radius;
     case Shape::cylinder:
-      return w.axis == Axis::normal ? 0.5 * w.mass * w.radius * w.radius
-                                    : w.mass * (3.0 * w.radius * w.radius + w.height * w.height) / 12.0;
+      return w.axis == Axis::normal
+                 ? 0.5 * w.mass * w.radius * w.radius
+                 : w.mass * (3.0 * w.radius * w.radius + w.height * w.height) / 12.0;
     case Shape::ring:
       return 0.5 * w.mass * (w.inner_radius * w.inner_radius + w.outer_radius * w.outer_radius);
-    case Shape::custom: return w.inertia;
+    case Shape::custom:
+      return w.inertia;
   }
   return 0.0;
 }
@@ -178,6 +207,36 @@ inline void nonnegative(const std::string& field, double x) {
   require(std::isfinite(x) && x >= 0.0, field, ">= 0", x);
 }
 }  // namespace detail
+
+/// Throws InvalidArgument naming the first non-physical field of a weight; `wt` is its path.
+inline void validate_weight(const std::string& wt, const WeightSpec& w) {
+  using namespace detail;
+  nonnegative(wt + ".mass", w.mass);
+  if (w.position) nonnegative(wt + ".position", *w.position);
+  switch (w.shape) {
+    case Shape::sphere:
+      nonnegative(wt + ".radius", w.radius);
+      break;
+    case Shape::cylinder:
+      nonnegative(wt + ".radius", w.radius);
+      nonnegative(wt + ".height", w.height);
+      break;
+    case Shape::ring:
+      nonnegative(wt + ".inner_radius", w.inner_radius);
+      nonnegative(wt + ".outer_radius", w.outer_radius);
+      if (w.inner_radius > w.outer_radius)
+        fail(wt + ".inner_radius", "must be <= outer_radius (" + format_number(w.outer_radius) +
+                                       "), got " + format_number(w.inner_radius));
+      break;
+    case Shape::custom:
+      nonnegative(wt + ".inertia", w.inertia);
+      if (w.mass == 0.0 && w.inertia != 0.0)
+        fail(wt + ".inertia", "must be 0 for a weight of mass 0, got " + format_number(w.inertia));
+      break;
+    default:
+      break;
+  }
+}
 
 /// Throws InvalidArgument naming the first non-physical field of d (MODEL.md §7).
 inline void validate(const Description& d) {
@@ -195,30 +254,15 @@ inline void validate(const Description& d) {
     if (l.inertia) nonnegative(at + ".inertia", *l.inertia);
     nonnegative(at + ".damping", l.damping);
     const WeightSpec& w = l.weight;
-    if (w.shape == Shape::none) continue;
-    const std::string wt = at + ".weight";
-    nonnegative(wt + ".mass", w.mass);
-    if (w.position) nonnegative(wt + ".position", *w.position);
-    switch (w.shape) {
-      case Shape::sphere: nonnegative(wt + ".radius", w.radius); break;
-      case Shape::cylinder:
-        nonnegative(wt + ".radius", w.radius);
-        nonnegative(wt + ".height", w.height);
-        break;
-      case Shape::ring:
-        nonnegative(wt + ".inner_radius", w.inner_radius);
-        nonnegative(wt + ".outer_radius", w.outer_radius);
-        if (w.inner_radius > w.outer_radius)
-          fail(wt + ".inner_radius", "must be <= outer_radius (" + format_number(w.outer_radius) +
-                                         "), got " + format_number(w.inner_radius));
-        break;
-      case Shape::custom:
-        nonnegative(wt + ".inertia", w.inertia);
-        if (w.mass == 0.0 && w.inertia != 0.0)
-          fail(wt + ".inertia", "must be 0 for a weight of mass 0, got " + format_number(w.inertia));
-        break;
-      default: break;
-    }
+    if (w.shape != Shape::none) validate_weight(at + ".weight", w);
+    const double c = l.com.value_or(0.5 * l.length),
+                 J = l.inertia.value_or(l.mass * l.length * l.length / 12.0);
+    const bool weighted = w.shape != Shape::none && w.mass > 0.0 &&
+                          (w.position.value_or(l.length) > 0.0 || weight_inertia(w) > 0.0);
+    if (J == 0.0 && c == 0.0 && !weighted)
+      fail(at,
+           "has no moment of inertia about its pivot (com 0 and inertia 0): its angle has no "
+           "dynamics");
   }
 }
 
