@@ -420,3 +420,124 @@ TEST_CASE("json: load_model names the file") {
   CHECK(error(path) == path + ": cannot open");
   CHECK(error(dir.string()) == dir.string() + ": cannot open (is a directory)");
 }
+
+namespace {
+
+Description example(const char* name) {
+  return load_model(std::string(IPEND_SOURCE_DIR) + "/examples/models/" + name);
+}
+
+/// The numbers of a uniform-rod link, compared with MODEL.md / the published source.
+void check_rod(const LinkSpec& l, double mass, double length, double damping) {
+  CHECK(l.mass == mass);
+  CHECK(l.length == length);
+  CHECK(l.damping == damping);
+  CHECK(!l.com);
+  CHECK(!l.inertia);
+}
+
+}  // namespace
+
+TEST_CASE("json: every example model loads") {
+  int count = 0;
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::string(IPEND_SOURCE_DIR) + "/examples/models")) {
+    if (entry.path().extension() != ".json") continue;
+    INFO(entry.path().string());
+    CHECK_NOTHROW(Model<double>(load_model(entry.path().string())));
+    ++count;
+  }
+  CHECK(count >= 9);
+}
+
+TEST_CASE("json: the example models hold the numbers of their sources") {
+  // MODEL.md §9 single.
+  Description d = example("single.json");
+  CHECK(d.gravity == 9.81);
+  CHECK(d.frame.reference == Reference::top);
+  CHECK(d.frame.direction == Direction::cw);
+  CHECK(d.angles == Angles::absolute);
+  CHECK(d.friction == Friction::relative);
+  CHECK(!d.simplified);
+  CHECK(d.input == Input::force);
+  CHECK(d.cart.mass == 0.5);
+  CHECK(d.cart.damping == 0.5);
+  REQUIRE(d.links.size() == 1);
+  check_rod(d.links[0], 0.2, 0.5, 0.005);
+  CHECK(d.links[0].weight.shape == Shape::none);
+
+  // MODEL.md §9 double and its three weights on link 2.
+  for (const char* name :
+       {"double.json", "double_sphere.json", "double_cylinder.json", "double_ring.json"}) {
+    INFO(name);
+    d = example(name);
+    CHECK(d.gravity == 9.81);
+    CHECK(d.cart.mass == 1.5);
+    CHECK(d.cart.damping == 0.5);
+    REQUIRE(d.links.size() == 2);
+    check_rod(d.links[0], 0.5, 0.5, 0.05);
+    check_rod(d.links[1], 0.75, 0.75, 0.05);
+    CHECK(d.links[0].weight.shape == Shape::none);
+    const WeightSpec& w = d.links[1].weight;
+    CHECK(!w.position);
+    if (std::string(name) == "double.json") {
+      CHECK(w.shape == Shape::none);
+      continue;
+    }
+    CHECK(w.mass == 0.25);
+    if (std::string(name) == "double_sphere.json") {
+      CHECK(w.shape == Shape::sphere);
+      CHECK(w.radius == 0.05);
+      CHECK(weight_inertia(w) == doctest::Approx(0.4 * 0.25 * 0.05 * 0.05).epsilon(1e-15));
+    } else if (std::string(name) == "double_cylinder.json") {
+      CHECK(w.shape == Shape::cylinder);
+      CHECK(w.radius == 0.05);
+      CHECK(w.height == 0.1);
+      CHECK(w.axis == Axis::normal);
+      CHECK(weight_inertia(w) == doctest::Approx(0.5 * 0.25 * 0.05 * 0.05).epsilon(1e-15));
+    } else {
+      CHECK(w.shape == Shape::ring);
+      CHECK(w.inner_radius == 0.04);
+      CHECK(w.outer_radius == 0.06);
+      CHECK(weight_inertia(w) ==
+            doctest::Approx(0.5 * 0.25 * (0.04 * 0.04 + 0.06 * 0.06)).epsilon(1e-15));
+    }
+  }
+
+  // MODEL.md §8: Bogdanov's set, no friction; the same description as tests/support.hpp's.
+  d = example("bogdanov.json");
+  CHECK(d.cart.mass == 1.5);
+  CHECK(d.cart.damping == 0.0);
+  REQUIRE(d.links.size() == 2);
+  check_rod(d.links[0], 0.5, 0.5, 0.0);
+  check_rod(d.links[1], 0.75, 0.75, 0.0);
+  CHECK(same(d, bogdanov()));
+
+  // Gymnasium CartPole: masscart 1.0, masspole 0.1, length 0.5 (half the pole), gravity 9.8.
+  d = example("cartpole_gymnasium.json");
+  CHECK(d.gravity == 9.8);
+  CHECK(d.cart.mass == 1.0);
+  CHECK(d.cart.damping == 0.0);
+  REQUIRE(d.links.size() == 1);
+  check_rod(d.links[0], 0.1, 2 * 0.5, 0.0);
+
+  // Quanser IP02 (config_ip02.m, load WEIGHT) with the long pendulum (SIP manual, Table 6).
+  d = example("quanser_ip02.json");
+  CHECK(d.frame.reference == Reference::top);
+  CHECK(d.frame.direction == Direction::ccw);
+  CHECK(d.cart.mass == doctest::Approx(0.57 + 0.37).epsilon(1e-15));
+  CHECK(d.cart.damping == 5.4);
+  REQUIRE(d.links.size() == 1);
+  CHECK(d.links[0].mass == 0.230);
+  CHECK(d.links[0].length == 0.6413);
+  CHECK(*d.links[0].com == 0.3302);
+  CHECK(*d.links[0].inertia == 7.88e-3);
+  CHECK(d.links[0].damping == 0.0024);
+  // The published inertia is that of a uniform rod of the full length, to 3 digits.
+  CHECK(*d.links[0].inertia == doctest::Approx(0.230 * 0.6413 * 0.6413 / 12).epsilon(1e-3));
+
+  d = example("chain10.json");
+  CHECK(d.cart.mass == 1.0);
+  REQUIRE(d.links.size() == 10);
+  for (const LinkSpec& l : d.links) check_rod(l, 0.1, 0.1, 0.001);
+}
