@@ -15,6 +15,7 @@ TEST_CASE("cli: skipped") {
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -22,6 +23,7 @@ TEST_CASE("cli: skipped") {
 #include <iterator>
 #include <sstream>
 #include <string>
+#include <utility>
 
 using namespace ipend;
 using namespace ipend::test;

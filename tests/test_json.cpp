@@ -348,7 +348,11 @@ TEST_CASE("json: invalid JSON text gives line and column") {
   CHECK(error_of_text(R"({"cart": {"mass": 1}, "links": [{"mass": 1, "length": 1},
                      {"mass": 1, "length": 1, "weight": {"shape": "point", "mass": 1, "mass": 2}}]})") ==
         "links[1].weight.mass: duplicate field");
-  CHECK(error_of_text("{\"a\u0001b\": 1}").find('\x01') == std::string::npos);
+  // Control characters in names are escaped: every message stays on one line.
+  CHECK(error_of_text(R"({"a\u0001b\nc": 1})") == "a\\u0001b\\u000ac: unknown field");
+  CHECK(error_of_text(R"({"cart": {"mass": 1}, "links": [{"mass": 1, "length": 1}],
+                          "angles": "x\ny"})") ==
+        "angles: unknown value 'x\\u000ay' (expected one of absolute, relative)");
   // Huge integers are numbers too.
   CHECK(parse_model(parse_json(R"({"cart": {"mass": 18446744073709551615},
                                    "links": [{"mass": 1, "length": 1}]})"))
