@@ -281,6 +281,9 @@ TEST_CASE("cli: eval --help exits 0 and documents the options") {
   for (const char* word :
        {"Usage", "--q", "--v", "--force", "--states", "default all 0", "acceleration"})
     CHECK_MESSAGE(r.out.find(word) != std::string::npos, word);
+  const Result top = ipend_cli("--help");
+  CHECK(top.code == 0);
+  CHECK(top.out.find("eval") != std::string::npos);
 }
 
 #endif

@@ -359,6 +359,30 @@ TEST_CASE("json: invalid JSON text gives line and column") {
             .cart.mass == 18446744073709551615.0);
 }
 
+TEST_CASE("json: line and column agree with nlohmann's own position for syntax errors") {
+  // nlohmann 3.11 counts lines and columns itself in json::parse's message; ours comes from the
+  // byte offset. They must agree (columns in bytes), including after blank lines and at the end.
+  for (const std::string& text :
+       {std::string("{\n  \"cart\": x}"), std::string("\n\n\n   ]"), std::string("{\"a\": 1,\n\n}"),
+        std::string("{\"a\": [1, 2,\n  3 4]}"), std::string("{\"a\": \"\u00e9\u00e9\" x}"),
+        std::string("{\n\"a\": 1\n"), std::string("[1,\r\n2,,3]")}) {
+    INFO(text);
+    std::string theirs;
+    try {
+      const json parsed = json::parse(text);
+      FAIL("parsed: " << parsed.dump());
+    } catch (const json::parse_error& e) {
+      const std::string w = e.what();
+      const std::size_t at = w.find(" at line ");
+      REQUIRE(at != std::string::npos);
+      theirs = w.substr(at + 4, w.find(':', at) - at - 4);  // "line L, column C"
+    }
+    const std::string ours = error_of_text(text);
+    REQUIRE(ours.rfind("invalid JSON at ", 0) == 0);
+    CHECK(ours.substr(16, theirs.size()) == theirs);
+  }
+}
+
 TEST_CASE("json: round trip parse_model(to_json(d)) == d") {
   std::vector<Description> all = {bogdanov(), chain(7, 3)};
   Description d = bogdanov();
