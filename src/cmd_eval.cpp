@@ -1,6 +1,5 @@
 // SPDX-License-Identifier: MIT
 // `ipend eval`: M(q), h(q, v), q̈ = M⁻¹(Q − h), T and V of a model file at one state or many.
-#include <Eigen/Cholesky>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
@@ -151,13 +150,6 @@ Json evaluate(const ipend::Model<double>& model, ipend::Data<double>& data, cons
   const double T = ipend::kinetic_energy(model, data, s.q, s.v);
   const double V = ipend::potential_energy(model, data, s.q);
   require_finite(M, "M");
-  // M is positive definite iff its link block is (the cart mass is > 0); a validated model can
-  // still have a link with no inertia about its pivot (com 0, inertia 0), and then qdd is garbage.
-  const int n = model.links();
-  if (Eigen::LLT<Eigen::MatrixXd>(M.bottomRightCorner(n, n)).info() != Eigen::Success)
-    throw UsageError(
-        "M(q) is singular: some link has no moment of inertia about its pivot (com 0 and "
-        "inertia 0), so qdd is undefined");
   require_finite(h, "h");
   require_finite(qdd, "qdd");
   require_finite(Eigen::Vector2d(T, V), "energy");

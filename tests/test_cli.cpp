@@ -254,10 +254,10 @@ TEST_CASE("cli: eval on bad input exits 2 with one line on stderr") {
   const std::string broken =
       write_temp("broken.json", "{\"cart\": {\"mass\": 1.5},\n  \"links\": [}");
   check_error(quote(broken) + " --q 0,0,0", broken + ": invalid JSON at line 2, column 13: ");
-  // Valid for validate(), but a point mass on the pivot gives a singular M: no garbage qdd.
+  // A point mass on the pivot would make M singular: the model is rejected, naming the link.
   const std::string singular = write_temp("singular.json", R"({"cart": {"mass": 1},
     "links": [{"mass": 1, "length": 1, "com": 0, "inertia": 0}]})");
-  check_error(quote(singular) + " --q 0,0.1", "M(q) is singular");
+  check_error(quote(singular) + " --q 0,0.1", "links[0]: has no moment of inertia about its pivot");
   const std::string states = write_temp("states.json", R"([{"q": [0, 0, 0]}, {"q": [0, 0]}])");
   check_error(m + " --states " + quote(states),
               states + ": states[1].q: expected 3 numbers (x and 2 angles), got 2");
