@@ -12,6 +12,9 @@ if(TARGET ipend_cli)
   target_compile_definitions(ipend_tests PRIVATE IPEND_CLI="$<TARGET_FILE:ipend_cli>")
   add_dependencies(ipend_tests ipend_cli)
 endif()
+# Eigen (with autodiff), doctest and nlohmann/json are parsed once for all test sources.
+target_precompile_headers(ipend_tests PRIVATE <Eigen/Dense> <unsupported/Eigen/AutoDiff> <doctest/doctest.h>
+                                              <nlohmann/json.hpp>)
 doctest_discover_tests(ipend_tests)
 
 # Allocation checks need EIGEN_RUNTIME_NO_MALLOC before Eigen is included: a separate executable.
