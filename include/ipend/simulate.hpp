@@ -1,0 +1,539 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+/// Simulation of a Model with Boost.Odeint: ż = f(z, t), z = (q, v), f = (v, q̈(q, v, u(t, z))),
+/// sampled at a fixed rate through dense output. The only ipend header that needs Boost.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <ostream>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+#include <boost/numeric/odeint/stepper/bulirsch_stoer_dense_out.hpp>
+#include <boost/numeric/odeint/stepper/generation.hpp>
+#include <boost/numeric/odeint/stepper/runge_kutta4.hpp>
+#include <boost/numeric/odeint/stepper/runge_kutta_dopri5.hpp>
+
+#include "check.hpp"
+#include "forward_dynamics.hpp"
+#include "kinematics.hpp"
+#include "model.hpp"
+
+namespace ipend {
+
+/// A simulation that cannot go on: the state or the input became non-finite, the step size
+/// underflowed, or the step budget ran out. what() says which and at what time.
+class SimulationError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// The state z = (q, v) as the input and the observers see it (no copy, no allocation).
+using StateRef = Eigen::Ref<const Eigen::VectorXd>;
+
+/// The model's input u(t, z): the cart force F [N], or the cart acceleration ẍ [m/s²] for
+/// `input: acceleration` models. `breakpoints` are the times where u jumps or kinks: the
+/// integrator stops exactly there and restarts, so a discontinuity costs no accuracy.
+class InputSignal {
+ public:
+  using Function = std::function<double(double t, const StateRef& z)>;
+
+  /// u = 0.
+  InputSignal() : f_([](double, const StateRef&) { return 0.0; }) {}
+  /// State feedback u = f(t, z) (closed loop); give the times where f jumps, if any.
+  InputSignal(Function f, std::vector<double> breakpoints = {})
+      : f_(std::move(f)), breakpoints_(std::move(breakpoints)) {
+    if (!f_) throw InvalidArgument("input: the feedback function is empty");
+    std::sort(breakpoints_.begin(), breakpoints_.end());
+    for (double b : breakpoints_) detail::require_finite("input.breakpoints", b);
+  }
+
+  static InputSignal zero() { return InputSignal(); }
+  /// u = A for t_start ≤ t < t_end, else 0 (the paper's push: pulse(0.2, 0, 0.1)).
+  static InputSignal pulse(double amplitude, double t_start, double t_end) {
+    detail::require_finite("pulse.amplitude", amplitude);
+    detail::require_finite("pulse.t_start", t_start);
+    detail::require_finite("pulse.t_end", t_end);
+    if (!(t_end > t_start))
+      detail::fail("pulse.t_end", "must be > t_start (" + format_number(t_start) + "), got " +
+                                      format_number(t_end));
+    return InputSignal(
+        [=](double t, const StateRef&) { return t >= t_start && t < t_end ? amplitude : 0.0; },
+        {t_start, t_end});
+  }
+  /// u = A for t ≥ t0, else 0.
+  static InputSignal step(double amplitude, double t0) {
+    detail::require_finite("step.amplitude", amplitude);
+    detail::require_finite("step.t0", t0);
+    return InputSignal([=](double t, const StateRef&) { return t >= t0 ? amplitude : 0.0; }, {t0});
+  }
+  /// u = A sin(2π f t + phase).
+  static InputSignal sine(double amplitude, double freq_hz, double phase = 0.0) {
+    detail::require_finite("sine.amplitude", amplitude);
+    detail::require_finite("sine.freq_hz", freq_hz);
+    detail::require_finite("sine.phase", phase);
+    return InputSignal([=](double t, const StateRef&) {
+      return amplitude * std::sin(2.0 * EIGEN_PI * freq_hz * t + phase);
+    });
+  }
+  /// Piecewise-linear through (times[k], values[k]), times strictly increasing; held constant
+  /// before the first and after the last point.
+  static InputSignal table(std::vector<double> times, std::vector<double> values) {
+    if (times.empty()) detail::fail("table", "needs at least 1 point, got 0");
+    if (times.size() != values.size())
+      detail::fail("table", "needs as many values as times, got " + std::to_string(values.size()) +
+                                " values for " + std::to_string(times.size()) + " times");
+    for (std::size_t k = 0; k < times.size(); ++k) {
+      detail::require_finite(("table.times[" + std::to_string(k) + "]").c_str(), times[k]);
+      detail::require_finite(("table.values[" + std::to_string(k) + "]").c_str(), values[k]);
+      if (k > 0 && !(times[k] > times[k - 1]))
+        detail::fail("table.times[" + std::to_string(k) + "]",
+                     "must be > the previous time (" + format_number(times[k - 1]) + "), got " +
+                         format_number(times[k]));
+    }
+    auto t_ = std::make_shared<const std::vector<double>>(times);
+    auto u_ = std::make_shared<const std::vector<double>>(std::move(values));
+    return InputSignal(
+        [t_, u_](double t, const StateRef&) {
+          const std::vector<double>& ts = *t_;
+          const std::vector<double>& us = *u_;
+          if (t <= ts.front()) return us.front();
+          if (t >= ts.back()) return us.back();
+          const std::size_t k = static_cast<std::size_t>(
+              std::upper_bound(ts.begin(), ts.end(), t) - ts.begin());
+          const double w = (t - ts[k - 1]) / (ts[k] - ts[k - 1]);
+          return us[k - 1] + w * (us[k] - us[k - 1]);
+        },
+        std::move(times));
+  }
+  /// Any function of time u = f(t); give the times where f jumps, if any.
+  static InputSignal of_time(std::function<double(double)> f, std::vector<double> breakpoints = {}) {
+    if (!f) throw InvalidArgument("input: the function of time is empty");
+    return InputSignal([f = std::move(f)](double t, const StateRef&) { return f(t); },
+                       std::move(breakpoints));
+  }
+
+  double operator()(double t, const StateRef& z) const { return f_(t, z); }
+  /// Sorted times where u may jump or kink.
+  const std::vector<double>& breakpoints() const { return breakpoints_; }
+
+ private:
+  Function f_;
+  std::vector<double> breakpoints_;
+};
+
+/// The integration method (docs/SIMULATION.md: which to use when).
+enum class Stepper {
+  dopri5,         ///< Dormand–Prince 5(4), adaptive, dense output; the default
+  rk4,            ///< classic Runge–Kutta 4, fixed step `SimulationOptions::step`
+  bulirsch_stoer  ///< Bulirsch–Stoer extrapolation, adaptive, dense output; long, tight runs
+};
+
+inline const char* to_string(Stepper s) {
+  switch (s) {
+    case Stepper::dopri5: return "dopri5";
+    case Stepper::rk4: return "rk4";
+    case Stepper::bulirsch_stoer: return "bulirsch_stoer";
+  }
+  return "?";
+}
+inline Stepper parse_stepper(const std::string& text, const std::string& field = "stepper") {
+  static constexpr Stepper all[] = {Stepper::dopri5, Stepper::rk4, Stepper::bulirsch_stoer};
+  return detail::parse_enum(field, text, all);
+}
+
+/// One output sample, at t = t0 + k·dt (and at t_end).
+struct Sample {
+  double t;
+  const Eigen::VectorXd& z;  ///< (q, v), angles in the model's frame
+  double force;              ///< cart force F [N] (for acceleration input: the F that gives ẍ = u)
+  double kinetic;            ///< T [J], the whole system
+  double potential;          ///< V [J], zero at the pivot height
+};
+
+struct SimulationOptions {
+  double t0 = 0.0;
+  double t_end = 10.0;  ///< horizon [s]
+  double dt = 0.01;     ///< output sample interval [s]
+  Stepper stepper = Stepper::dopri5;
+  double rtol = 1e-8;   ///< relative tolerance (dopri5, bulirsch_stoer)
+  double atol = 1e-10;  ///< absolute tolerance (dopri5, bulirsch_stoer)
+  double step = 1e-3;   ///< rk4: largest step [s] (shortened to fit samples and breakpoints)
+  double initial_step = 1e-4;          ///< adaptive steppers: first trial step [s]
+  std::size_t max_steps = 100000000;   ///< internal steps before SimulationError
+  /// Stop early when this returns true at a sample (e.g. |x| beyond the rail); that sample is
+  /// still observed.
+  std::function<bool(double t, const StateRef& z)> stop;
+  /// Called after every internal step with the time reached (progress reports).
+  std::function<void(double t)> on_step;
+};
+
+/// What a run did.
+struct SimulationResult {
+  double t_final = 0.0;      ///< time of the last sample
+  Eigen::VectorXd z_final;   ///< state at t_final
+  bool stopped = false;      ///< true when options.stop ended the run before t_end
+  std::size_t samples = 0;   ///< samples observed
+  std::size_t steps = 0;     ///< internal steps taken
+  std::size_t evaluations = 0;  ///< right-hand-side evaluations
+};
+
+/// The right-hand side ż = f(z, t) = (v, q̈) as Odeint calls it. Owns its Data workspace and does
+/// not allocate per call. Inside a segment [t_lo, t_hi) ending at a breakpoint, the input is
+/// evaluated at min(t, t_hi⁻): the left limit, so a jump at t_hi is not felt early.
+template <int N = Eigen::Dynamic>
+class OdeSystem {
+ public:
+  using State = std::vector<double>;
+
+  OdeSystem(const Model<double, N>& model, const InputSignal& input)
+      : model_(model), data_(model), input_(input), nv_(model.nv()) {}
+
+  void operator()(const State& z, State& dz, double t) {
+    ++evaluations_;
+    const Eigen::Map<const Eigen::VectorXd> zz(z.data(), 2 * nv_);
+    for (Eigen::Index i = 0; i < zz.size(); ++i)
+      if (!std::isfinite(zz(i)))
+        throw SimulationError("simulate: the state became non-finite near t = " +
+                              format_number(t) + " (z[" + std::to_string(i) +
+                              "] = " + format_number(zz(i)) +
+                              "); the motion diverged: tighten tolerances or check the model");
+    const double tu = t < t_hi_ ? t : t_left_;
+    const double u = input_(tu, zz);
+    if (!std::isfinite(u))
+      throw SimulationError("simulate: the input is not finite: u(t = " + format_number(tu) +
+                            ") = " + format_number(u));
+    const typename Data<double, N>::VectorV& qdd =
+        forward_dynamics(model_, data_, zz.head(nv_), zz.tail(nv_), u);
+    for (int i = 0; i < nv_; ++i) {
+      dz[static_cast<std::size_t>(i)] = z[static_cast<std::size_t>(nv_ + i)];
+      dz[static_cast<std::size_t>(nv_ + i)] = qdd(i);
+    }
+  }
+
+  /// The input is held at its left limit from t_hi on (t_hi = +inf: no clamp).
+  void set_segment_end(double t_hi) {
+    t_hi_ = t_hi;
+    t_left_ = std::nextafter(t_hi, -std::numeric_limits<double>::infinity());
+  }
+  std::size_t evaluations() const { return evaluations_; }
+  Data<double, N>& data() { return data_; }
+
+ private:
+  const Model<double, N>& model_;
+  Data<double, N> data_;
+  const InputSignal& input_;
+  int nv_;
+  double t_hi_ = std::numeric_limits<double>::infinity();
+  double t_left_ = std::numeric_limits<double>::infinity();
+  std::size_t evaluations_ = 0;
+};
+
+namespace detail {
+
+inline void check_options(const SimulationOptions& o) {
+  require_finite("t0", o.t0);
+  require_finite("t_end", o.t_end);
+  if (!(o.t_end > o.t0))
+    fail("t_end", "must be > t0 (" + format_number(o.t0) + "), got " + format_number(o.t_end));
+  require(std::isfinite(o.dt) && o.dt > 0.0, "dt", "> 0", o.dt);
+  if (o.stepper == Stepper::rk4) {
+    require(std::isfinite(o.step) && o.step > 0.0, "step", "> 0", o.step);
+  } else {
+    require(std::isfinite(o.rtol) && o.rtol >= 0.0, "rtol", ">= 0", o.rtol);
+    require(std::isfinite(o.atol) && o.atol >= 0.0, "atol", ">= 0", o.atol);
+    if (o.rtol == 0.0 && o.atol == 0.0) fail("atol", "rtol and atol cannot both be 0");
+    require(std::isfinite(o.initial_step) && o.initial_step > 0.0, "initial_step", "> 0",
+            o.initial_step);
+  }
+  if (o.max_steps == 0) fail("max_steps", "must be > 0, got 0");
+}
+
+/// Runs the sampling, segmenting and checking common to every stepper. `advance(b)` moves the
+/// integrator's time towards b (never past it) and returns the time reached; `state_at(t)`
+/// gives the state at a time within the last step; `restart(t, z)` starts a new segment.
+template <int N>
+class Driver {
+ public:
+  using State = std::vector<double>;
+
+  Driver(const Model<double, N>& model, const InputSignal& input, const SimulationOptions& o,
+         const std::function<void(const Sample&)>& observer)
+      : model_(model), input_(input), o_(o), observer_(observer), sys_(model, input),
+        data_(model), zs_(2 * model.nv()), zv_(2 * model.nv()), nv_(model.nv()) {
+    // Sample k at t0 + k dt; the last one at t_end (kept when t_end is off the grid).
+    const double count = std::floor((o.t_end - o.t0) / o.dt * (1.0 + 1e-12));
+    last_k_ = static_cast<std::size_t>(count);
+    if (o.t0 + static_cast<double>(last_k_) * o.dt < o.t_end - 1e-12 * std::max(1.0, std::abs(o.t_end)))
+      ++last_k_;
+  }
+
+  OdeSystem<N>& system() { return sys_; }
+  SimulationResult& result() { return result_; }
+
+  double sample_time(std::size_t k) const {
+    return k >= last_k_ ? o_.t_end : std::min(o_.t_end, o_.t0 + static_cast<double>(k) * o_.dt);
+  }
+  bool done() const { return finished_; }
+  /// Next sample time (t_end once all are taken).
+  double next_sample() const { return sample_time(k_); }
+
+  /// Segment ends: breakpoints strictly inside (t0, t_end), then t_end.
+  std::vector<double> segment_ends() const {
+    std::vector<double> ends;
+    for (double b : input_.breakpoints())
+      if (b > o_.t0 && b < o_.t_end && (ends.empty() || b > ends.back())) ends.push_back(b);
+    ends.push_back(o_.t_end);
+    return ends;
+  }
+
+  /// Emits every pending sample with time ≤ t, the state coming from state_at(ts, zs_).
+  template <typename StateAt>
+  void emit_until(double t, StateAt&& state_at) {
+    while (!finished_ && sample_time(k_) <= t) {
+      const double ts = sample_time(k_);
+      state_at(ts, zs_);
+      emit(ts);
+    }
+  }
+
+  void count_step(double t, const State& z) {
+    ++result_.steps;
+    for (double x : z)
+      if (!std::isfinite(x))
+        throw SimulationError("simulate: the state became non-finite at t = " + format_number(t) +
+                              "; the motion diverged: tighten tolerances or check the model");
+    if (result_.steps > o_.max_steps)
+      throw SimulationError("simulate: no progress: " + std::to_string(o_.max_steps) +
+                            " steps reached at t = " + format_number(t) + " of t_end = " +
+                            format_number(o_.t_end) + " (raise max_steps or loosen tolerances)");
+    if (o_.on_step) o_.on_step(t);
+  }
+
+  void check_step_size(double t, double dt) const {
+    if (!(dt > 64.0 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(t))))
+      throw SimulationError("simulate: the step size underflowed (dt = " + format_number(dt) +
+                            ") at t = " + format_number(t) +
+                            ": the stepper cannot make progress (stiff or singular motion?)");
+  }
+
+  void finish() {
+    result_.evaluations = sys_.evaluations();
+    finished_ = true;
+  }
+
+ private:
+  void emit(double ts) {
+    zv_ = Eigen::Map<const Eigen::VectorXd>(zs_.data(), 2 * nv_);
+    const Eigen::VectorXd& zv = zv_;
+    const double u = input_(ts, zv);
+    forward_dynamics(model_, data_, zv.head(nv_), zv.tail(nv_), u);
+    const double T = kinetic_energy(model_, data_, zv.head(nv_), zv.tail(nv_));
+    const double V = potential_energy(model_, data_, zv.head(nv_));
+    if (observer_) observer_(Sample{ts, zv, data_.force, T, V});
+    ++result_.samples;
+    result_.t_final = ts;
+    result_.z_final = zv;
+    ++k_;
+    if (k_ > last_k_) {
+      finish();
+    } else if (o_.stop && o_.stop(ts, zv)) {
+      result_.stopped = true;
+      finish();
+    }
+  }
+
+  const Model<double, N>& model_;
+  const InputSignal& input_;
+  const SimulationOptions& o_;
+  const std::function<void(const Sample&)>& observer_;
+  OdeSystem<N> sys_;
+  Data<double, N> data_;
+  State zs_;
+  Eigen::VectorXd zv_;
+  int nv_;
+  std::size_t k_ = 0, last_k_ = 0;
+  bool finished_ = false;
+  SimulationResult result_;
+};
+
+/// Adaptive dense-output steppers (dopri5, Bulirsch–Stoer): step freely inside a segment, never
+/// across its end; samples come from the stepper's interpolant (calc_state).
+template <int N, typename Dense>
+void run_dense(Driver<N>& drv, Dense& stepper, std::vector<double> z, const SimulationOptions& o) {
+  OdeSystem<N>& sys = drv.system();
+  double a = o.t0;
+  const std::vector<double> ends = drv.segment_ends();
+  for (std::size_t s = 0; s < ends.size() && !drv.done(); ++s) {
+    const double b = ends[s];
+    const double eps = 1e-13 * std::max(1.0, std::abs(b));
+    sys.set_segment_end(s + 1 < ends.size() ? b : std::numeric_limits<double>::infinity());
+    stepper.initialize(z, a, std::min(o.initial_step, b - a));
+    drv.emit_until(a, [&](double, std::vector<double>& out) { out = stepper.current_state(); });
+    while (!drv.done() && stepper.current_time() < b - eps) {
+      const double t = stepper.current_time();
+      if (t + stepper.current_time_step() > b)
+        stepper.initialize(stepper.current_state(), t, b - t);
+      drv.check_step_size(t, stepper.current_time_step());
+      try {
+        stepper.do_step(std::ref(sys));
+      } catch (const boost::numeric::odeint::odeint_error& e) {
+        throw SimulationError("simulate: the stepper cannot make progress at t = " +
+                              format_number(t) + ": " + e.what());
+      }
+      const double t1 = stepper.current_time();
+      drv.count_step(t1, stepper.current_state());
+      drv.emit_until(std::min(t1, b - eps), [&](double ts, std::vector<double>& out) {
+        stepper.calc_state(ts, out);
+      });
+    }
+    z = stepper.current_state();
+    a = b;
+    // A sample at (or within rounding of) b takes the state at the segment's end.
+    drv.emit_until(b, [&](double, std::vector<double>& out) { out = z; });
+  }
+}
+
+/// Fixed-step rk4: equal steps ≤ o.step between consecutive sample times and breakpoints, so
+/// samples fall on step ends (no interpolation).
+template <int N>
+void run_rk4(Driver<N>& drv, std::vector<double> z, const SimulationOptions& o) {
+  boost::numeric::odeint::runge_kutta4<std::vector<double>> stepper;
+  OdeSystem<N>& sys = drv.system();
+  const std::vector<double> ends = drv.segment_ends();
+  double a = o.t0;
+  drv.emit_until(a, [&](double, std::vector<double>& out) { out = z; });
+  for (std::size_t s = 0; s < ends.size() && !drv.done(); ++s) {
+    const double b = ends[s];
+    sys.set_segment_end(s + 1 < ends.size() ? b : std::numeric_limits<double>::infinity());
+    while (!drv.done() && a < b) {
+      const double stop = std::min(b, drv.next_sample());
+      const long m = std::max(1L, std::lround(std::ceil((stop - a) / o.step * (1.0 - 1e-12))));
+      const double h = (stop - a) / static_cast<double>(m);
+      for (long k = 0; k < m; ++k) {
+        const double t = a + static_cast<double>(k) * h;
+        stepper.do_step(std::ref(sys), z, t, h);
+        drv.count_step(t + h, z);
+      }
+      a = stop;
+      drv.emit_until(a, [&](double, std::vector<double>& out) { out = z; });
+    }
+  }
+}
+
+}  // namespace detail
+
+/// Integrates the model from z0 = (q0, v0) under `input` and calls `observer` at every sample
+/// t0, t0 + dt, …, t_end (or until options.stop). Throws InvalidArgument for bad arguments and
+/// SimulationError when the run cannot go on (non-finite state or input, no progress).
+template <int N>
+SimulationResult simulate(const Model<double, N>& model, const Eigen::VectorXd& z0,
+                          const InputSignal& input, const SimulationOptions& options,
+                          const std::function<void(const Sample&)>& observer) {
+  detail::require_vector("z0", z0, 2 * model.nv());
+  detail::check_options(options);
+  detail::Driver<N> drv(model, input, options, observer);
+  std::vector<double> z(z0.data(), z0.data() + z0.size());
+  namespace odeint = boost::numeric::odeint;
+  using State = std::vector<double>;
+  switch (options.stepper) {
+    case Stepper::dopri5: {
+      auto stepper = odeint::make_dense_output(options.atol, options.rtol,
+                                               odeint::runge_kutta_dopri5<State>());
+      detail::run_dense(drv, stepper, std::move(z), options);
+      break;
+    }
+    case Stepper::bulirsch_stoer: {
+      // Error control on the interpolant too: samples are as accurate as the steps.
+      odeint::bulirsch_stoer_dense_out<State> stepper(options.atol, options.rtol, 1.0, 1.0, 0.0,
+                                                      true);
+      detail::run_dense(drv, stepper, std::move(z), options);
+      break;
+    }
+    case Stepper::rk4: detail::run_rk4(drv, std::move(z), options); break;
+  }
+  drv.finish();
+  return drv.result();
+}
+
+/// Every sample of a run in memory: times, states (one column per sample), force and energies.
+struct Trajectory {
+  std::vector<double> t, force, kinetic, potential;
+  std::vector<Eigen::VectorXd> z;
+  SimulationResult result;
+
+  std::size_t size() const { return t.size(); }
+  double energy(std::size_t k) const { return kinetic[k] + potential[k]; }
+  /// max_k |E_k − E_0| / |E_0|, E = T + V (the drift figure of a frictionless, unforced run).
+  double max_relative_energy_drift() const {
+    double worst = 0.0;
+    for (std::size_t k = 0; k < size(); ++k)
+      worst = std::max(worst, std::abs(energy(k) - energy(0)) / std::abs(energy(0)));
+    return worst;
+  }
+};
+
+/// simulate() into a Trajectory.
+template <int N>
+Trajectory simulate(const Model<double, N>& model, const Eigen::VectorXd& z0,
+                    const InputSignal& input, const SimulationOptions& options) {
+  Trajectory tr;
+  tr.result = simulate(model, z0, input, options, [&tr](const Sample& s) {
+    tr.t.push_back(s.t);
+    tr.z.push_back(s.z);
+    tr.force.push_back(s.force);
+    tr.kinetic.push_back(s.kinetic);
+    tr.potential.push_back(s.potential);
+  });
+  return tr;
+}
+
+/// The CSV column names: t,x,theta1,…,thetaN,x_dot,theta1_dot,…,thetaN_dot,force,kinetic,potential.
+inline std::vector<std::string> csv_columns(int links) {
+  std::vector<std::string> c{"t", "x"};
+  for (int i = 1; i <= links; ++i) c.push_back("theta" + std::to_string(i));
+  c.push_back("x_dot");
+  for (int i = 1; i <= links; ++i) c.push_back("theta" + std::to_string(i) + "_dot");
+  for (const char* s : {"force", "kinetic", "potential"}) c.push_back(s);
+  return c;
+}
+
+/// Observer writing one CSV row per sample (shortest round-trip numbers), header row first.
+class CsvWriter {
+ public:
+  CsvWriter(std::ostream& out, int links) : out_(&out) {
+    const std::vector<std::string> c = csv_columns(links);
+    for (std::size_t i = 0; i < c.size(); ++i) *out_ << (i ? "," : "") << c[i];
+    *out_ << '\n';
+  }
+  void operator()(const Sample& s) const {
+    std::string line = format_number(s.t);
+    for (Eigen::Index i = 0; i < s.z.size(); ++i) (line += ',') += format_number(s.z(i));
+    for (double x : {s.force, s.kinetic, s.potential}) (line += ',') += format_number(x);
+    line += '\n';
+    *out_ << line;
+  }
+
+ private:
+  std::ostream* out_;
+};
+
+/// z = (q, v) from its two halves.
+inline Eigen::VectorXd state(const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
+  if (q.size() != v.size())
+    detail::fail("v", "expected " + std::to_string(q.size()) + " entries (as many as q), got " +
+                          std::to_string(v.size()));
+  Eigen::VectorXd z(q.size() + v.size());
+  z << q, v;
+  return z;
+}
+
+}  // namespace ipend
