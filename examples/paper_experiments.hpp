@@ -134,7 +134,7 @@ inline Trajectory run(const Figure& f, const Variant& v) {
 
 /// Runs every variant of f, writing <dir>/<id>_<variant>.csv; prints files and wall times.
 /// Returns the wall time of the whole figure in seconds.
-inline double write_figure(const Figure& f, const std::string& dir) {
+inline double write_figure(const Figure& f, const std::string& dir, std::ostream& log = std::cout) {
   const auto start = std::chrono::steady_clock::now();
   for (const Variant& v : f.variants) {
     const std::string path = dir + "/" + f.id + "_" + v.name + ".csv";
@@ -149,12 +149,12 @@ inline double write_figure(const Figure& f, const std::string& dir) {
     if (!out) throw std::runtime_error("cannot write " + path);
     const double ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    std::cout << f.id << " " << v.name << ": " << path << " (" << r.samples << " samples, "
+    log << f.id << " " << v.name << ": " << path << " (" << r.samples << " samples, "
               << r.steps << " steps, " << ms << " ms)\n";
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::cout << f.id << ": " << f.title << ", " << f.variants.size() << " variants in " << seconds
+  log << f.id << ": " << f.title << ", " << f.variants.size() << " variants in " << seconds
             << " s wall time\n";
   return seconds;
 }
