@@ -7,11 +7,10 @@
 #include <cmath>
 #include <fstream>
 #include <iostream>
-#include <string>
-#include <vector>
-
 #include <ipend/ipend.hpp>
 #include <ipend/simulate.hpp>
+#include <string>
+#include <vector>
 
 namespace ipend::paper {
 
@@ -72,7 +71,9 @@ inline Description double_pendulum(Shape shape = Shape::none) {
 inline Figure figure5() {
   Description simplified = single_pendulum();
   simplified.simplified = true;
-  return {"fig5", "single pendulum: complete vs simplified model", 20.0,
+  return {"fig5",
+          "single pendulum: complete vs simplified model",
+          20.0,
           {{"complete", single_pendulum()}, {"simplified", simplified}}};
 }
 inline Figure figure6() {
@@ -149,13 +150,13 @@ inline double write_figure(const Figure& f, const std::string& dir, std::ostream
     if (!out) throw std::runtime_error("cannot write " + path);
     const double ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    log << f.id << " " << v.name << ": " << path << " (" << r.samples << " samples, "
-              << r.steps << " steps, " << ms << " ms)\n";
+    log << f.id << " " << v.name << ": " << path << " (" << r.samples << " samples, " << r.steps
+        << " steps, " << ms << " ms)\n";
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   log << f.id << ": " << f.title << ", " << f.variants.size() << " variants in " << seconds
-            << " s wall time\n";
+      << " s wall time\n";
   return seconds;
 }
 

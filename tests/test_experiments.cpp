@@ -2,19 +2,18 @@
 // The paper's open-loop experiments (MODEL.md §9) checked against the physics the paper reports,
 // not against numbers of our own: settling at the downward equilibrium, the simplified model's
 // cart ignoring the links, weights changing the motion slightly, frames changing only numbers.
+#include <doctest/doctest.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <ipend/simulate.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <unistd.h>
-
-#include <doctest/doctest.h>
-#include <ipend/simulate.hpp>
 
 #include "../examples/paper_experiments.hpp"
 #include "support.hpp"
@@ -36,7 +35,8 @@ double energy_above_down(const Description& d, double E) {
   for (const LinkSpec& l : d.links) {
     const double c = l.com.value_or(0.5 * l.length);
     V -= l.mass * (depth + c);
-    if (l.weight.shape != Shape::none) V -= l.weight.mass * (depth + l.weight.position.value_or(l.length));
+    if (l.weight.shape != Shape::none)
+      V -= l.weight.mass * (depth + l.weight.position.value_or(l.length));
     depth += l.length;
   }
   return E - d.gravity * V;
@@ -50,15 +50,17 @@ void check_settles_down(const Description& d, const Trajectory& tr, double fract
   const std::size_t n = d.links.size();
   for (std::size_t k = 1; k < tr.size(); ++k)
     if (tr.t[k - 1] >= 0.1) REQUIRE(tr.energy(k) <= tr.energy(k - 1) + 1e-10);
-  const double e0 = energy_above_down(d, tr.energy(0)), e1 = energy_above_down(d, tr.energy(tr.size() - 1));
-  MESSAGE("energy above the downward equilibrium: " << e0 << " J at t = 0, " << e1 << " J at t = "
-                                                  << tr.t.back());
+  const double e0 = energy_above_down(d, tr.energy(0)),
+               e1 = energy_above_down(d, tr.energy(tr.size() - 1));
+  MESSAGE("energy above the downward equilibrium: " << e0 << " J at t = 0, " << e1
+                                                    << " J at t = " << tr.t.back());
   CHECK(e1 >= -1e-12);
   CHECK(e1 <= fraction * e0);
   double worst = 0;
   for (std::size_t k = 0; k < tr.size(); ++k)
     if (tr.t[k] >= tr.t.back() - 2.0)
-      for (std::size_t i = 1; i <= n; ++i) worst = std::max(worst, std::abs(wrap(tr.z[k](static_cast<Eigen::Index>(i)) - pi)));
+      for (std::size_t i = 1; i <= n; ++i)
+        worst = std::max(worst, std::abs(wrap(tr.z[k](static_cast<Eigen::Index>(i)) - pi)));
   MESSAGE("largest |angle - down| over the last 2 s: " << worst << " rad");
   CHECK(worst <= angle_tol);
 }
@@ -88,7 +90,8 @@ TEST_CASE("figure 5: the complete single pendulum falls and settles at the downw
   CHECK(std::abs(tr.z.back()(2)) < 0.01);
 }
 
-TEST_CASE("figure 5: in the simplified model the cart ignores the link and the link keeps its energy") {
+TEST_CASE(
+    "figure 5: in the simplified model the cart ignores the link and the link keeps its energy") {
   const paper::Figure f = paper::figure5();
   const Description& d = f.variants[1].model;
   REQUIRE(d.simplified);
@@ -118,7 +121,9 @@ TEST_CASE("figure 5: in the simplified model the cart ignores the link and the l
   CHECK(E.front() > 0.2 * 9.81 * 0.25);
 }
 
-TEST_CASE("figure 6: every weight variant settles down; weights differ from each other less than from none") {
+TEST_CASE(
+    "figure 6: every weight variant settles down; weights differ from each other less than from "
+    "none") {
   const paper::Figure f = paper::figure6();
   std::vector<Trajectory> runs;
   for (const paper::Variant& v : f.variants) {
@@ -180,9 +185,10 @@ TEST_CASE("figure 8: counting angles ccw mirrors them, x stays the same") {
   CHECK(dtheta < 1e-8);
 }
 
-TEST_CASE("experiments: the figure programs' CSV files, one per variant, with header and every sample") {
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("ipend_test_experiments_" + std::to_string(::getpid()));
+TEST_CASE(
+    "experiments: the figure programs' CSV files, one per variant, with header and every sample") {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("ipend_test_experiments_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const paper::Figure f = paper::figure5();
   std::ostringstream log;

@@ -2,13 +2,20 @@
 // The simulation API against closed forms: uniform motion, constant and pulsed force on the
 // simplified model, linear feedback, small oscillations, acceleration input, energy
 // conservation; plus sampling, stop conditions, errors and the CSV format.
+#include <doctest/doctest.h>
+#include <sys/wait.h>
+
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <ipend/simulate.hpp>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <doctest/doctest.h>
-#include <ipend/simulate.hpp>
 
 #include "support.hpp"
 
@@ -47,7 +54,8 @@ TEST_CASE("simulate: samples at t0 + k dt and at t_end, state z = (q, v)") {
     o.t_end = 0.605;
     const Trajectory tr = simulate(model, Eigen::VectorXd::Zero(4), InputSignal::zero(), o);
     REQUIRE(tr.size() == 12);
-    for (std::size_t k = 0; k < 11; ++k) CHECK(tr.t[k] == doctest::Approx(0.5 + 0.01 * k).epsilon(1e-14));
+    for (std::size_t k = 0; k < 11; ++k)
+      CHECK(tr.t[k] == doctest::Approx(0.5 + 0.01 * k).epsilon(1e-14));
     CHECK(tr.t.back() == 0.605);
     CHECK(tr.result.t_final == 0.605);
     CHECK_FALSE(tr.result.stopped);
@@ -94,7 +102,8 @@ TEST_CASE("simulate: simplified model under a pulse, x is the double integral of
   }
 }
 
-TEST_CASE("simulate: state feedback F = -k x - c x_dot on the simplified cart is a damped oscillator") {
+TEST_CASE(
+    "simulate: state feedback F = -k x - c x_dot on the simplified cart is a damped oscillator") {
   Description d = single_rod();
   d.simplified = true;
   const Model<double> model(d);
@@ -109,8 +118,8 @@ TEST_CASE("simulate: state feedback F = -k x - c x_dot on the simplified cart is
     const Trajectory tr = simulate(model, z0, feedback, options(s, 5.0, 0.05));
     for (std::size_t i = 0; i < tr.size(); ++i) {
       const double t = tr.t[i];
-      const double x = 0.1 * std::exp(-zeta * wn * t) *
-                       (std::cos(wd * t) + zeta * wn / wd * std::sin(wd * t));
+      const double x =
+          0.1 * std::exp(-zeta * wn * t) * (std::cos(wd * t) + zeta * wn / wd * std::sin(wd * t));
       CHECK(std::abs(tr.z[i](0) - x) < 1e-9);
       CHECK(tr.force[i] == doctest::Approx(-k * tr.z[i](0) - c * tr.z[i](2)).epsilon(1e-14));
     }
@@ -205,7 +214,8 @@ TEST_CASE("simulate: a piecewise-linear force table on the simplified model, x b
     const Trajectory tr = simulate(model, Eigen::VectorXd::Zero(4), ramp, options(s, 2.0, 0.25));
     for (std::size_t k = 0; k < tr.size(); ++k) {
       const double t = tr.t[k];
-      const double x = t <= 1 ? t * t * t / (6 * M) : (1.0 / 6 + 0.5 * (t - 1) + 0.5 * (t - 1) * (t - 1)) / M;
+      const double x =
+          t <= 1 ? t * t * t / (6 * M) : (1.0 / 6 + 0.5 * (t - 1) + 0.5 * (t - 1) * (t - 1)) / M;
       CHECK(std::abs(tr.z[k](0) - x) < 1e-12);
     }
   }
@@ -245,8 +255,9 @@ TEST_CASE("simulate: bad arguments name the option, a run that cannot go on thro
   o.stepper = Stepper::rk4;
   o.step = NAN;
   CHECK_THROWS_WITH_AS(run(o), doctest::Contains("step: must be > 0"), InvalidArgument);
-  CHECK_THROWS_WITH_AS(simulate(model, Eigen::VectorXd::Zero(3), InputSignal(), SimulationOptions{}),
-                       doctest::Contains("z0: expected 4 entries"), InvalidArgument);
+  CHECK_THROWS_WITH_AS(
+      simulate(model, Eigen::VectorXd::Zero(3), InputSignal(), SimulationOptions{}),
+      doctest::Contains("z0: expected 4 entries"), InvalidArgument);
   Eigen::VectorXd bad = z0;
   bad(2) = INFINITY;
   CHECK_THROWS_WITH_AS(simulate(model, bad, InputSignal(), SimulationOptions{}),
@@ -263,7 +274,8 @@ TEST_CASE("simulate: bad arguments name the option, a run that cannot go on thro
     // F = 1/(0.5 − t)² drives the cart to infinity at t = 0.5: a clear error, whichever check
     // sees it first (non-finite state, step-size underflow, step budget).
     o.max_steps = 200000;
-    const InputSignal blow_up([](double t, const StateRef&) { return 1.0 / ((0.5 - t) * (0.5 - t)); });
+    const InputSignal blow_up(
+        [](double t, const StateRef&) { return 1.0 / ((0.5 - t) * (0.5 - t)); });
     CHECK_THROWS_AS(run(o, blow_up), SimulationError);
     o.max_steps = 5;
     CHECK_THROWS_WITH_AS(run(o), doctest::Contains("no progress"), SimulationError);
@@ -320,7 +332,9 @@ TEST_CASE("simulate: energy and power balance of the complete model, any stepper
     double work = 0.0;
     for (std::size_t k = 1; k < tr.size(); ++k) {
       const double h = tr.t[k] - tr.t[k - 1];
-      auto p = [&](std::size_t j) { return tr.force[j] * tr.z[j](3) - 0.4 * tr.z[j](3) * tr.z[j](3); };
+      auto p = [&](std::size_t j) {
+        return tr.force[j] * tr.z[j](3) - 0.4 * tr.z[j](3) * tr.z[j](3);
+      };
       work += 0.5 * h * (p(k) + p(k - 1));
     }
     CHECK(std::abs(tr.energy(tr.size() - 1) - tr.energy(0) - work) < 1e-6);
@@ -337,12 +351,12 @@ TEST_CASE("simulate: energy drift of the frictionless, unforced double pendulum 
   o.atol = 1e-12;
   const Trajectory dopri5 = simulate(model, z0, InputSignal(), o);
   MESSAGE("dopri5 rtol = atol = 1e-12: max |dE|/E0 = " << dopri5.max_relative_energy_drift()
-                                                        << ", steps " << dopri5.result.steps);
+                                                       << ", steps " << dopri5.result.steps);
   CHECK(dopri5.max_relative_energy_drift() <= 1e-9);
   o.stepper = Stepper::bulirsch_stoer;
   const Trajectory bs = simulate(model, z0, InputSignal(), o);
   MESSAGE("bulirsch_stoer rtol = atol = 1e-12: max |dE|/E0 = " << bs.max_relative_energy_drift()
-                                                              << ", steps " << bs.result.steps);
+                                                               << ", steps " << bs.result.steps);
   CHECK(bs.max_relative_energy_drift() <= 1e-9);
   o.stepper = Stepper::rk4;
   o.step = 1e-3;
@@ -363,3 +377,63 @@ TEST_CASE("simulate: a compile-time link count gives the run-time model's trajec
   REQUIRE(a.size() == b.size());
   for (std::size_t k = 0; k < a.size(); ++k) IPEND_CHECK_CLOSE(a.z[k], b.z[k], 1e-12, 1e-10);
 }
+
+#ifdef IPEND_CLI
+namespace {
+/// Runs the CLI through the shell; returns its exit code, stdout in out, stderr in err.
+int run_cli(const std::string& args, std::string& out, std::string& err) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path();
+  const std::string tag = std::to_string(reinterpret_cast<std::uintptr_t>(&out));
+  const std::filesystem::path o = dir / ("ipend_cli_out_" + tag),
+                              e = dir / ("ipend_cli_err_" + tag);
+  const std::string cmd =
+      std::string("'") + IPEND_CLI + "' " + args + " >'" + o.string() + "' 2>'" + e.string() + "'";
+  const int status = std::system(cmd.c_str());
+  auto slurp = [](const std::filesystem::path& p) {
+    std::ifstream in(p);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  };
+  out = slurp(o);
+  err = slurp(e);
+  std::filesystem::remove(o);
+  std::filesystem::remove(e);
+  return WEXITSTATUS(status);
+}
+}  // namespace
+
+TEST_CASE("cli: ipend simulate writes the CSV to stdout; bad arguments give one line and exit 2") {
+  const std::filesystem::path model =
+      std::filesystem::temp_directory_path() / "ipend_cli_single.json";
+  {
+    std::ofstream f(model);
+    f << R"({"simplified": true, "cart": {"mass": 0.5}, "links": [{"mass": 0.2, "length": 0.5}]})";
+  }
+  std::string out, err;
+  // Simplified cart under a 0.7 N step: x = t²/2 (m0 + m1 = 0.7 kg), x(0.5) = 0.125 m.
+  REQUIRE(run_cli("simulate '" + model.string() + "' --t-end 0.5 --dt 0.25 --step 0.7,0 -q", out,
+                  err) == 0);
+  std::istringstream lines(out);
+  std::string line;
+  std::getline(lines, line);
+  CHECK(line == "t,x,theta1,x_dot,theta1_dot,force,kinetic,potential");
+  std::vector<std::string> rows;
+  while (std::getline(lines, line)) rows.push_back(line);
+  REQUIRE(rows.size() == 3);
+  CHECK(std::stod(rows[2].substr(rows[2].find(',') + 1)) == doctest::Approx(0.125).epsilon(1e-12));
+  CHECK(err.empty());
+  for (const std::string& bad :
+       {std::string("--t-end 0"), std::string("--t-end 1 --dt -1"),
+        std::string("--t-end 1 --stepper euler"), std::string("--t-end 1 --q0 1,2,3"),
+        std::string("--t-end 1 --pulse 1,2"), std::string("--t-end 1 --pulse 1,0.5,0.2"),
+        std::string("--dt 0.1")}) {
+    CAPTURE(bad);
+    CHECK(run_cli("simulate '" + model.string() + "' " + bad, out, err) == 2);
+    CHECK(out.empty());
+    CHECK(std::count(err.begin(), err.end(), '\n') == 1);
+    CHECK(err.rfind("ipend: ", 0) == 0);
+  }
+  CHECK(run_cli("simulate /nonexistent.json --t-end 1", out, err) == 2);
+  CHECK(err.find("/nonexistent.json: cannot open") != std::string::npos);
+  std::filesystem::remove(model);
+}
+#endif

@@ -4,7 +4,12 @@
 /// Simulation of a Model with Boost.Odeint: ż = f(z, t), z = (q, v), f = (v, q̈(q, v, u(t, z))),
 /// sampled at a fixed rate through dense output. The only ipend header that needs Boost.
 
+#include <Eigen/Core>
 #include <algorithm>
+#include <boost/numeric/odeint/stepper/bulirsch_stoer_dense_out.hpp>
+#include <boost/numeric/odeint/stepper/generation.hpp>
+#include <boost/numeric/odeint/stepper/runge_kutta4.hpp>
+#include <boost/numeric/odeint/stepper/runge_kutta_dopri5.hpp>
 #include <cmath>
 #include <cstddef>
 #include <functional>
@@ -15,12 +20,6 @@
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <Eigen/Core>
-#include <boost/numeric/odeint/stepper/bulirsch_stoer_dense_out.hpp>
-#include <boost/numeric/odeint/stepper/generation.hpp>
-#include <boost/numeric/odeint/stepper/runge_kutta4.hpp>
-#include <boost/numeric/odeint/stepper/runge_kutta_dopri5.hpp>
 
 #include "check.hpp"
 #include "forward_dynamics.hpp"
@@ -107,15 +106,16 @@ class InputSignal {
           const std::vector<double>& us = *u_;
           if (t <= ts.front()) return us.front();
           if (t >= ts.back()) return us.back();
-          const std::size_t k = static_cast<std::size_t>(
-              std::upper_bound(ts.begin(), ts.end(), t) - ts.begin());
+          const std::size_t k =
+              static_cast<std::size_t>(std::upper_bound(ts.begin(), ts.end(), t) - ts.begin());
           const double w = (t - ts[k - 1]) / (ts[k] - ts[k - 1]);
           return us[k - 1] + w * (us[k] - us[k - 1]);
         },
         std::move(times));
   }
   /// Any function of time u = f(t); give the times where f jumps, if any.
-  static InputSignal of_time(std::function<double(double)> f, std::vector<double> breakpoints = {}) {
+  static InputSignal of_time(std::function<double(double)> f,
+                             std::vector<double> breakpoints = {}) {
     if (!f) throw InvalidArgument("input: the function of time is empty");
     return InputSignal([f = std::move(f)](double t, const StateRef&) { return f(t); },
                        std::move(breakpoints));
@@ -139,9 +139,12 @@ enum class Stepper {
 
 inline const char* to_string(Stepper s) {
   switch (s) {
-    case Stepper::dopri5: return "dopri5";
-    case Stepper::rk4: return "rk4";
-    case Stepper::bulirsch_stoer: return "bulirsch_stoer";
+    case Stepper::dopri5:
+      return "dopri5";
+    case Stepper::rk4:
+      return "rk4";
+    case Stepper::bulirsch_stoer:
+      return "bulirsch_stoer";
   }
   return "?";
 }
@@ -154,9 +157,9 @@ inline Stepper parse_stepper(const std::string& text, const std::string& field =
 struct Sample {
   double t;
   const Eigen::VectorXd& z;  ///< (q, v), angles in the model's frame
-  double force;              ///< cart force F [N] (for acceleration input: the F that gives ẍ = u)
-  double kinetic;            ///< T [J], the whole system
-  double potential;          ///< V [J], zero at the pivot height
+  double force;      ///< cart force F [N] (for acceleration input: the F that gives ẍ = u)
+  double kinetic;    ///< T [J], the whole system
+  double potential;  ///< V [J], zero at the pivot height
 };
 
 struct SimulationOptions {
@@ -164,11 +167,11 @@ struct SimulationOptions {
   double t_end = 10.0;  ///< horizon [s]
   double dt = 0.01;     ///< output sample interval [s]
   Stepper stepper = Stepper::dopri5;
-  double rtol = 1e-8;   ///< relative tolerance (dopri5, bulirsch_stoer)
-  double atol = 1e-10;  ///< absolute tolerance (dopri5, bulirsch_stoer)
-  double step = 1e-3;   ///< rk4: largest step [s] (shortened to fit samples and breakpoints)
-  double initial_step = 1e-4;          ///< adaptive steppers: first trial step [s]
-  std::size_t max_steps = 100000000;   ///< internal steps before SimulationError
+  double rtol = 1e-8;          ///< relative tolerance (dopri5, bulirsch_stoer)
+  double atol = 1e-10;         ///< absolute tolerance (dopri5, bulirsch_stoer)
+  double step = 1e-3;          ///< rk4: largest step [s] (shortened to fit samples and breakpoints)
+  double initial_step = 1e-4;  ///< adaptive steppers: first trial step [s]
+  std::size_t max_steps = 100000000;  ///< internal steps before SimulationError
   /// Stop early when this returns true at a sample (e.g. |x| beyond the rail); that sample is
   /// still observed.
   std::function<bool(double t, const StateRef& z)> stop;
@@ -178,11 +181,11 @@ struct SimulationOptions {
 
 /// What a run did.
 struct SimulationResult {
-  double t_final = 0.0;      ///< time of the last sample
-  Eigen::VectorXd z_final;   ///< state at t_final
-  bool stopped = false;      ///< true when options.stop ended the run before t_end
-  std::size_t samples = 0;   ///< samples observed
-  std::size_t steps = 0;     ///< internal steps taken
+  double t_final = 0.0;         ///< time of the last sample
+  Eigen::VectorXd z_final;      ///< state at t_final
+  bool stopped = false;         ///< true when options.stop ended the run before t_end
+  std::size_t samples = 0;      ///< samples observed
+  std::size_t steps = 0;        ///< internal steps taken
   std::size_t evaluations = 0;  ///< right-hand-side evaluations
 };
 
@@ -202,9 +205,8 @@ class OdeSystem {
     const Eigen::Map<const Eigen::VectorXd> zz(z.data(), 2 * nv_);
     for (Eigen::Index i = 0; i < zz.size(); ++i)
       if (!std::isfinite(zz(i)))
-        throw SimulationError("simulate: the state became non-finite near t = " +
-                              format_number(t) + " (z[" + std::to_string(i) +
-                              "] = " + format_number(zz(i)) +
+        throw SimulationError("simulate: the state became non-finite near t = " + format_number(t) +
+                              " (z[" + std::to_string(i) + "] = " + format_number(zz(i)) +
                               "); the motion diverged: tighten tolerances or check the model");
     const double tu = t < t_hi_ ? t : t_left_;
     const double u = input_(tu, zz);
@@ -267,12 +269,20 @@ class Driver {
 
   Driver(const Model<double, N>& model, const InputSignal& input, const SimulationOptions& o,
          const std::function<void(const Sample&)>& observer)
-      : model_(model), input_(input), o_(o), observer_(observer), sys_(model, input),
-        data_(model), zs_(2 * model.nv()), zv_(2 * model.nv()), nv_(model.nv()) {
+      : model_(model),
+        input_(input),
+        o_(o),
+        observer_(observer),
+        sys_(model, input),
+        data_(model),
+        zs_(2 * model.nv()),
+        zv_(2 * model.nv()),
+        nv_(model.nv()) {
     // Sample k at t0 + k dt; the last one at t_end (kept when t_end is off the grid).
     const double count = std::floor((o.t_end - o.t0) / o.dt * (1.0 + 1e-12));
     last_k_ = static_cast<std::size_t>(count);
-    if (o.t0 + static_cast<double>(last_k_) * o.dt < o.t_end - 1e-12 * std::max(1.0, std::abs(o.t_end)))
+    if (o.t0 + static_cast<double>(last_k_) * o.dt <
+        o.t_end - 1e-12 * std::max(1.0, std::abs(o.t_end)))
       ++last_k_;
   }
 
@@ -391,9 +401,8 @@ void run_dense(Driver<N>& drv, Dense& stepper, std::vector<double> z, const Simu
       }
       const double t1 = stepper.current_time();
       drv.count_step(t1, stepper.current_state());
-      drv.emit_until(std::min(t1, b - eps), [&](double ts, std::vector<double>& out) {
-        stepper.calc_state(ts, out);
-      });
+      drv.emit_until(std::min(t1, b - eps),
+                     [&](double ts, std::vector<double>& out) { stepper.calc_state(ts, out); });
     }
     z = stepper.current_state();
     a = b;
@@ -458,7 +467,9 @@ SimulationResult simulate(const Model<double, N>& model, const Eigen::VectorXd& 
       detail::run_dense(drv, stepper, std::move(z), options);
       break;
     }
-    case Stepper::rk4: detail::run_rk4(drv, std::move(z), options); break;
+    case Stepper::rk4:
+      detail::run_rk4(drv, std::move(z), options);
+      break;
   }
   drv.finish();
   return drv.result();
