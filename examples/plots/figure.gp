@@ -2,7 +2,8 @@
 # Plots one of the paper's figures from the CSV files the fig*_ programs write:
 #   gnuplot -e "fig='fig5'; dir='results'" examples/plots/figure.gp
 # reads dir/fig5_<variant>.csv and writes dir/fig5.png (or out='…'); width, height and
-# font size can be set the same way (the docs/ images use a smaller size).
+# font size (or panel, the height of one panel) can be set the same way (the docs/ images use a smaller size); term='png' picks
+# the libgd terminal where pngcairo is missing; stride=N plots every N-th sample.
 # One panel per coordinate (cart position x, then every angle), one curve per variant.
 
 if (!exists("fig")) fig = 'fig5'
@@ -28,10 +29,17 @@ if (fig eq 'fig5') {
 ttl = ttl.' — push F = 0.2 N for 0 ≤ t < 0.1 s from upright at rest'
 
 if (!exists("width")) width = 1000
-if (!exists("height")) height = 260 * (links + 1) + 40
+if (!exists("panel")) panel = 260
+if (!exists("height")) height = panel * (links + 1) + 40
 if (!exists("fontsize")) fontsize = 10
+if (!exists("stride")) stride = 1
 
-set terminal pngcairo size width, height font 'sans,'.fontsize noenhanced
+if (!exists("term")) term = 'pngcairo'
+if (term eq 'pngcairo') {
+  set terminal pngcairo size width, height font 'sans,'.fontsize noenhanced
+} else {
+  set terminal png size width, height font 'sans,'.fontsize noenhanced
+}
 set output out
 set datafile separator ','
 set grid
@@ -47,12 +55,12 @@ set style line 4 lc rgb '#ff7f0e' lw 1.2 dt 5
 file(v) = dir.'/'.fig.'_'.v.'.csv'
 set multiplot layout links + 1, 1 title ttl
 set ylabel 'x [m]  (cart)'
-plot for [i = 1:words(variants)] file(word(variants, i)) using 't':'x' \
+plot for [i = 1:words(variants)] file(word(variants, i)) every stride using 't':'x' \
      with lines ls i title word(variants, i)
 unset key
 do for [k = 1:links] {
   set ylabel sprintf('theta%d [rad]', k)
-  plot for [i = 1:words(variants)] file(word(variants, i)) using 't':(column(sprintf('theta%d', k))) \
+  plot for [i = 1:words(variants)] file(word(variants, i)) every stride using 't':(column(sprintf('theta%d', k))) \
        with lines ls i title word(variants, i)
 }
 unset multiplot
