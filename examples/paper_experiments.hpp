@@ -8,17 +8,35 @@
 #include <fstream>
 #include <iostream>
 #include <ipend/ipend.hpp>
+#include <ipend/json.hpp>
 #include <ipend/simulate.hpp>
 #include <string>
 #include <vector>
 
 namespace ipend::paper {
 
-/// One curve of a figure: a model and its name (the CSV file is <figure>_<name>.csv).
+/// One curve of a figure: its name (the CSV file is <figure>_<name>.csv), the model, and where
+/// the model comes from (a model file, plus what the variant changes).
 struct Variant {
   std::string name;
   Description model;
+  std::string source;
 };
+
+#ifndef IPEND_SOURCE_DIR
+#define IPEND_SOURCE_DIR "."
+#endif
+
+/// Folder of the model files the figures read (examples/models of the source tree).
+inline std::string& models_dir() {
+  static std::string dir = IPEND_SOURCE_DIR "/examples/models";
+  return dir;
+}
+
+/// A model file of examples/models by name ("single", "double_sphere", …).
+inline Description model_file(const std::string& name) {
+  return load_model(models_dir() + "/" + name + ".json");
+}
 
 struct Figure {
   std::string id;     ///< "fig5" …
@@ -27,7 +45,8 @@ struct Figure {
   std::vector<Variant> variants;
 };
 
-/// MODEL.md §9 single: cart 0.5 kg, δ0 = 0.5 N·s/m; rod 0.2 kg, 0.5 m, δ1 = 0.005 N·m·s/rad.
+/// MODEL.md §9's parameter sets written out in C++; the tests check that the model files hold
+/// the same. single: cart 0.5 kg, δ0 = 0.5 N·s/m; rod 0.2 kg, 0.5 m, δ1 = 0.005 N·m·s/rad.
 inline Description single_pendulum() {
   Description d;
   d.cart = {0.5, 0.5};
@@ -66,37 +85,42 @@ inline Description double_pendulum(Shape shape = Shape::none) {
   return d;
 }
 
-/// The figure 5 to 8 variants. Figure 6 names the weights none/sphere/cylinder/ring; figure 7
-/// the references (cw); figure 8 the directions (top).
+/// The figure 5 to 8 variants, from examples/models/{single,double,double_<weight>}.json.
+/// Figure 5 names the models complete/simplified, figure 6 the weights none/sphere/cylinder/ring,
+/// figure 7 the references (cw), figure 8 the directions (reference top).
 inline Figure figure5() {
-  Description simplified = single_pendulum();
+  Description simplified = model_file("single");
   simplified.simplified = true;
   return {"fig5",
           "single pendulum: complete vs simplified model",
           20.0,
-          {{"complete", single_pendulum()}, {"simplified", simplified}}};
+          {{"complete", model_file("single"), "single.json"},
+           {"simplified", simplified, "single.json, simplified: true"}}};
 }
 inline Figure figure6() {
   Figure f{"fig6", "double pendulum: weight on link 2", 30.0, {}};
-  for (Shape s : {Shape::none, Shape::sphere, Shape::cylinder, Shape::ring})
-    f.variants.push_back({to_string(s), double_pendulum(s)});
+  f.variants.push_back({"none", model_file("double"), "double.json"});
+  for (const char* w : {"sphere", "cylinder", "ring"})
+    f.variants.push_back(
+        {w, model_file(std::string("double_") + w), std::string("double_") + w + ".json"});
   return f;
 }
 inline Figure figure7() {
   Figure f{"fig7", "single pendulum: reference position (cw)", 20.0, {}};
   for (Reference r : {Reference::top, Reference::left, Reference::bottom, Reference::right}) {
-    Description d = single_pendulum();
+    Description d = model_file("single");
     d.frame = {r, Direction::cw};
-    f.variants.push_back({to_string(r), d});
+    f.variants.push_back(
+        {to_string(r), d, std::string("single.json, frame ") + to_string(r) + "/cw"});
   }
   return f;
 }
 inline Figure figure8() {
   Figure f{"fig8", "double pendulum: direction (top)", 30.0, {}};
   for (Direction s : {Direction::cw, Direction::ccw}) {
-    Description d = double_pendulum();
+    Description d = model_file("double");
     d.frame = {Reference::top, s};
-    f.variants.push_back({to_string(s), d});
+    f.variants.push_back({to_string(s), d, std::string("double.json, frame top/") + to_string(s)});
   }
   return f;
 }
@@ -150,8 +174,8 @@ inline double write_figure(const Figure& f, const std::string& dir, std::ostream
     if (!out) throw std::runtime_error("cannot write " + path);
     const double ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    log << f.id << " " << v.name << ": " << path << " (" << r.samples << " samples, " << r.steps
-        << " steps, " << ms << " ms)\n";
+    log << f.id << " " << v.name << " (" << v.source << "): " << path << " (" << r.samples
+        << " samples, " << r.steps << " steps, " << ms << " ms)\n";
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -160,11 +184,14 @@ inline double write_figure(const Figure& f, const std::string& dir, std::ostream
   return seconds;
 }
 
-/// main() of a figure program: `figN [output-dir]` (default: results).
-inline int figure_main(int argc, char** argv, const Figure& f) {
+/// main() of a figure program: `figN [output-dir [models-dir]]` (default: results and the
+/// source tree's examples/models).
+inline int figure_main(int argc, char** argv, Figure (*figure)()) {
   try {
-    if (argc > 2) throw InvalidArgument(std::string("usage: ") + argv[0] + " [output-dir]");
-    write_figure(f, argc == 2 ? argv[1] : "results");
+    if (argc > 3)
+      throw InvalidArgument(std::string("usage: ") + argv[0] + " [output-dir [models-dir]]");
+    if (argc == 3) models_dir() = argv[2];
+    write_figure(figure(), argc >= 2 ? argv[1] : "results");
     return 0;
   } catch (const std::exception& e) {
     std::cerr << argv[0] << ": " << e.what() << "\n";

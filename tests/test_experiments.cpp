@@ -205,3 +205,26 @@ TEST_CASE(
   }
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("experiments: the model files the figures read hold MODEL.md section 9's parameters") {
+  const std::vector<std::pair<std::string, Description>> sets = {
+      {"single", paper::single_pendulum()},
+      {"double", paper::double_pendulum()},
+      {"double_sphere", paper::double_pendulum(Shape::sphere)},
+      {"double_cylinder", paper::double_pendulum(Shape::cylinder)},
+      {"double_ring", paper::double_pendulum(Shape::ring)}};
+  for (const auto& [name, d] : sets) {
+    CAPTURE(name);
+    const Model<double> file(paper::model_file(name)), spec(d);
+    REQUIRE(file.nv() == spec.nv());
+    IPEND_CHECK_CLOSE(file.mass(), spec.mass(), 1e-15, 1e-15);
+    IPEND_CHECK_CLOSE(file.first_moment(), spec.first_moment(), 1e-15, 1e-15);
+    IPEND_CHECK_CLOSE(file.pivot_inertia(), spec.pivot_inertia(), 1e-15, 1e-15);
+    IPEND_CHECK_CLOSE(file.length(), spec.length(), 1e-15, 1e-15);
+    IPEND_CHECK_CLOSE(file.damping(), spec.damping(), 1e-15, 1e-15);
+    CHECK(file.gravity() == 9.81);
+    CHECK(file.quarter() == 0);
+    CHECK(file.sign() == 1.0);
+    CHECK_FALSE(file.simplified());
+  }
+}
