@@ -15,6 +15,7 @@ TEST_CASE("cli: skipped") {
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -22,6 +23,7 @@ TEST_CASE("cli: skipped") {
 #include <iterator>
 #include <sstream>
 #include <string>
+#include <utility>
 
 using namespace ipend;
 using namespace ipend::test;
@@ -279,6 +281,9 @@ TEST_CASE("cli: eval --help exits 0 and documents the options") {
   for (const char* word :
        {"Usage", "--q", "--v", "--force", "--states", "default all 0", "acceleration"})
     CHECK_MESSAGE(r.out.find(word) != std::string::npos, word);
+  const Result top = ipend_cli("--help");
+  CHECK(top.code == 0);
+  CHECK(top.out.find("eval") != std::string::npos);
 }
 
 #endif
