@@ -249,6 +249,10 @@ TEST_CASE("simulate: bad arguments name the option, a run that cannot go on thro
   o.dt = 0.0;
   CHECK_THROWS_WITH_AS(run(o), doctest::Contains("dt: must be > 0"), InvalidArgument);
   o = SimulationOptions{};
+  o.dt = 1e-300;
+  CHECK_THROWS_WITH_AS(run(o), doctest::Contains("dt: gives more than 1e12 samples"),
+                       InvalidArgument);
+  o = SimulationOptions{};
   o.rtol = -1e-6;
   CHECK_THROWS_WITH_AS(run(o), doctest::Contains("rtol: must be >= 0"), InvalidArgument);
   o = SimulationOptions{};

@@ -247,6 +247,8 @@ inline void check_options(const SimulationOptions& o) {
   if (!(o.t_end > o.t0))
     fail("t_end", "must be > t0 (" + format_number(o.t0) + "), got " + format_number(o.t_end));
   require(std::isfinite(o.dt) && o.dt > 0.0, "dt", "> 0", o.dt);
+  if (!((o.t_end - o.t0) / o.dt <= 1e12))
+    fail("dt", "gives more than 1e12 samples over [t0, t_end], got " + format_number(o.dt));
   if (o.stepper == Stepper::rk4) {
     require(std::isfinite(o.step) && o.step > 0.0, "step", "> 0", o.step);
   } else {
