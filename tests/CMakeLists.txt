@@ -15,6 +15,8 @@ endif()
 # Eigen (with autodiff), doctest and nlohmann/json are parsed once for all test sources.
 target_precompile_headers(ipend_tests PRIVATE <Eigen/Dense> <unsupported/Eigen/AutoDiff> <doctest/doctest.h>
                                               <nlohmann/json.hpp>)
+# main.cpp defines DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN before doctest.h: it must not see the PCH.
+set_source_files_properties(main.cpp TARGET_DIRECTORY ipend_tests PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 doctest_discover_tests(ipend_tests)
 
 # Allocation checks need EIGEN_RUNTIME_NO_MALLOC before Eigen is included: a separate executable.

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <doctest/doctest.h>
 #include <ipend/ipend.hpp>
+#include <ipend/simulate.hpp>
 
 #include "support.hpp"
 
@@ -51,4 +52,21 @@ TEST_CASE("no heap allocation per call: every model option") {
   d.input = Input::force;
   d.simplified = true;
   run_without_malloc<double, 4>(d);
+}
+
+template <int N>
+void rhs_without_malloc(const Description& d) {
+  const Model<double, N> model(d);
+  const InputSignal input([](double t, const StateRef& z) { return -2.0 * z(0) + std::sin(t); });
+  OdeSystem<N> sys(model, input);
+  std::vector<double> z(static_cast<std::size_t>(2 * model.nv()), 0.1), dz(z.size());
+  Eigen::internal::set_is_malloc_allowed(false);
+  sys(z, dz, 0.3);
+  Eigen::internal::set_is_malloc_allowed(true);
+  CHECK(std::isfinite(dz.back()));
+}
+
+TEST_CASE("no heap allocation per call: the simulation right-hand side") {
+  rhs_without_malloc<2>(test::chain(2));
+  for (int n : {1, 2, 10, 100}) rhs_without_malloc<Eigen::Dynamic>(test::chain(n));
 }
