@@ -1,0 +1,199 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+/// Exact linearization of the equations of motion, output matrices and zero-order-hold
+/// discretization (docs/CONTROL.md). Eigen only.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+#include <unsupported/Eigen/AutoDiff>
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include "check.hpp"
+#include "forward_dynamics.hpp"
+#include "model.hpp"
+#include "rnea.hpp"
+
+namespace ipend {
+
+template <typename Scalar>
+using MatrixX = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+template <typename Scalar>
+using VectorX = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+
+/// ż ≈ f + A (z − z*) + B (u − u*) about the operating point z* = (q*, v*), u*, with the state
+/// z = (q, v) of size 2(n+1) and f = ż(z*, u*) (zero at an equilibrium). u is the model's input:
+/// the cart force F, or the cart acceleration ẍ for `input: acceleration` models.
+template <typename Scalar = double>
+struct Linearization {
+  VectorX<Scalar> q, v;  ///< the operating point z* = (q*, v*)
+  Scalar u{0};           ///< the input at the operating point
+  VectorX<Scalar> f;     ///< ż at the operating point: (v*, q̈(q*, v*, u*))
+  MatrixX<Scalar> A;     ///< ∂ż/∂z = [0 I; ∂q̈/∂q ∂q̈/∂v], (2n+2)²
+  MatrixX<Scalar> B;     ///< ∂ż/∂u = [0; ∂q̈/∂u], (2n+2)×1
+};
+
+/// The exact Jacobians of the forward dynamics q̈ = f(q, v, u) at (q, v, u).
+///
+/// Method: the inverse dynamics ID(q, v, q̈) = M(q) q̈ + h(q, v) is differentiated by forward-mode
+/// automatic differentiation (Eigen's AutoDiffScalar through the templated RNEA, the model cast
+/// with `model.cast<AD>()`), at q̈ = f(q, v, u) held fixed; the implicit function theorem on
+/// ID(q, v, q̈) = Q(u) then gives, exactly (no finite differences),
+///   force input:         ∂q̈/∂z = −M⁻¹ ∂ID/∂z,        ∂q̈/∂F = M⁻¹ e_0;
+///   acceleration input:  ẍ = u, ∂θ̈/∂z = −M_θθ⁻¹ ∂ID_θ/∂z, ∂θ̈/∂u = −M_θθ⁻¹ M_θx.
+/// In the simplified model M is its (non-symmetric) simplified form, so this is the
+/// linearization of the simplified equations. Cost O(n²) for the derivatives plus O(n³) for the
+/// solve; it allocates (it is not a hot-path function). Throws InvalidArgument on wrong sizes
+/// or non-finite entries ("q[1]: must be finite, got nan").
+template <typename Scalar, int N, typename DQ, typename DV>
+Linearization<Scalar> linearize(const Model<Scalar, N>& model, const Eigen::MatrixBase<DQ>& q,
+                                const Eigen::MatrixBase<DV>& v,
+                                const typename Model<Scalar, N>::Scalar& u = 0) {
+  using AD = Eigen::AutoDiffScalar<VectorX<Scalar>>;
+  const int n = model.links(), nv = n + 1, nz = 2 * nv;
+  detail::require_vector("q", q, nv);
+  detail::require_vector("v", v, nv);
+  detail::require_finite("u", u);
+
+  Linearization<Scalar> lin;
+  lin.q = q;
+  lin.v = v;
+  lin.u = u;
+  Data<Scalar, N> data(model);
+  const VectorX<Scalar> qdd = forward_dynamics(model, data, lin.q, lin.v, u);
+  const MatrixX<Scalar> M = data.M;  // forward_dynamics ran crba at q
+
+  const Model<AD, N> admodel = model.template cast<AD>();
+  Data<AD, N> addata(admodel);
+  typename Data<AD, N>::VectorV qa(nv), va(nv), aa(nv);
+  for (int i = 0; i < nv; ++i) {
+    qa(i) = AD(lin.q(i), nz, i);
+    va(i) = AD(lin.v(i), nz, nv + i);
+    aa(i) = AD(qdd(i));
+  }
+  const typename Data<AD, N>::VectorV& id = rnea(admodel, addata, qa, va, aa);
+  MatrixX<Scalar> J = MatrixX<Scalar>::Zero(nv, nz);  // ∂ID/∂z at fixed q̈
+  for (int i = 0; i < nv; ++i)
+    if (id(i).derivatives().size() == nz) J.row(i) = id(i).derivatives().transpose();
+
+  MatrixX<Scalar> dqdd_dz(nv, nz);
+  VectorX<Scalar> dqdd_du(nv);
+  if (model.input() == Input::force) {
+    const Eigen::PartialPivLU<MatrixX<Scalar>> lu(M);
+    dqdd_dz = -lu.solve(J);
+    dqdd_du = lu.solve(VectorX<Scalar>::Unit(nv, 0));
+  } else {
+    const Eigen::PartialPivLU<MatrixX<Scalar>> lu(M.bottomRightCorner(n, n));
+    dqdd_dz.row(0).setZero();
+    dqdd_dz.bottomRows(n) = -lu.solve(J.bottomRows(n));
+    dqdd_du(0) = Scalar(1);
+    dqdd_du.tail(n) = -lu.solve(M.col(0).tail(n));
+  }
+
+  lin.A = MatrixX<Scalar>::Zero(nz, nz);
+  lin.A.topRightCorner(nv, nv).setIdentity();
+  lin.A.bottomRows(nv) = dqdd_dz;
+  lin.B = MatrixX<Scalar>::Zero(nz, 1);
+  lin.B.bottomRows(nv) = dqdd_du;
+  lin.f.resize(nz);
+  lin.f << lin.v, qdd;
+  return lin;
+}
+
+/// Linearization about a rest state (q*, v = 0) with input u* (default 0: an equilibrium when
+/// q* is one, see equilibria.hpp).
+template <typename Scalar, int N, typename DQ>
+Linearization<Scalar> linearize(const Model<Scalar, N>& model, const Eigen::MatrixBase<DQ>& q) {
+  return linearize(model, q, VectorX<Scalar>::Zero(model.nv()), Scalar(0));
+}
+
+/// y = C z + D u for measured state entries: `measured` lists indices into z = (q, v)
+/// (0 = x, 1..n = θ_1..θ_n, n+1 = ẋ, n+2.. = θ̇), so C selects rows of the identity; D = 0.
+template <typename Scalar = double>
+struct OutputMatrices {
+  MatrixX<Scalar> C;  ///< p × (2n+2)
+  MatrixX<Scalar> D;  ///< p × 1, zero (the input never feeds through to a position or velocity)
+};
+
+/// C and D for the measured state entries (see OutputMatrices). Throws InvalidArgument for an
+/// empty list, an index outside [0, 2n+1] ("measured[1]: must be in [0, 5], got 7") or a
+/// repeated index.
+template <typename Scalar, int N>
+OutputMatrices<Scalar> output_matrices(const Model<Scalar, N>& model,
+                                       const std::vector<int>& measured) {
+  const int nz = 2 * model.nv();
+  if (measured.empty()) detail::fail("measured", "must list at least one state index, got none");
+  OutputMatrices<Scalar> out;
+  const int p = static_cast<int>(measured.size());
+  out.C = MatrixX<Scalar>::Zero(p, nz);
+  out.D = MatrixX<Scalar>::Zero(p, 1);
+  for (int k = 0; k < p; ++k) {
+    const int i = measured[static_cast<std::size_t>(k)];
+    const std::string at = "measured[" + std::to_string(k) + "]";
+    if (i < 0 || i >= nz)
+      detail::fail(at, "must be in [0, " + std::to_string(nz - 1) + "], got " + std::to_string(i));
+    for (int j = 0; j < k; ++j)
+      if (measured[static_cast<std::size_t>(j)] == i)
+        detail::fail(at, "repeats state index " + std::to_string(i));
+    out.C(k, i) = Scalar(1);
+  }
+  return out;
+}
+
+/// The indices of the positions q = (x, θ_1..θ_n) in z: {0, 1, …, n} (cart and every angle).
+template <typename Scalar, int N>
+std::vector<int> measured_positions(const Model<Scalar, N>& model) {
+  std::vector<int> idx(static_cast<std::size_t>(model.nv()));
+  for (int i = 0; i < model.nv(); ++i) idx[static_cast<std::size_t>(i)] = i;
+  return idx;
+}
+
+/// A sampled-data system z_{k+1} = Ad z_k + Bd u_k (deviations from the operating point).
+template <typename Scalar = double>
+struct DiscreteSystem {
+  MatrixX<Scalar> A, B;
+  Scalar dt{0};  ///< sample time T_s
+};
+
+/// Zero-order-hold discretization: Ad = e^{A T_s}, Bd = ∫_0^{T_s} e^{A s} ds B, both read off
+/// one matrix exponential exp([A B; 0 0] T_s) (Eigen's scaling-and-squaring Padé expm).
+/// Throws InvalidArgument unless A is square, B has as many rows, all entries are finite and
+/// T_s > 0 is finite ("dt: must be > 0, got 0").
+template <typename Scalar>
+DiscreteSystem<Scalar> c2d(const MatrixX<Scalar>& A, const MatrixX<Scalar>& B,
+                           const typename MatrixX<Scalar>::Scalar& dt) {
+  const double t = value_of(dt);
+  if (!(std::isfinite(t) && t > 0)) detail::fail("dt", "must be > 0, got " + format_number(t));
+  if (A.rows() != A.cols())
+    detail::fail("A", "must be square, got " + std::to_string(A.rows()) + "x" +
+                          std::to_string(A.cols()));
+  if (B.rows() != A.rows())
+    detail::fail("B", "expected " + std::to_string(A.rows()) + " rows, got " +
+                          std::to_string(B.rows()));
+  for (Eigen::Index i = 0; i < A.size(); ++i)
+    if (!std::isfinite(value_of(A.data()[i]))) detail::fail("A", "must be finite");
+  for (Eigen::Index i = 0; i < B.size(); ++i)
+    if (!std::isfinite(value_of(B.data()[i]))) detail::fail("B", "must be finite");
+  const Eigen::Index nz = A.rows(), m = B.cols();
+  MatrixX<Scalar> aug = MatrixX<Scalar>::Zero(nz + m, nz + m);
+  aug.topLeftCorner(nz, nz) = A * dt;
+  aug.topRightCorner(nz, m) = B * dt;
+  const MatrixX<Scalar> e = aug.exp();
+  DiscreteSystem<Scalar> d;
+  d.A = e.topLeftCorner(nz, nz);
+  d.B = e.topRightCorner(nz, m);
+  d.dt = dt;
+  return d;
+}
+
+/// Zero-order-hold discretization of a linearization (see c2d(A, B, dt)).
+template <typename Scalar>
+DiscreteSystem<Scalar> c2d(const Linearization<Scalar>& lin,
+                           const typename MatrixX<Scalar>::Scalar& dt) {
+  return c2d(lin.A, lin.B, dt);
+}
+
+}  // namespace ipend
