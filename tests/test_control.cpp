@@ -72,6 +72,9 @@ TEST_CASE("lqr/dlqr on pendulums: small residual, stable closed loop, discrete �
       const Lqr<double> c = lqr(lin.A, lin.B, Q, R);
       CHECK(c.residual < 1e-12);
       CHECK(c.closed_loop_eigenvalues(0).real() < 0);
+      // A's column 0 is zero (nothing depends on x), so the CARE's (0,0) entry reads
+      // Q00 − (BᵀX)_0²/R = 0: |K_x| = sqrt(Q00/R) = 10.
+      CHECK(std::abs(c.K(0, 0)) == doctest::Approx(10.0).epsilon(1e-10));
       CHECK((c.X - c.X.transpose()).norm() == 0.0);
       CHECK(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(c.X).eigenvalues().minCoeff() > 0);
       const double T = 1e-4;
@@ -161,6 +164,15 @@ TEST_CASE("riccati: no stabilizing solution and bad input are errors naming the 
   Eigen::MatrixXd Q = Eigen::MatrixXd::Identity(4, 4);
   Q(0, 0) = 0;
   CHECK_THROWS_AS(lqr(lin.A, lin.B, Q, scalar(1)), InvalidArgument);
+  const DiscreteSystem<double> s = c2d(lin, 0.01);
+  CHECK_THROWS_AS(dlqr(s.A, s.B, Q, scalar(1)), InvalidArgument);
+  Description frictionless;
+  frictionless.cart.mass = 0.5;
+  frictionless.links = {rod(0.2, 0.5)};
+  const Model<double> fm(frictionless);
+  const Linearization<double> fl = linearize(fm, equilibrium(fm, "upright").q);
+  CHECK_THROWS_AS(lqr(fl.A, fl.B, Q, scalar(1)), InvalidArgument);
+  CHECK_THROWS_AS(dlqr(c2d(fl, 0.01).A, c2d(fl, 0.01).B, Q, scalar(1)), InvalidArgument);
   const Eigen::MatrixXd I2 = Eigen::MatrixXd::Identity(2, 2);
   CHECK_THROWS_WITH_AS(lqr(I2, mat(2, 1, {0, 1}), mat(2, 2, {1, 0, 0, -1}), scalar(1)),
                        "Q: must be symmetric positive semidefinite, smallest eigenvalue -1",

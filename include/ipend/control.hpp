@@ -323,7 +323,8 @@ void check_lqr_inputs(const MatrixX<Scalar>& A, const MatrixX<Scalar>& B, const 
 /// (A_c = A − G X; A_cᵀ X⁺ + X⁺ A_c + Q + X G X = 0) then refine X while they lower the residual.
 /// Throws InvalidArgument on bad sizes/values (Q ≥ 0, R > 0 symmetric), and when no stabilizing
 /// solution exists ((A, B) not stabilizable or (Q, A) with a mode on the imaginary axis not
-/// detectable: H has eigenvalues on the imaginary axis).
+/// detectable: H has eigenvalues with |Re λ| ≤ 1e-7·max(1, ‖H‖_F), or the closed loop is not
+/// stable by that margin).
 template <typename Scalar>
 MatrixX<Scalar> care(const MatrixX<Scalar>& A, const MatrixX<Scalar>& B, const MatrixX<Scalar>& Q,
                      const MatrixX<Scalar>& R) {
@@ -339,6 +340,11 @@ MatrixX<Scalar> care(const MatrixX<Scalar>& A, const MatrixX<Scalar>& B, const M
       "no stabilizing solution: the Hamiltonian has eigenvalues on the imaginary axis ((A, B) "
       "not stabilizable, or a mode on the imaginary axis that Q does not weight)";
   if (stable != m) detail::fail("Riccati", no_solution);
+  // Eigenvalues within 1e-7·‖H‖ of the imaginary axis are taken to be on it (a defective
+  // eigenvalue there is perturbed by O(√ε‖H‖) in floating point).
+  const Scalar axis = Scalar(1e-7) * detail::norm_or_one(H);
+  for (Eigen::Index k = 0; k < 2 * m; ++k)
+    if (std::abs(T(k, k).real()) <= axis) detail::fail("Riccati", no_solution);
   const Eigen::PartialPivLU<MatrixXc<Scalar>> lu(U.topLeftCorner(m, m).transpose());
   if (!(lu.rcond() > Scalar(100) * std::numeric_limits<Scalar>::epsilon()))
     detail::fail("Riccati", no_solution);
@@ -355,7 +361,7 @@ MatrixX<Scalar> care(const MatrixX<Scalar>& A, const MatrixX<Scalar>& B, const M
     X = Xn;
     res = rn;
   }
-  if (!(res < Scalar(1e-6)) || poles(MatrixX<Scalar>(A - G * X))(0).real() >= Scalar(0))
+  if (!(res < Scalar(1e-6)) || !(poles(MatrixX<Scalar>(A - G * X))(0).real() < -axis))
     detail::fail("Riccati", no_solution);
   return X;
 }
@@ -367,7 +373,8 @@ MatrixX<Scalar> care(const MatrixX<Scalar>& A, const MatrixX<Scalar>& B, const M
 ///   H_{k+1} = H_k + A_kᵀ H_k W⁻¹ A_k,
 /// H_k → X quadratically (W is always invertible: G, H ≥ 0). Stops when H no longer changes
 /// (relative 10 ε) or after 100 steps. Throws InvalidArgument on bad input and when no
-/// stabilizing solution exists (no convergence, residual > 1e-6, or A − BK not Schur stable).
+/// stabilizing solution exists (no convergence, residual > 1e-6, or a closed-loop eigenvalue
+/// with |λ| ≥ 1 − 1e-10: a mode on the unit circle that Q does not weight stays there).
 template <typename Scalar>
 MatrixX<Scalar> dare(const MatrixX<Scalar>& A, const MatrixX<Scalar>& B, const MatrixX<Scalar>& Q,
                      const MatrixX<Scalar>& R) {
@@ -396,7 +403,7 @@ MatrixX<Scalar> dare(const MatrixX<Scalar>& A, const MatrixX<Scalar>& B, const M
   const MatrixX<Scalar> S = Rs + B.transpose() * Hk * B;
   const MatrixX<Scalar> K = S.llt().solve(B.transpose() * Hk * A);
   if (!(dare_residual(A, B, Qs, Rs, Hk) < Scalar(1e-6)) ||
-      !(std::abs(poles(MatrixX<Scalar>(A - B * K)).cwiseAbs().maxCoeff()) < Scalar(1)))
+      !(poles(MatrixX<Scalar>(A - B * K)).cwiseAbs().maxCoeff() < Scalar(1) - Scalar(1e-10)))
     detail::fail("Riccati", no_solution);
   return Hk;
 }

@@ -1,0 +1,337 @@
+// SPDX-License-Identifier: MIT
+// `ipend linearize`, `ipend equilibria`, `ipend lqr`: the linearization, the 2^n equilibria and
+// an LQR design of a model file, as JSON (docs/CONTROL.md).
+#include <charconv>
+#include <cmath>
+#include <iostream>
+#include <ipend/control.hpp>
+#include <ipend/equilibria.hpp>
+#include <ipend/json.hpp>
+#include <ipend/linearize.hpp>
+#include <memory>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include "commands.hpp"
+
+namespace {
+
+using ipend::cli::UsageError;
+using Json = nlohmann::ordered_json;
+
+/// One command-line number, all of the text, finite.
+double parse_number(const std::string& name, std::string text) {
+  const std::size_t b = text.find_first_not_of(" \t"), e = text.find_last_not_of(" \t");
+  text = b == std::string::npos ? std::string() : text.substr(b, e - b + 1);
+  std::string digits = text;
+  if (!digits.empty() && digits[0] == '+') digits.erase(0, 1);
+  double x = 0.0;
+  const char* end = digits.data() + digits.size();
+  const std::from_chars_result r = std::from_chars(digits.data(), end, x);
+  if (r.ec != std::errc() || r.ptr != end || digits.empty() || !std::isfinite(x))
+    throw UsageError(name + ": '" + ipend::detail::json_io::printable(text) +
+                     "' is not a finite number");
+  return x;
+}
+
+/// A comma-separated list of exactly `count` numbers; `what` says what they are.
+Eigen::VectorXd parse_list(const std::string& name, const std::string& text, int count,
+                           const std::string& what) {
+  std::vector<double> values;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = text.find(',', start);
+    values.push_back(parse_number(name, text.substr(start, comma - start)));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  if (values.size() != static_cast<std::size_t>(count))
+    throw UsageError(name + ": expected " + std::to_string(count) + " numbers (" + what +
+                     "), got " + std::to_string(values.size()));
+  return Eigen::Map<const Eigen::VectorXd>(values.data(), count);
+}
+
+std::string positions(int n) {
+  return "x and " + std::to_string(n) + (n == 1 ? " angle" : " angles");
+}
+
+Json vec(const Eigen::VectorXd& v) {
+  Json j = Json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) j.push_back(v(i));
+  return j;
+}
+
+Json mat(const Eigen::MatrixXd& m) {
+  Json j = Json::array();
+  for (Eigen::Index i = 0; i < m.rows(); ++i) j.push_back(vec(m.row(i).transpose()));
+  return j;
+}
+
+Json complex_list(const ipend::VectorXc<double>& l) {
+  Json j = Json::array();
+  for (Eigen::Index i = 0; i < l.size(); ++i) j.push_back(Json::array({l(i).real(), l(i).imag()}));
+  return j;
+}
+
+void require_finite(const Eigen::MatrixXd& m, const char* name) {
+  if (!m.allFinite())
+    throw UsageError(std::string("the result ") + name +
+                     " is not finite: the operating point is too large for double precision");
+}
+
+/// The operating point from --at (an equilibrium name, or n + 1 comma-separated positions),
+/// --v and --u.
+struct Point {
+  std::string at = "upright", v, u;
+  CLI::Option *v_opt = nullptr, *u_opt = nullptr, *dt_opt = nullptr;
+  std::string dt;
+};
+
+struct OperatingPoint {
+  std::string name;  // empty unless --at named an equilibrium
+  Eigen::VectorXd q, v;
+  double u = 0.0;
+};
+
+OperatingPoint operating_point(const ipend::Model<double>& model, const Point& p) {
+  const int n = model.links();
+  OperatingPoint op;
+  const bool numeric = p.at.find_first_of("0123456789,.") != std::string::npos;
+  if (numeric) {
+    op.q = parse_list("--at", p.at, n + 1, positions(n));
+  } else {
+    try {
+      op.q = ipend::equilibrium_state(model, ipend::parse_equilibrium_name(p.at, n, "--at"));
+    } catch (const ipend::InvalidArgument& e) {
+      throw UsageError(e.what());
+    }
+    op.name = ipend::equilibrium_name(ipend::parse_equilibrium_name(p.at, n, "--at"));
+  }
+  op.v = p.v_opt->count() ? parse_list("--v", p.v, n + 1, "the rates of " + positions(n))
+                          : Eigen::VectorXd::Zero(n + 1);
+  if (p.u_opt->count()) op.u = parse_number("--u", p.u);
+  return op;
+}
+
+void add_point_options(CLI::App& app, Point& p) {
+  app.add_option("--at", p.at,
+                 "operating point: upright (default), downward, a mixed equilibrium like "
+                 "up-down (links from the cart outward), or positions x,theta_1,...,theta_n");
+  p.v_opt = app.add_option("--v", p.v, "velocities xdot,thetadot_1,...; default all 0");
+  p.u_opt = app.add_option("--u", p.u,
+                           "input at the operating point, default 0: cart force F [N] (cart "
+                           "acceleration [m/s^2] for \"input\": \"acceleration\" models)");
+  p.dt_opt = app.add_option("--dt", p.dt,
+                            "sample time Ts [s]: discretize with a zero-order hold (A, B become "
+                            "Ad = e^(A Ts), Bd)");
+}
+
+Json point_json(const OperatingPoint& op, const ipend::Model<double>& model) {
+  Json j;
+  if (!op.name.empty()) j["equilibrium"] = op.name;
+  j["q"] = vec(op.q);
+  j["v"] = vec(op.v);
+  j["u"] = op.u;
+  j["input"] = ipend::to_string(model.input());
+  return j;
+}
+
+// ---- linearize -------------------------------------------------------------------------------
+
+struct LinearizeOptions {
+  std::string model, measure;
+  Point point;
+  CLI::Option* measure_opt = nullptr;
+};
+
+std::vector<int> parse_indices(const std::string& name, const std::string& text) {
+  std::vector<int> idx;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = text.find(',', start);
+    const std::string t = text.substr(start, comma - start);
+    int i = 0;
+    const std::from_chars_result r = std::from_chars(t.data(), t.data() + t.size(), i);
+    if (r.ec != std::errc() || r.ptr != t.data() + t.size() || t.empty())
+      throw UsageError(name + ": '" + ipend::detail::json_io::printable(t) +
+                       "' is not a state index");
+    idx.push_back(i);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return idx;
+}
+
+void run_linearize(const LinearizeOptions& o) {
+  const ipend::Model<double> model(ipend::load_model(o.model));
+  const OperatingPoint op = operating_point(model, o.point);
+  const ipend::Linearization<double> lin = ipend::linearize(model, op.q, op.v, op.u);
+  require_finite(lin.A, "A");
+  require_finite(lin.B, "B");
+  Eigen::MatrixXd A = lin.A, B = lin.B;
+  Json j = point_json(op, model);
+  if (o.point.dt_opt->count()) {
+    const double dt = parse_number("--dt", o.point.dt);
+    if (!(dt > 0)) throw UsageError("--dt: must be > 0, got " + ipend::format_number(dt));
+    const ipend::DiscreteSystem<double> d = ipend::c2d(A, B, dt);
+    A = d.A;
+    B = d.B;
+    require_finite(A, "Ad");
+    j["dt"] = dt;
+  }
+  if (!(lin.f.cwiseAbs().maxCoeff() <= 1e-9 * std::max(1.0, lin.A.cwiseAbs().maxCoeff())))
+    j["zdot"] = vec(lin.f);  // not an equilibrium: ż(z*, u*) ≠ 0
+  j["A"] = mat(A);
+  j["B"] = mat(B);
+  j["eigenvalues"] = complex_list(ipend::poles(A));
+  const ipend::RankTest<double> c = ipend::controllability(A, B);
+  j["controllable"] = c.full;
+  j["controllability_rank"] = c.rank;
+  j["controllability_singular_values"] = vec(c.singular_values);
+  if (o.measure_opt->count()) {
+    const ipend::OutputMatrices<double> out =
+        ipend::output_matrices(model, parse_indices("--measure", o.measure));
+    j["C"] = mat(out.C);
+    j["D"] = mat(out.D);
+    const ipend::RankTest<double> ob = ipend::observability(A, out.C);
+    j["observable"] = ob.full;
+    j["observability_rank"] = ob.rank;
+    j["observability_singular_values"] = vec(ob.singular_values);
+  }
+  std::cout << j.dump() << "\n";
+}
+
+const ipend::cli::Registration linearize_reg{
+    {"linearize",
+     "Print the exact linearization zdot = A (z - z*) + B (u - u*) of a model at a state, as JSON",
+     [](CLI::App& app) {
+       auto o = std::make_shared<LinearizeOptions>();
+       app.footer(
+           "Prints one JSON object {\"equilibrium\": name (when --at names one), \"q\", \"v\", "
+           "\"u\", \"input\", [\"dt\"], [\"zdot\" when not at rest], \"A\": [[...]], \"B\": "
+           "[[...]], \"eigenvalues\": [[re, im], ...], \"controllable\": true|false, "
+           "\"controllability_rank\", \"controllability_singular_values\", and with --measure "
+           "\"C\", \"D\", \"observable\", ...} on one line. State z = (x, theta_1..theta_n, "
+           "xdot, thetadot_1..), angles in the model's frame; A and B are exact (automatic "
+           "differentiation). Eigenvalues sorted by descending real part.\n"
+           "Errors: one line on stderr, exit code 2.\n"
+           "Example: ipend linearize examples/models/double.json --at upright --dt 0.01");
+       app.add_option("model", o->model, "model file (JSON, see docs/MODEL_FILES.md)")->required();
+       add_point_options(app, o->point);
+       o->measure_opt = app.add_option(
+           "--measure", o->measure,
+           "measured state indices into z, e.g. 0,1,2 for x, theta_1, theta_2: adds C, D and "
+           "observability");
+       return [o]() { run_linearize(*o); };
+     }}};
+
+// ---- equilibria ------------------------------------------------------------------------------
+
+struct EquilibriaOptions {
+  std::string model;
+};
+
+void run_equilibria(const EquilibriaOptions& o) {
+  const ipend::Model<double> model(ipend::load_model(o.model));
+  Json all = Json::array();
+  for (const ipend::Equilibrium<double>& e : ipend::equilibria(model)) {
+    Json j;
+    j["name"] = e.name;
+    j["q"] = vec(e.q);
+    j["unstable_modes"] = e.unstable_modes;
+    j["stable"] = e.stable;
+    j["eigenvalues"] = complex_list(e.eigenvalues);
+    all.push_back(j);
+  }
+  std::cout << all.dump() << "\n";
+}
+
+const ipend::cli::Registration equilibria_reg{
+    {"equilibria",
+     "List the 2^n equilibria (each link up or down) with their unstable-mode count, as JSON",
+     [](CLI::App& app) {
+       auto o = std::make_shared<EquilibriaOptions>();
+       app.footer(
+           "Prints one JSON array [{\"name\": \"upright\", \"q\": [...], \"unstable_modes\": k, "
+           "\"stable\": true|false, \"eigenvalues\": [[re, im], ...]}, ...] on one line, upright "
+           "first, downward last. Mixed equilibria are named per link from the cart outward "
+           "(\"up-down\": link 1 up, link 2 down). unstable_modes counts eigenvalues of A with "
+           "Re > 1e-7 max(1, max|lambda|); stable means none (the cart position is always a "
+           "neutral mode, lambda = 0). At most 12 links.\n"
+           "Errors: one line on stderr, exit code 2.\n"
+           "Example: ipend equilibria examples/models/double.json");
+       app.add_option("model", o->model, "model file (JSON, see docs/MODEL_FILES.md)")->required();
+       return [o]() { run_equilibria(*o); };
+     }}};
+
+// ---- lqr -------------------------------------------------------------------------------------
+
+struct LqrOptions {
+  std::string model, q_diag, r = "1";
+  Point point;
+  CLI::Option* q_opt = nullptr;
+};
+
+void run_lqr(const LqrOptions& o) {
+  const ipend::Model<double> model(ipend::load_model(o.model));
+  const int nz = 2 * model.nv();
+  const OperatingPoint op = operating_point(model, o.point);
+  const Eigen::VectorXd qd = o.q_opt->count()
+                                 ? parse_list("--q-diag", o.q_diag, nz,
+                                              "one weight per state entry x, theta.., xdot, ..")
+                                 : Eigen::VectorXd::Ones(nz);
+  for (Eigen::Index i = 0; i < nz; ++i)
+    if (qd(i) < 0)
+      throw UsageError("--q-diag: entry " + std::to_string(i) + " must be >= 0, got " +
+                       ipend::format_number(qd(i)));
+  const double r = parse_number("--r", o.r);
+  if (!(r > 0)) throw UsageError("--r: must be > 0, got " + ipend::format_number(r));
+  const ipend::Linearization<double> lin = ipend::linearize(model, op.q, op.v, op.u);
+  require_finite(lin.A, "A");
+  const Eigen::MatrixXd Q = qd.asDiagonal();
+  const Eigen::MatrixXd R = Eigen::MatrixXd::Constant(1, 1, r);
+  Json j = point_json(op, model);
+  ipend::Lqr<double> l;
+  if (o.point.dt_opt->count()) {
+    const double dt = parse_number("--dt", o.point.dt);
+    if (!(dt > 0)) throw UsageError("--dt: must be > 0, got " + ipend::format_number(dt));
+    const ipend::DiscreteSystem<double> d = ipend::c2d(lin, dt);
+    l = ipend::dlqr(d.A, d.B, Q, R);
+    j["dt"] = dt;
+  } else {
+    l = ipend::lqr(lin.A, lin.B, Q, R);
+  }
+  j["q_diag"] = vec(qd);
+  j["r"] = r;
+  j["K"] = mat(l.K);
+  j["closed_loop_eigenvalues"] = complex_list(l.closed_loop_eigenvalues);
+  j["riccati_residual"] = l.residual;
+  std::cout << j.dump() << "\n";
+}
+
+const ipend::cli::Registration lqr_reg{
+    {"lqr", "Print an LQR gain K (u = u* - K (z - z*)) and the closed-loop eigenvalues, as JSON",
+     [](CLI::App& app) {
+       auto o = std::make_shared<LqrOptions>();
+       app.footer(
+           "Minimizes the integral of (z - z*)' Q (z - z*) + r (u - u*)^2 on the linearization "
+           "at --at (with --dt: the sum over samples of the zero-order-hold discretization, "
+           "dlqr). Q = diag(--q-diag), default all 1; r default 1. Prints one JSON object "
+           "{\"equilibrium\", \"q\", \"v\", \"u\", \"input\", [\"dt\"], \"q_diag\", \"r\", \"K\": "
+           "[[...]], \"closed_loop_eigenvalues\": [[re, im], ...], \"riccati_residual\"} on one "
+           "line. A design that does not exist (e.g. the cart position not weighted: its mode "
+           "lambda = 0 is then undetectable) is an error.\n"
+           "Errors: one line on stderr, exit code 2.\n"
+           "Example: ipend lqr examples/models/single.json --at upright --q-diag 10,100,1,1 --r "
+           "0.1");
+       app.add_option("model", o->model, "model file (JSON, see docs/MODEL_FILES.md)")->required();
+       add_point_options(app, o->point);
+       o->q_opt = app.add_option("--q-diag", o->q_diag,
+                                 "state weights, 2n + 2 comma-separated numbers >= 0 (x, angles, "
+                                 "xdot, angle rates); default all 1");
+       app.add_option("--r", o->r, "input weight r > 0, default 1");
+       return [o]() { run_lqr(*o); };
+     }}};
+
+}  // namespace

@@ -1,0 +1,218 @@
+// SPDX-License-Identifier: MIT
+// `ipend linearize`, `ipend equilibria` and `ipend lqr` run as separate processes: output
+// against the library (plumbing), against the single cart-pole's closed form and physical laws
+// (independent), and bad input gives exit code 2 with exactly one line on stderr.
+#include "support.hpp"
+
+#ifndef IPEND_CLI
+
+TEST_CASE("cli control: skipped") {
+  MESSAGE("IPEND_CLI is not defined (CLI not built): CLI tests skipped");
+}
+
+#else
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <ipend/control.hpp>
+#include <ipend/equilibria.hpp>
+#include <ipend/json.hpp>
+#include <iterator>
+#include <string>
+
+using namespace ipend;
+using namespace ipend::test;
+using nlohmann::json;
+
+namespace {
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string temp_path(const std::string& name) {
+  static int counter = 0;
+  return (std::filesystem::temp_directory_path() /
+          ("ipend_test_cli_control_" + std::to_string(getpid()) + "_" +
+           std::to_string(++counter) + "_" + name))
+      .string();
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+std::string quote(const std::string& s) { return "'" + s + "'"; }
+
+Result run(const std::string& args) {
+  const std::string out = temp_path("out"), err = temp_path("err");
+  const std::string command =
+      quote(IPEND_CLI) + " " + args + " >" + quote(out) + " 2>" + quote(err) + " </dev/null";
+  const int status = std::system(command.c_str());
+  Result r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(out);
+  r.err = slurp(err);
+  std::filesystem::remove(out);
+  std::filesystem::remove(err);
+  return r;
+}
+
+std::string model_path(const char* name) {
+  return quote(std::string(IPEND_SOURCE_DIR) + "/examples/models/" + name);
+}
+
+json parse_output(const Result& r) {
+  INFO("stderr: " << r.err);
+  REQUIRE(r.code == 0);
+  CHECK(r.err.empty());
+  REQUIRE(!r.out.empty());
+  CHECK(r.out.find('\n') == r.out.size() - 1);
+  return json::parse(r.out);
+}
+
+void check_error(const std::string& args, const std::string& message) {
+  const Result r = run(args);
+  INFO("ipend " << args);
+  INFO("stderr: " << r.err);
+  CHECK(r.code == 2);
+  CHECK(r.out.empty());
+  CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+  CHECK(r.err.rfind("ipend: ", 0) == 0);
+  CHECK(r.err.find(message) != std::string::npos);
+}
+
+Eigen::MatrixXd matrix_of(const json& j) {
+  Eigen::MatrixXd m(static_cast<Eigen::Index>(j.size()), static_cast<Eigen::Index>(j[0].size()));
+  for (std::size_t i = 0; i < j.size(); ++i)
+    for (std::size_t k = 0; k < j[i].size(); ++k)
+      m(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)) = j[i][k].get<double>();
+  return m;
+}
+
+Eigen::VectorXcd complex_of(const json& j) {
+  Eigen::VectorXcd v(static_cast<Eigen::Index>(j.size()));
+  for (std::size_t i = 0; i < j.size(); ++i)
+    v(static_cast<Eigen::Index>(i)) = {j[i][0].get<double>(), j[i][1].get<double>()};
+  return v;
+}
+
+}  // namespace
+
+TEST_CASE("cli: linearize single.json matches the library and the cart-pole closed form") {
+  const json j = parse_output(run("linearize " + model_path("single.json")));
+  CHECK(j["equilibrium"] == "upright");
+  CHECK(j["controllable"] == true);
+  const Model<double> model(load_model(std::string(IPEND_SOURCE_DIR) + "/examples/models/single.json"));
+  const Linearization<double> lin = linearize(model, Eigen::Vector2d::Zero().eval());
+  CHECK(matrix_of(j["A"]) == lin.A);
+  CHECK(matrix_of(j["B"]) == lin.B);
+  // MODEL.md §9 single: the closed form of test_linearize (k = cos θ* = 1).
+  const double m0 = 0.5, d0 = 0.5, m = 0.2, L = 0.5, d1 = 0.005, g = 9.81, c = L / 2;
+  const double Mt = m0 + m, Io = m * L * L / 3, Dl = Mt * Io - m * c * m * c;
+  Eigen::Matrix4d A = Eigen::Matrix4d::Zero();
+  A(0, 2) = A(1, 3) = 1;
+  A(2, 1) = -m * c * m * g * c / Dl;
+  A(2, 2) = -Io * d0 / Dl;
+  A(2, 3) = m * c * d1 / Dl;
+  A(3, 1) = Mt * m * g * c / Dl;
+  A(3, 2) = m * c * d0 / Dl;
+  A(3, 3) = -Mt * d1 / Dl;
+  IPEND_CHECK_CLOSE(matrix_of(j["A"]), A, 1e-12, 1e-12);
+  IPEND_CHECK_CLOSE(matrix_of(j["B"]), Eigen::Vector4d(0, 0, Io / Dl, -m * c / Dl), 1e-12, 1e-12);
+  // Eigenvalues: λ = 0 (cart) and the roots of the cubic det(λ I − A_reduced) on (θ, ẋ, θ̇).
+  const Eigen::VectorXcd l = complex_of(j["eigenvalues"]);
+  REQUIRE(l.size() == 4);
+  const Eigen::Matrix3d Ar = A.bottomRightCorner(3, 3);
+  for (int i = 0; i < 4; ++i) {
+    if (std::abs(l(i)) < 1e-9) continue;
+    const Eigen::Matrix3cd P = l(i) * Eigen::Matrix3cd::Identity() - Ar.cast<std::complex<double>>();
+    CHECK(std::abs(P.determinant()) < 1e-9);
+  }
+  CHECK(l(0).real() > 0);
+  CHECK(l(1).real() < 1e-9);
+}
+
+TEST_CASE("cli: linearize --dt gives Ad whose eigenvalues are e^(λ Ts), and --measure C") {
+  const json c = parse_output(run("linearize " + model_path("double.json") + " --at up-down"));
+  const json d = parse_output(
+      run("linearize " + model_path("double.json") + " --at up-down --dt 0.01 --measure 0,1,2"));
+  CHECK(d["dt"] == 0.01);
+  const Eigen::VectorXcd lc = complex_of(c["eigenvalues"]), ld = complex_of(d["eigenvalues"]);
+  REQUIRE(lc.size() == 6);
+  REQUIRE(ld.size() == 6);
+  for (int i = 0; i < 6; ++i) {
+    double best = 1e300;
+    for (int k = 0; k < 6; ++k) best = std::min(best, std::abs(std::exp(lc(i) * 0.01) - ld(k)));
+    CHECK(best < 1e-7);
+  }
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(3, 6);
+  C(0, 0) = C(1, 1) = C(2, 2) = 1;
+  CHECK(matrix_of(d["C"]) == C);
+  CHECK(d["observable"] == true);
+  // Off equilibrium the drift ż(z*, u*) is printed.
+  const json off = parse_output(
+      run("linearize " + model_path("single.json") + " --at 0,0.1 --v 0,0.2 --u 0.5"));
+  CHECK(off.contains("zdot"));
+  CHECK(!off.contains("equilibrium"));
+}
+
+TEST_CASE("cli: equilibria of double.json: four, unstable modes = links up") {
+  const json j = parse_output(run("equilibria " + model_path("double.json")));
+  REQUIRE(j.size() == 4);
+  const char* names[] = {"upright", "down-up", "up-down", "downward"};
+  const int ups[] = {2, 1, 1, 0};
+  for (int k = 0; k < 4; ++k) {
+    CHECK(j[static_cast<std::size_t>(k)]["name"] == names[k]);
+    CHECK(j[static_cast<std::size_t>(k)]["unstable_modes"] == ups[k]);
+    CHECK(j[static_cast<std::size_t>(k)]["stable"] == (ups[k] == 0));
+    CHECK(j[static_cast<std::size_t>(k)]["eigenvalues"].size() == 6);
+  }
+}
+
+TEST_CASE("cli: lqr prints a stabilizing gain whose closed loop matches A − BK") {
+  for (const char* dt : {"", " --dt 0.01"}) {
+    const std::string common = model_path("single.json") + " --at upright" + dt;
+    const json lin = parse_output(run("linearize " + common));
+    const json j = parse_output(run("lqr " + common + " --q-diag 10,100,1,1 --r 0.1"));
+    const Eigen::MatrixXd A = matrix_of(lin["A"]), B = matrix_of(lin["B"]), K = matrix_of(j["K"]);
+    REQUIRE(K.rows() == 1);
+    REQUIRE(K.cols() == 4);
+    const Eigen::VectorXcd l = Eigen::EigenSolver<Eigen::MatrixXd>(A - B * K).eigenvalues();
+    const Eigen::VectorXcd printed = complex_of(j["closed_loop_eigenvalues"]);
+    for (int i = 0; i < 4; ++i) {
+      double best = 1e300;
+      for (int k = 0; k < 4; ++k) best = std::min(best, std::abs(l(i) - printed(k)));
+      CHECK(best < 1e-9);
+      CHECK((*dt ? std::abs(l(i)) < 1 : l(i).real() < 0));
+    }
+    CHECK(j["riccati_residual"].get<double>() < 1e-12);
+    // Nothing depends on x (A's column 0 is zero), so the (0,0) entry of the CARE reads
+    // q_x − (BᵀX)_0²/r = 0: |K_x| = sqrt(q_x/r) = 10 (continuous design only).
+    if (!*dt) CHECK(std::abs(K(0, 0)) == doctest::Approx(10.0).epsilon(1e-10));
+  }
+}
+
+TEST_CASE("cli: control commands reject bad input with one line and exit code 2") {
+  const std::string single = model_path("single.json");
+  check_error("linearize " + single + " --at sideways", "--at: unknown equilibrium 'sideways'");
+  check_error("linearize " + single + " --at 0,1,2", "--at: expected 2 numbers (x and 1 angle), got 3");
+  check_error("linearize " + single + " --at 0,nan", "--at: 'nan' is not a finite number");
+  check_error("linearize " + single + " --dt 0", "--dt: must be > 0, got 0");
+  check_error("linearize " + single + " --measure 0,9", "measured[1]: must be in [0, 3], got 9");
+  check_error("lqr " + single + " --q-diag 1,1,1", "--q-diag: expected 4 numbers");
+  check_error("lqr " + single + " --q-diag 1,-1,1,1", "--q-diag: entry 1 must be >= 0, got -1");
+  check_error("lqr " + single + " --r 0", "--r: must be > 0, got 0");
+  check_error("lqr " + single + " --q-diag 0,1,1,1", "Riccati: no stabilizing solution");
+  check_error("lqr " + single + " --q-diag 0,1,1,1 --dt 0.01", "Riccati: no stabilizing solution");
+  check_error("equilibria /nonexistent.json", "/nonexistent.json: cannot open");
+}
+
+#endif
