@@ -277,10 +277,10 @@ void run_lqr(const LqrOptions& o) {
   const ipend::Model<double> model(ipend::load_model(o.model));
   const int nz = 2 * model.nv();
   const OperatingPoint op = operating_point(model, o.point);
-  const Eigen::VectorXd qd = o.q_opt->count()
-                                 ? parse_list("--q-diag", o.q_diag, nz,
-                                              "one weight per state entry x, theta.., xdot, ..")
-                                 : Eigen::VectorXd::Ones(nz);
+  const Eigen::VectorXd qd =
+      o.q_opt->count()
+          ? parse_list("--q-diag", o.q_diag, nz, "one weight per state entry x, theta.., xdot, ..")
+          : Eigen::VectorXd::Ones(nz);
   for (Eigen::Index i = 0; i < nz; ++i)
     if (qd(i) < 0)
       throw UsageError("--q-diag: entry " + std::to_string(i) + " must be >= 0, got " +

@@ -39,8 +39,8 @@ struct Result {
 std::string temp_path(const std::string& name) {
   static int counter = 0;
   return (std::filesystem::temp_directory_path() /
-          ("ipend_test_cli_control_" + std::to_string(getpid()) + "_" +
-           std::to_string(++counter) + "_" + name))
+          ("ipend_test_cli_control_" + std::to_string(getpid()) + "_" + std::to_string(++counter) +
+           "_" + name))
       .string();
 }
 
@@ -110,7 +110,8 @@ TEST_CASE("cli: linearize single.json matches the library and the cart-pole clos
   const json j = parse_output(run("linearize " + model_path("single.json")));
   CHECK(j["equilibrium"] == "upright");
   CHECK(j["controllable"] == true);
-  const Model<double> model(load_model(std::string(IPEND_SOURCE_DIR) + "/examples/models/single.json"));
+  const Model<double> model(
+      load_model(std::string(IPEND_SOURCE_DIR) + "/examples/models/single.json"));
   const Linearization<double> lin = linearize(model, Eigen::Vector2d::Zero().eval());
   CHECK(matrix_of(j["A"]) == lin.A);
   CHECK(matrix_of(j["B"]) == lin.B);
@@ -133,7 +134,8 @@ TEST_CASE("cli: linearize single.json matches the library and the cart-pole clos
   const Eigen::Matrix3d Ar = A.bottomRightCorner(3, 3);
   for (int i = 0; i < 4; ++i) {
     if (std::abs(l(i)) < 1e-9) continue;
-    const Eigen::Matrix3cd P = l(i) * Eigen::Matrix3cd::Identity() - Ar.cast<std::complex<double>>();
+    const Eigen::Matrix3cd P =
+        l(i) * Eigen::Matrix3cd::Identity() - Ar.cast<std::complex<double> >();
     CHECK(std::abs(P.determinant()) < 1e-9);
   }
   CHECK(l(0).real() > 0);
@@ -158,8 +160,8 @@ TEST_CASE("cli: linearize --dt gives Ad whose eigenvalues are e^(λ Ts), and --m
   CHECK(matrix_of(d["C"]) == C);
   CHECK(d["observable"] == true);
   // Off equilibrium the drift ż(z*, u*) is printed.
-  const json off = parse_output(
-      run("linearize " + model_path("single.json") + " --at 0,0.1 --v 0,0.2 --u 0.5"));
+  const json off =
+      parse_output(run("linearize " + model_path("single.json") + " --at 0,0.1 --v 0,0.2 --u 0.5"));
   CHECK(off.contains("zdot"));
   CHECK(!off.contains("equilibrium"));
 }
@@ -203,7 +205,8 @@ TEST_CASE("cli: lqr prints a stabilizing gain whose closed loop matches A − BK
 TEST_CASE("cli: control commands reject bad input with one line and exit code 2") {
   const std::string single = model_path("single.json");
   check_error("linearize " + single + " --at sideways", "--at: unknown equilibrium 'sideways'");
-  check_error("linearize " + single + " --at 0,1,2", "--at: expected 2 numbers (x and 1 angle), got 3");
+  check_error("linearize " + single + " --at 0,1,2",
+              "--at: expected 2 numbers (x and 1 angle), got 3");
   check_error("linearize " + single + " --at 0,nan", "--at: 'nan' is not a finite number");
   check_error("linearize " + single + " --dt 0", "--dt: must be > 0, got 0");
   check_error("linearize " + single + " --measure 0,9", "measured[1]: must be in [0, 3], got 9");

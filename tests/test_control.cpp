@@ -39,8 +39,8 @@ TEST_CASE("care/lqr: double integrator closed form") {
   // (1,1): q1 − X12²/r = 0, (2,2): 2X12 + q2 − X22²/r = 0, (1,2): X11 − X12X22/r = 0.
   const double q1 = 4.0, q2 = 0.5, r = 0.25;
   const double X12 = std::sqrt(q1 * r), X22 = std::sqrt(r * (q2 + 2 * X12)), X11 = X12 * X22 / r;
-  const Lqr<double> l = lqr(mat(2, 2, {0, 1, 0, 0}), mat(2, 1, {0, 1}), mat(2, 2, {q1, 0, 0, q2}),
-                            scalar(r));
+  const Lqr<double> l =
+      lqr(mat(2, 2, {0, 1, 0, 0}), mat(2, 1, {0, 1}), mat(2, 2, {q1, 0, 0, q2}), scalar(r));
   IPEND_CHECK_CLOSE(l.X, mat(2, 2, {X11, X12, X12, X22}), 1e-13, 1e-13);
   IPEND_CHECK_CLOSE(l.K, mat(1, 2, {X12 / r, X22 / r}), 1e-13, 1e-13);
   CHECK(l.closed_loop_eigenvalues(0).real() < 0);
@@ -94,7 +94,8 @@ TEST_CASE("lqr/dlqr on pendulums: small residual, stable closed loop, discrete �
 TEST_CASE("lqr: the upright 5-link chain with strongly unstable modes") {
   const Model<double> model(chain(5, 3));
   const Linearization<double> lin = linearize(model, equilibrium(model, "upright").q);
-  const Lqr<double> l = lqr(lin.A, lin.B, Eigen::MatrixXd(Eigen::MatrixXd::Identity(12, 12)), scalar(1));
+  const Lqr<double> l =
+      lqr(lin.A, lin.B, Eigen::MatrixXd(Eigen::MatrixXd::Identity(12, 12)), scalar(1));
   CHECK(l.residual < 1e-10);
   CHECK(l.closed_loop_eigenvalues(0).real() < 0);
 }
@@ -106,8 +107,9 @@ TEST_CASE("lyapunov: closed forms and residual") {
   const Eigen::MatrixXd C = mat(3, 3, {2, 1, 0, 1, 3, 0.5, 0, 0.5, 1});
   const Eigen::MatrixXd X = lyapunov(A, C);
   CHECK((A.transpose() * X + X * A + C).norm() < 1e-13);
-  CHECK_THROWS_AS(lyapunov(mat(2, 2, {0, 1, -1, 0}), Eigen::MatrixXd(Eigen::MatrixXd::Identity(2, 2))),
-                  InvalidArgument);
+  CHECK_THROWS_AS(
+      lyapunov(mat(2, 2, {0, 1, -1, 0}), Eigen::MatrixXd(Eigen::MatrixXd::Identity(2, 2))),
+      InvalidArgument);
 }
 
 TEST_CASE("controllability and observability: hand examples and the pendulum") {
@@ -186,8 +188,8 @@ TEST_CASE("riccati: no stabilizing solution and bad input are errors naming the 
                        InvalidArgument);
   CHECK_THROWS_WITH_AS(lqr(I2, mat(2, 1, {0, std::nan("")}), I2, scalar(1)),
                        "B(1,0): must be finite, got nan", InvalidArgument);
-  CHECK_THROWS_WITH_AS(controllability(I2, mat(2, 1, {0, 1}), 0.0),
-                       "tol: must be in (0, 1), got 0", InvalidArgument);
+  CHECK_THROWS_WITH_AS(controllability(I2, mat(2, 1, {0, 1}), 0.0), "tol: must be in (0, 1), got 0",
+                       InvalidArgument);
 }
 
 TEST_CASE("poles are the eigenvalues sorted by real part") {

@@ -87,7 +87,8 @@ TEST_CASE("equilibria: rest points with links straight up/down, unstable modes =
       }
 }
 
-TEST_CASE("equilibria: single pendulum eigenvalues, frictionless: ±sqrt(Mt·mgc/Δ) up, ±i·that down") {
+TEST_CASE(
+    "equilibria: single pendulum eigenvalues, frictionless: ±sqrt(Mt·mgc/Δ) up, ±i·that down") {
   // Frictionless single cart-pole (see test_linearize's closed form): eliminating ẍ,
   // (Io − (mc)²/Mt) θ̈ = k·mgc θ, so λ² = k·mgc·Mt/Δ with Δ = Mt·Io − (mc)².
   const double m0 = 1.0, m = 0.1, L = 1.0, g = 9.8, c = L / 2;
@@ -98,7 +99,8 @@ TEST_CASE("equilibria: single pendulum eigenvalues, frictionless: ±sqrt(Mt·mgc
   const double Mt = m0 + m, Io = m * L * L / 3, Dl = Mt * Io - m * c * m * c;
   const double w = std::sqrt(m * g * c * Mt / Dl);
   const Model<double> model(d);
-  const Equilibrium<double> up = equilibrium(model, "upright"), down = equilibrium(model, "downward");
+  const Equilibrium<double> up = equilibrium(model, "upright"),
+                            down = equilibrium(model, "downward");
   CHECK(up.eigenvalues(0).real() == doctest::Approx(w).epsilon(1e-12));
   CHECK(up.eigenvalues(3).real() == doctest::Approx(-w).epsilon(1e-12));
   CHECK(down.eigenvalues.imag().maxCoeff() == doctest::Approx(w).epsilon(1e-12));

@@ -3,11 +3,10 @@
 // dynamics, autodiff straight through the forward dynamics (a second algorithm), the single
 // cart-pole's closed form derived by hand below, Bogdanov's double pendulum (MODEL.md §8)
 // linearized by hand, frame transforms, and the zero-order hold against closed forms.
-#include <ipend/equilibria.hpp>
-#include <ipend/linearize.hpp>
-
 #include <algorithm>
 #include <complex>
+#include <ipend/equilibria.hpp>
+#include <ipend/linearize.hpp>
 #include <limits>
 
 #include "support.hpp"
@@ -242,11 +241,14 @@ TEST_CASE("linearize: eigenvalues are frame-independent and A, B map by the fram
       INFO("frame " << name(f) << " " << to_string(angles));
       IPEND_CHECK_CLOSE(lin2.A, P * lin.A * P.inverse(), 1e-10, 1e-10);
       IPEND_CHECK_CLOSE(lin2.B, P * lin.B, 1e-10, 1e-10);
-      const std::vector<std::complex<double>> e1 = sorted(Eigen::EigenSolver<Eigen::MatrixXd>(lin.A).eigenvalues());
-      const std::vector<std::complex<double>> e2 = sorted(Eigen::EigenSolver<Eigen::MatrixXd>(lin2.A).eigenvalues());
+      const std::vector<std::complex<double>> e1 =
+          sorted(Eigen::EigenSolver<Eigen::MatrixXd>(lin.A).eigenvalues());
+      const std::vector<std::complex<double>> e2 =
+          sorted(Eigen::EigenSolver<Eigen::MatrixXd>(lin2.A).eigenvalues());
       for (std::size_t i = 0; i < e1.size(); ++i) CHECK(std::abs(e1[i] - e2[i]) < 1e-8);
       // Equilibria: the same physical upright state in every frame has the same eigenvalues.
-      const Equilibrium<double> u1 = equilibrium(ref, "upright"), u2 = equilibrium(model, "upright");
+      const Equilibrium<double> u1 = equilibrium(ref, "upright"),
+                                u2 = equilibrium(model, "upright");
       for (Eigen::Index i = 0; i < u1.eigenvalues.size(); ++i)
         CHECK(std::abs(u1.eigenvalues(i) - u2.eigenvalues(i)) < 1e-7);
     }
@@ -271,10 +273,11 @@ TEST_CASE("linearize: bad input names the argument") {
   q(1) = std::nan("");
   CHECK_THROWS_WITH_AS(linearize(model, q, v, 0.0), "q[1]: must be finite, got nan",
                        InvalidArgument);
-  CHECK_THROWS_WITH_AS(linearize(model, Eigen::VectorXd::Zero(2)),
-                       "q: expected 3 entries, got 2", InvalidArgument);
-  CHECK_THROWS_WITH_AS(linearize(model, Eigen::VectorXd::Zero(3), v, std::numeric_limits<double>::infinity()),
-                       "u: must be finite, got inf", InvalidArgument);
+  CHECK_THROWS_WITH_AS(linearize(model, Eigen::VectorXd::Zero(2)), "q: expected 3 entries, got 2",
+                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(
+      linearize(model, Eigen::VectorXd::Zero(3), v, std::numeric_limits<double>::infinity()),
+      "u: must be finite, got inf", InvalidArgument);
 }
 
 TEST_CASE("output matrices select the measured state entries") {
@@ -294,7 +297,8 @@ TEST_CASE("output matrices select the measured state entries") {
 
 TEST_CASE("c2d: zero-order hold against closed forms and the semigroup property") {
   SUBCASE("scalar: Ad = e^{aT}, Bd = b (e^{aT} − 1)/a") {
-    const Eigen::MatrixXd A = Eigen::MatrixXd::Constant(1, 1, -1.3), B = Eigen::MatrixXd::Constant(1, 1, 2.0);
+    const Eigen::MatrixXd A = Eigen::MatrixXd::Constant(1, 1, -1.3),
+                          B = Eigen::MatrixXd::Constant(1, 1, 2.0);
     const DiscreteSystem<double> s = c2d(A, B, 0.25);
     CHECK(s.A(0, 0) == doctest::Approx(std::exp(-1.3 * 0.25)).epsilon(1e-14));
     CHECK(s.B(0, 0) == doctest::Approx(2.0 * (std::exp(-1.3 * 0.25) - 1) / -1.3).epsilon(1e-13));

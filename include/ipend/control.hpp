@@ -12,17 +12,16 @@
 /// the discrete one (DARE) by the structure-preserving doubling algorithm (SDA, Chu, Fan & Lin
 /// 2005), which converges quadratically whenever the stabilizing solution exists.
 
-#include <algorithm>
-#include <cmath>
-#include <complex>
-#include <limits>
-#include <string>
-
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <limits>
+#include <string>
 
 #include "check.hpp"
 #include "linearize.hpp"
@@ -33,6 +32,11 @@ template <typename Scalar>
 using VectorXc = Eigen::Matrix<std::complex<Scalar>, Eigen::Dynamic, 1>;
 template <typename Scalar>
 using MatrixXc = Eigen::Matrix<std::complex<Scalar>, Eigen::Dynamic, Eigen::Dynamic>;
+
+/// MatrixX<Scalar> in a non-deduced context: only A fixes Scalar, so B, Q, R, C may be any Eigen
+/// expression (e.g. `Eigen::MatrixXd::Constant(1, 1, r)`, `q.asDiagonal()`).
+template <typename Scalar>
+using MatrixArg = typename Eigen::internal::remove_all<MatrixX<Scalar>>::type;
 
 namespace detail {
 
@@ -73,8 +77,9 @@ MatrixX<Scalar> require_symmetric(const char* name, const MatrixX<Scalar>& m, bo
   const Eigen::SelfAdjointEigenSolver<MatrixX<Scalar>> es(s, Eigen::EigenvaluesOnly);
   const Scalar lo = es.eigenvalues().minCoeff();
   if (definite ? !(lo > Scalar(0)) : lo < -Scalar(1e-12) * scale)
-    fail(name, std::string("must be symmetric positive ") + (definite ? "definite" : "semidefinite") +
-                   ", smallest eigenvalue " + format_number(value_of(lo)));
+    fail(name, std::string("must be symmetric positive ") +
+                   (definite ? "definite" : "semidefinite") + ", smallest eigenvalue " +
+                   format_number(value_of(lo)));
   return s;
 }
 
@@ -124,7 +129,7 @@ Eigen::Index ordered_schur(const MatrixX<Scalar>& H, bool discrete, MatrixXc<Sca
 /// Tᴴ Y + Y T = −Uᴴ C U column by column (forward substitution), X = U Y Uᴴ. Needs
 /// λ̄_i + λ_j ≠ 0 for all eigenvalue pairs (true for a stable A).
 template <typename Scalar>
-MatrixX<Scalar> lyapunov_unchecked(const MatrixX<Scalar>& A, const MatrixX<Scalar>& C) {
+MatrixX<Scalar> lyapunov_unchecked(const MatrixX<Scalar>& A, const MatrixArg<Scalar>& C) {
   using Cx = std::complex<Scalar>;
   const Eigen::ComplexSchur<MatrixXc<Scalar>> cs(A.template cast<Cx>());
   if (cs.info() != Eigen::Success) fail("A", "the Schur decomposition did not converge");
@@ -160,18 +165,18 @@ VectorXc<Scalar> poles(const MatrixX<Scalar>& A) {
   const Eigen::EigenSolver<MatrixX<Scalar>> es(A, false);
   if (es.info() != Eigen::Success) detail::fail("A", "the eigenvalue solver did not converge");
   VectorXc<Scalar> l = es.eigenvalues();
-  std::sort(l.data(), l.data() + l.size(), [](const std::complex<Scalar>& a,
-                                              const std::complex<Scalar>& b) {
-    return a.real() != b.real() ? a.real() > b.real() : a.imag() > b.imag();
-  });
+  std::sort(l.data(), l.data() + l.size(),
+            [](const std::complex<Scalar>& a, const std::complex<Scalar>& b) {
+              return a.real() != b.real() ? a.real() > b.real() : a.imag() > b.imag();
+            });
   return l;
 }
 
 /// Controllable (observable) subspace test of (A, B) (or (A, C)) and how close it is to failing.
 template <typename Scalar = double>
 struct RankTest {
-  int rank = 0;   ///< dimension of the controllable (observable) subspace
-  int size = 0;   ///< state dimension
+  int rank = 0;       ///< dimension of the controllable (observable) subspace
+  int size = 0;       ///< state dimension
   bool full = false;  ///< rank == size: controllable (observable)
   /// Singular values, descending, of the Krylov matrix [B, AB, …, A^{size−1}B] with every
   /// column scaled to unit length (scale-free; empty when that matrix would exceed 4e6 entries).
@@ -180,7 +185,7 @@ struct RankTest {
   /// a mode λ is uncontrollable iff its margin is 0 (empty for size > 100).
   VectorX<Scalar> mode_margins;
   VectorXc<Scalar> eigenvalues;  ///< of A, as poles()
-  Scalar tolerance{0};           ///< absolute threshold used for the rank: tol·max(‖A‖, ‖B‖)
+  Scalar tolerance{0};  ///< absolute threshold used for the rank: tol·max(‖A‖, ‖B‖)
 };
 
 /// Controllability of (A, B): the rank by the orthogonal staircase algorithm (each new Krylov
@@ -188,7 +193,7 @@ struct RankTest {
 /// singular value > tol·max(‖A‖_F, ‖B‖_F)), plus the diagnostic singular values and PBH margins
 /// of RankTest. Throws InvalidArgument on sizes, non-finite entries or tol ∉ (0, 1).
 template <typename Scalar>
-RankTest<Scalar> controllability(const MatrixX<Scalar>& A, const MatrixX<Scalar>& B,
+RankTest<Scalar> controllability(const MatrixX<Scalar>& A, const MatrixArg<Scalar>& B,
                                  double tol = 1e-9) {
   using std::sqrt;
   detail::require_square("A", A);
@@ -244,7 +249,7 @@ RankTest<Scalar> controllability(const MatrixX<Scalar>& A, const MatrixX<Scalar>
 
 /// Observability of (A, C): controllability of the dual pair (Aᵀ, Cᵀ) (margins σ_min([A − λI; C])).
 template <typename Scalar>
-RankTest<Scalar> observability(const MatrixX<Scalar>& A, const MatrixX<Scalar>& C,
+RankTest<Scalar> observability(const MatrixX<Scalar>& A, const MatrixArg<Scalar>& C,
                                double tol = 1e-9) {
   detail::require_square("A", A);
   if (C.cols() != A.rows())
@@ -256,7 +261,7 @@ RankTest<Scalar> observability(const MatrixX<Scalar>& A, const MatrixX<Scalar>& 
 /// Solves the Lyapunov equation Aᵀ X + X A + C = 0 for symmetric X (A stable: unique).
 /// Throws InvalidArgument on sizes, non-finite entries, or an eigenvalue pair with λ̄_i + λ_j ≈ 0.
 template <typename Scalar>
-MatrixX<Scalar> lyapunov(const MatrixX<Scalar>& A, const MatrixX<Scalar>& C) {
+MatrixX<Scalar> lyapunov(const MatrixX<Scalar>& A, const MatrixArg<Scalar>& C) {
   detail::require_square("A", A);
   detail::require_matrix("C", C, A.rows(), A.rows());
   const VectorXc<Scalar> l = poles(A);
@@ -271,8 +276,9 @@ MatrixX<Scalar> lyapunov(const MatrixX<Scalar>& A, const MatrixX<Scalar>& C) {
 /// ‖Aᵀ X + X A − X B R⁻¹ Bᵀ X + Q‖_F / max(1, ‖Q‖_F + 2‖A‖_F‖X‖_F + ‖BR⁻¹Bᵀ‖_F‖X‖_F²): the
 /// relative residual of the CARE.
 template <typename Scalar>
-Scalar care_residual(const MatrixX<Scalar>& A, const MatrixX<Scalar>& B, const MatrixX<Scalar>& Q,
-                     const MatrixX<Scalar>& R, const MatrixX<Scalar>& X) {
+Scalar care_residual(const MatrixX<Scalar>& A, const MatrixArg<Scalar>& B,
+                     const MatrixArg<Scalar>& Q, const MatrixArg<Scalar>& R,
+                     const MatrixArg<Scalar>& X) {
   const MatrixX<Scalar> G = B * R.llt().solve(B.transpose());
   const MatrixX<Scalar> res = A.transpose() * X + X * A - X * G * X + Q;
   const Scalar xn = X.norm();
@@ -283,8 +289,9 @@ Scalar care_residual(const MatrixX<Scalar>& A, const MatrixX<Scalar>& B, const M
 /// ‖Aᵀ X A − X − Aᵀ X B (R + Bᵀ X B)⁻¹ Bᵀ X A + Q‖_F / max(1, ‖Q‖_F + ‖X‖_F + ‖A‖_F²‖X‖_F):
 /// the relative residual of the DARE.
 template <typename Scalar>
-Scalar dare_residual(const MatrixX<Scalar>& A, const MatrixX<Scalar>& B, const MatrixX<Scalar>& Q,
-                     const MatrixX<Scalar>& R, const MatrixX<Scalar>& X) {
+Scalar dare_residual(const MatrixX<Scalar>& A, const MatrixArg<Scalar>& B,
+                     const MatrixArg<Scalar>& Q, const MatrixArg<Scalar>& R,
+                     const MatrixArg<Scalar>& X) {
   const MatrixX<Scalar> BtXA = B.transpose() * X * A;
   const MatrixX<Scalar> S = R + B.transpose() * X * B;
   const MatrixX<Scalar> res =
@@ -299,13 +306,14 @@ struct Lqr {
   MatrixX<Scalar> K;  ///< gain, inputs × states
   MatrixX<Scalar> X;  ///< stabilizing solution of the Riccati equation (symmetric, ≥ 0)
   VectorXc<Scalar> closed_loop_eigenvalues;  ///< of A − B K, as poles()
-  Scalar residual{0};  ///< care_residual / dare_residual of X
+  Scalar residual{0};                        ///< care_residual / dare_residual of X
 };
 
 namespace detail {
 template <typename Scalar>
-void check_lqr_inputs(const MatrixX<Scalar>& A, const MatrixX<Scalar>& B, const MatrixX<Scalar>& Q,
-                      const MatrixX<Scalar>& R, MatrixX<Scalar>& Qs, MatrixX<Scalar>& Rs) {
+void check_lqr_inputs(const MatrixX<Scalar>& A, const MatrixArg<Scalar>& B,
+                      const MatrixArg<Scalar>& Q, const MatrixArg<Scalar>& R, MatrixX<Scalar>& Qs,
+                      MatrixX<Scalar>& Rs) {
   require_square("A", A);
   require_matrix("B", B, A.rows());
   require_matrix("Q", Q, A.rows(), A.rows());
@@ -326,8 +334,8 @@ void check_lqr_inputs(const MatrixX<Scalar>& A, const MatrixX<Scalar>& B, const 
 /// detectable: H has eigenvalues with |Re λ| ≤ 1e-7·max(1, ‖H‖_F), or the closed loop is not
 /// stable by that margin).
 template <typename Scalar>
-MatrixX<Scalar> care(const MatrixX<Scalar>& A, const MatrixX<Scalar>& B, const MatrixX<Scalar>& Q,
-                     const MatrixX<Scalar>& R) {
+MatrixX<Scalar> care(const MatrixX<Scalar>& A, const MatrixArg<Scalar>& B,
+                     const MatrixArg<Scalar>& Q, const MatrixArg<Scalar>& R) {
   MatrixX<Scalar> Qs, Rs;
   detail::check_lqr_inputs(A, B, Q, R, Qs, Rs);
   const Eigen::Index m = A.rows();
@@ -376,8 +384,8 @@ MatrixX<Scalar> care(const MatrixX<Scalar>& A, const MatrixX<Scalar>& B, const M
 /// stabilizing solution exists (no convergence, residual > 1e-6, or a closed-loop eigenvalue
 /// with |λ| ≥ 1 − 1e-10: a mode on the unit circle that Q does not weight stays there).
 template <typename Scalar>
-MatrixX<Scalar> dare(const MatrixX<Scalar>& A, const MatrixX<Scalar>& B, const MatrixX<Scalar>& Q,
-                     const MatrixX<Scalar>& R) {
+MatrixX<Scalar> dare(const MatrixX<Scalar>& A, const MatrixArg<Scalar>& B,
+                     const MatrixArg<Scalar>& Q, const MatrixArg<Scalar>& R) {
   MatrixX<Scalar> Qs, Rs;
   detail::check_lqr_inputs(A, B, Q, R, Qs, Rs);
   const Eigen::Index m = A.rows();
@@ -411,8 +419,8 @@ MatrixX<Scalar> dare(const MatrixX<Scalar>& A, const MatrixX<Scalar>& B, const M
 /// Continuous-time LQR: K = R⁻¹ Bᵀ X with X = care(A, B, Q, R); u = −K x (about the operating
 /// point: u = u* − K (z − z*)).
 template <typename Scalar>
-Lqr<Scalar> lqr(const MatrixX<Scalar>& A, const MatrixX<Scalar>& B, const MatrixX<Scalar>& Q,
-                const MatrixX<Scalar>& R) {
+Lqr<Scalar> lqr(const MatrixX<Scalar>& A, const MatrixArg<Scalar>& B, const MatrixArg<Scalar>& Q,
+                const MatrixArg<Scalar>& R) {
   Lqr<Scalar> l;
   l.X = care(A, B, Q, R);
   const MatrixX<Scalar> Rs = Scalar(0.5) * (R + R.transpose());
@@ -424,8 +432,8 @@ Lqr<Scalar> lqr(const MatrixX<Scalar>& A, const MatrixX<Scalar>& B, const Matrix
 
 /// Discrete-time LQR: K = (R + Bᵀ X B)⁻¹ Bᵀ X A with X = dare(A, B, Q, R); u_k = −K x_k.
 template <typename Scalar>
-Lqr<Scalar> dlqr(const MatrixX<Scalar>& A, const MatrixX<Scalar>& B, const MatrixX<Scalar>& Q,
-                 const MatrixX<Scalar>& R) {
+Lqr<Scalar> dlqr(const MatrixX<Scalar>& A, const MatrixArg<Scalar>& B, const MatrixArg<Scalar>& Q,
+                 const MatrixArg<Scalar>& R) {
   Lqr<Scalar> l;
   l.X = dare(A, B, Q, R);
   const MatrixX<Scalar> Rs = Scalar(0.5) * (R + R.transpose());

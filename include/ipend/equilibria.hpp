@@ -4,14 +4,13 @@
 /// The 2^n rest equilibria of the cart-pendulum (each link straight up or down, v = 0, F = 0),
 /// named and classified by the eigenvalues of their linearization (docs/CONTROL.md). Eigen only.
 
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <complex>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
-#include <Eigen/Eigenvalues>
 
 #include "check.hpp"
 #include "linearize.hpp"
@@ -22,14 +21,14 @@ namespace ipend {
 /// One equilibrium (q*, v = 0, u = 0) and the eigenvalues of A there.
 template <typename Scalar = double>
 struct Equilibrium {
-  std::string name;            ///< "upright", "downward", or per link from the cart: "up-down"
-  std::vector<bool> up;        ///< up[i]: link i+1 points straight up (φ = 0), else down (φ = π)
-  VectorX<Scalar> q;           ///< (x = 0, θ_1..θ_n) in the model's frame, angles in (−π, π]
+  std::string name;      ///< "upright", "downward", or per link from the cart: "up-down"
+  std::vector<bool> up;  ///< up[i]: link i+1 points straight up (φ = 0), else down (φ = π)
+  VectorX<Scalar> q;     ///< (x = 0, θ_1..θ_n) in the model's frame, angles in (−π, π]
   Eigen::Matrix<std::complex<Scalar>, Eigen::Dynamic, 1> eigenvalues;  ///< of A, by real part
-  int unstable_modes = 0;      ///< eigenvalues with Re λ > tolerance
-  int marginal_modes = 0;      ///< eigenvalues with |Re λ| ≤ tolerance (always ≥ 1: the cart x)
-  bool stable = false;         ///< no unstable mode (the cart position is neutral, see docs)
-  Scalar tolerance{0};         ///< 1e-7 · max(1, max |λ|)
+  int unstable_modes = 0;  ///< eigenvalues with Re λ > tolerance
+  int marginal_modes = 0;  ///< eigenvalues with |Re λ| ≤ tolerance (always ≥ 1: the cart x)
+  bool stable = false;     ///< no unstable mode (the cart position is neutral, see docs)
+  Scalar tolerance{0};     ///< 1e-7 · max(1, max |λ|)
 };
 
 namespace detail {
@@ -89,8 +88,8 @@ template <typename Scalar, int N>
 VectorX<Scalar> equilibrium_state(const Model<Scalar, N>& model, const std::vector<bool>& up) {
   const int n = model.links();
   if (static_cast<int>(up.size()) != n)
-    detail::fail("up", "expected " + std::to_string(n) + " entries, got " +
-                           std::to_string(up.size()));
+    detail::fail("up",
+                 "expected " + std::to_string(n) + " entries, got " + std::to_string(up.size()));
   const Scalar pi = Scalar(EIGEN_PI);
   const Scalar ref = Scalar(EIGEN_PI / 2) * Scalar(model.quarter());
   VectorX<Scalar> q = VectorX<Scalar>::Zero(n + 1);
@@ -115,7 +114,8 @@ Equilibrium<Scalar> equilibrium(const Model<Scalar, N>& model, const std::vector
   e.name = equilibrium_name(up);
   const Linearization<Scalar> lin = linearize(model, e.q);
   const Eigen::EigenSolver<MatrixX<Scalar>> es(lin.A, false);
-  if (es.info() != Eigen::Success) detail::fail("equilibrium", "eigenvalue solver did not converge");
+  if (es.info() != Eigen::Success)
+    detail::fail("equilibrium", "eigenvalue solver did not converge");
   e.eigenvalues = es.eigenvalues();
   std::sort(e.eigenvalues.data(), e.eigenvalues.data() + e.eigenvalues.size(),
             [](const std::complex<Scalar>& a, const std::complex<Scalar>& b) {

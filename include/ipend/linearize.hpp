@@ -4,13 +4,12 @@
 /// Exact linearization of the equations of motion, output matrices and zero-order-hold
 /// discretization (docs/CONTROL.md). Eigen only.
 
-#include <string>
-#include <vector>
-
 #include <Eigen/Core>
 #include <Eigen/LU>
+#include <string>
 #include <unsupported/Eigen/AutoDiff>
 #include <unsupported/Eigen/MatrixFunctions>
+#include <vector>
 
 #include "check.hpp"
 #include "forward_dynamics.hpp"
@@ -168,11 +167,11 @@ DiscreteSystem<Scalar> c2d(const MatrixX<Scalar>& A, const MatrixX<Scalar>& B,
   const double t = value_of(dt);
   if (!(std::isfinite(t) && t > 0)) detail::fail("dt", "must be > 0, got " + format_number(t));
   if (A.rows() != A.cols())
-    detail::fail("A", "must be square, got " + std::to_string(A.rows()) + "x" +
-                          std::to_string(A.cols()));
+    detail::fail(
+        "A", "must be square, got " + std::to_string(A.rows()) + "x" + std::to_string(A.cols()));
   if (B.rows() != A.rows())
-    detail::fail("B", "expected " + std::to_string(A.rows()) + " rows, got " +
-                          std::to_string(B.rows()));
+    detail::fail("B",
+                 "expected " + std::to_string(A.rows()) + " rows, got " + std::to_string(B.rows()));
   for (Eigen::Index i = 0; i < A.size(); ++i)
     if (!std::isfinite(value_of(A.data()[i]))) detail::fail("A", "must be finite");
   for (Eigen::Index i = 0; i < B.size(); ++i)
