@@ -7,9 +7,10 @@
 //   control_region [OUTDIR] [F_LOW] [F_HIGH]   (defaults results/control, 5 N, 20 N)
 // writes OUTDIR/region.csv: theta0, omega0, caught_low, time_low, caught_high, time_high, region
 // (caught 0/1; time to enter the catch box, NaN when not caught; region = caught_low +
-// 2 caught_high: 0 lost, 1 low limit only, 2 high limit only, 3 both), theta0 outer, omega0 inner (a regular grid, for gnuplot's `with image`).
-// Caught: within 10 s the state enters |θ| < 0.01 rad, |θ̇| < 0.05 rad/s, |x| < 0.05 m,
-// |ẋ| < 0.05 m/s (deep inside the linear region); lost: |x| > 3 m (the rail) or 10 s passed.
+// 2 caught_high: 0 lost, 1 low limit only, 2 high limit only, 3 both), theta0 outer, omega0 inner
+// (a regular grid, for gnuplot's `with image`). Caught: within 10 s the state enters |θ| < 0.01
+// rad, |θ̇| < 0.05 rad/s, |x| < 0.05 m, |ẋ| < 0.05 m/s (deep inside the linear region); lost: |x| >
+// 3 m (the rail) or 10 s passed.
 #include <cstdio>
 #include <cstdlib>
 

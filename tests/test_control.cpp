@@ -4,6 +4,7 @@
 // discrete design (two different algorithms: Hamiltonian Schur vs. doubling).
 #include <ipend/control.hpp>
 #include <ipend/equilibria.hpp>
+#include <ipend/json.hpp>
 
 #include "support.hpp"
 
@@ -196,4 +197,20 @@ TEST_CASE("poles are the eigenvalues sorted by real part") {
   const VectorXc<double> p = poles(mat(2, 2, {0, 1, -4, 0}));
   CHECK(std::abs(p(0) - std::complex<double>(0, 2)) < 1e-14);
   CHECK(std::abs(p(1) - std::complex<double>(0, -2)) < 1e-14);
+}
+
+TEST_CASE("docs/CONTROL.md example: upright double.json, expressions as arguments") {
+  const Model<double> model(
+      load_model(std::string(IPEND_SOURCE_DIR) + "/examples/models/double.json"));
+  const Equilibrium<double> up = equilibrium(model, "upright");
+  const Linearization<double> lin = linearize(model, up.q);
+  CHECK(controllability(lin.A, lin.B).full);
+  Eigen::VectorXd qd(6);
+  qd << 10, 100, 100, 1, 1, 1;
+  const Lqr<double> k = lqr(lin.A, lin.B, qd.asDiagonal(), Eigen::MatrixXd::Constant(1, 1, 0.1));
+  CHECK(k.residual < 1e-12);
+  CHECK(std::abs(k.K(0, 0)) == doctest::Approx(10.0).epsilon(1e-10));  // √(Q00/R)
+  const DiscreteSystem<double> d = c2d(lin, 0.01);
+  const Lqr<double> kd = dlqr(d.A, d.B, qd.asDiagonal(), Eigen::MatrixXd::Constant(1, 1, 0.1));
+  CHECK(kd.closed_loop_eigenvalues.cwiseAbs().maxCoeff() < 1);
 }
