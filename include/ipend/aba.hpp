@@ -1,0 +1,175 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include "model.hpp"
+
+namespace ipend {
+namespace detail {
+
+/// Joint forces of the canonical chain, τ_ψ = T⁻ᵀ Q − ∂D/∂ψ̇, into data.tau (Q = (F, 0, …, 0)
+/// and T = blockdiag(1, T'), so T⁻ᵀ Q = Q): τ_0 = F − δ_0 ẋ; relative friction τ_i = −δ_i ψ̇_i;
+/// absolute friction τ_i = −Σ_{k≥i} δ_k φ̇_k with φ̇_k = Σ_{j≤k} ψ̇_j. data.dpsi must hold ψ̇.
+template <typename Scalar, int N>
+void aba_joint_forces(const Model<Scalar, N>& model, Data<Scalar, N>& data, const Scalar& force) {
+  const int n = model.links();
+  const typename Data<Scalar, N>::VectorV& d = model.damping();
+  data.tau(0) = force - d(0) * data.dpsi(0);
+  if (!model.absolute_friction()) {
+    for (int i = 1; i <= n; ++i) data.tau(i) = -d(i) * data.dpsi(i);
+    return;
+  }
+  Scalar phidot(0);
+  for (int i = 1; i <= n; ++i) {
+    phidot += data.dpsi(i);
+    data.tau(i) = d(i) * phidot;
+  }
+  Scalar suffix(0);
+  for (int i = n; i >= 1; --i) {
+    suffix += data.tau(i);
+    data.tau(i) = -suffix;
+  }
+}
+
+}  // namespace detail
+
+/// Forward dynamics q̈ = M⁻¹(Q − h) in O(n) by the planar articulated-body algorithm
+/// (Featherstone, RBDA Table 7.1) on 3-vectors [ω, vx, vy]; same contract as
+/// forward_dynamics_crba (u = cart force F, or cart acceleration for `input: acceleration`;
+/// data.force receives the cart force).
+///
+/// On the canonical chain (joint angles ψ, hinge axis S = [−1, 0, 0], cart S_0 = [0, 1, 0],
+/// gravity as the base acceleration a_w = [0, 0, g]):
+///  1. outward: v_i = X_i v_{i−1} + S ψ̇_i, c_i = v_i × S ψ̇_i, IA_i = I_i, pA_i = v_i ×* I_i v_i;
+///  2. inward:  U_i = IA_i S, d_i = Sᵀ U_i, u_i = τ_i − Sᵀ pA_i,
+///     IA_{i−1} += X_iᵀ (IA_i − U_i U_iᵀ / d_i) X_i, pA_{i−1} += X_iᵀ (pA_i + Ia_i c_i + U_i u_i / d_i);
+///  3. outward: a_i = X_i a_{i−1} + c_i, ψ̈_i = (u_i − U_iᵀ a_i) / d_i, a_i += S ψ̈_i;
+/// then q̈ = T⁻¹ ψ̈. Because S is a coordinate axis, IA_i − U_i U_iᵀ/d_i has a zero first row and
+/// column, and X_iᵀ(·)X_i reduces to rotating a symmetric 2×2 block and shifting it by L_{i−1}.
+/// When ẍ is known (acceleration input; simplified model ẍ = F / (m0 + Σm)), the cart is a moving
+/// base with acceleration [0, ẍ, g] and the algorithm runs on the links only; the cart force is
+/// then F = S_0ᵀ(IA_0 a_0 + pA_0) + δ_0 ẋ (simplified: (m0 + Σm) ẍ).
+///
+/// Workspace: data.IC holds IA_i, data.f pA_i, data.v v_i, data.a c_i and then a_i, data.tau
+/// τ_i and then u_i, data.ddpsi ψ̈. No allocation. Unlike forward_dynamics_crba it leaves data.M
+/// and data.h untouched.
+template <typename Scalar, int N, typename DQ, typename DV>
+const typename Data<Scalar, N>::VectorV& aba(const Model<Scalar, N>& model, Data<Scalar, N>& data,
+                                             const Eigen::MatrixBase<DQ>& q,
+                                             const Eigen::MatrixBase<DV>& v, const Scalar& u) {
+  detail::require_finite("u", u);
+  joint_angles(model, data, q);
+  detail::require_vector("v", v, model.nv());
+  to_joint_rates(model, v, data.dpsi);
+  const int n = model.links();
+  const bool known_xdd = model.input() == Input::acceleration || model.simplified();
+  detail::aba_joint_forces(model, data, known_xdd ? Scalar(0) : u);
+
+  const typename Data<Scalar, N>::VectorV &mass = model.mass(), &first = model.first_moment(),
+                                          &inertia = model.pivot_inertia(), &len = model.length();
+  // Pass 1 (outward): velocities, velocity-product accelerations c_i, IA_i = I_i, pA_i.
+  Scalar w0(0), vx0 = data.dpsi(0), vy0(0);
+  {
+    typename Data<Scalar, N>::Mat3& IA = data.IC[0];
+    IA.setZero();
+    IA(1, 1) = IA(2, 2) = mass(0);
+    data.f.col(0).setZero();
+  }
+  for (int i = 1; i <= n; ++i) {
+    const Scalar &c = data.cos_psi(i), &s = data.sin_psi(i), &L = len(i - 1);
+    const Scalar &m = mass(i), &h = first(i), &Io = inertia(i);
+    const Scalar qd = data.dpsi(i);
+    const Scalar t = vx0 - L * w0;
+    const Scalar w = w0 - qd, vx = c * t - s * vy0, vy = s * t + c * vy0;
+    data.v(0, i) = w;
+    data.v(1, i) = vx;
+    data.v(2, i) = vy;
+    data.a(1, i) = -qd * vy;
+    data.a(2, i) = qd * vx;
+    const Scalar p1 = m * vx - h * w, p2 = m * vy;
+    data.f(0, i) = vx * p2 - vy * p1;
+    data.f(1, i) = -w * p2;
+    data.f(2, i) = w * p1;
+    typename Data<Scalar, N>::Mat3& IA = data.IC[i];
+    IA(0, 0) = Io;
+    IA(0, 1) = -h;
+    IA(0, 2) = Scalar(0);
+    IA(1, 1) = m;
+    IA(1, 2) = Scalar(0);
+    IA(2, 2) = m;
+    w0 = w;
+    vx0 = vx;
+    vy0 = vy;
+  }
+  // Pass 2 (inward): articulated inertias and bias forces (upper triangle of IA only).
+  for (int i = n; i >= 1; --i) {
+    const typename Data<Scalar, N>::Mat3& IA = data.IC[i];
+    const Scalar &I00 = IA(0, 0), &I01 = IA(0, 1), &I02 = IA(0, 2);
+    const Scalar inv_d = Scalar(1) / I00;
+    const Scalar ui = data.tau(i) + data.f(0, i);
+    data.tau(i) = ui;
+    const Scalar A = IA(1, 1) - I01 * I01 * inv_d, B = IA(1, 2) - I01 * I02 * inv_d,
+                 C = IA(2, 2) - I02 * I02 * inv_d;
+    const Scalar c1 = data.a(1, i), c2 = data.a(2, i);
+    const Scalar uid = ui * inv_d;
+    const Scalar pa0 = data.f(0, i) - ui;
+    const Scalar pa1 = data.f(1, i) + A * c1 + B * c2 - I01 * uid;
+    const Scalar pa2 = data.f(2, i) + B * c1 + C * c2 - I02 * uid;
+    const Scalar &c = data.cos_psi(i), &s = data.sin_psi(i), &L = len(i - 1);
+    // K' = Rᵀ K R with K = [A B; B C], R = [c −s; s c].
+    const Scalar cc = c * c, ss = s * s, cs = c * s;
+    const Scalar K00 = cc * A + Scalar(2) * cs * B + ss * C;
+    const Scalar K01 = cs * (C - A) + (cc - ss) * B;
+    const Scalar K11 = ss * A - Scalar(2) * cs * B + cc * C;
+    typename Data<Scalar, N>::Mat3& P = data.IC[i - 1];
+    P(0, 0) += L * L * K00;
+    P(0, 1) -= L * K00;
+    P(0, 2) -= L * K01;
+    P(1, 1) += K00;
+    P(1, 2) += K01;
+    P(2, 2) += K11;
+    // pA_{i−1} += Xᵀ pa.
+    const Scalar fx = c * pa1 + s * pa2;
+    data.f(0, i - 1) += pa0 - L * fx;
+    data.f(1, i - 1) += fx;
+    data.f(2, i - 1) += c * pa2 - s * pa1;
+  }
+  // Cart: free joint along x (force input) or a base of known acceleration.
+  const Scalar& g = model.gravity();
+  const typename Data<Scalar, N>::Mat3& IA0 = data.IC[0];
+  Scalar xdd;
+  if (model.input() == Input::acceleration) {
+    xdd = u;
+  } else if (model.simplified()) {
+    xdd = u / model.total_mass();
+  } else {
+    xdd = (data.tau(0) - data.f(1, 0) - IA0(1, 2) * g) / IA0(1, 1);
+  }
+  data.ddpsi(0) = xdd;
+  // Pass 3 (outward): accelerations.
+  Scalar a0(0), a1 = xdd, a2 = g;
+  for (int i = 1; i <= n; ++i) {
+    const Scalar &c = data.cos_psi(i), &s = data.sin_psi(i), &L = len(i - 1);
+    const typename Data<Scalar, N>::Mat3& IA = data.IC[i];
+    const Scalar t = a1 - L * a0;
+    const Scalar b0 = a0, b1 = c * t - s * a2 + data.a(1, i), b2 = s * t + c * a2 + data.a(2, i);
+    const Scalar qdd = (data.tau(i) + IA(0, 0) * b0 + IA(0, 1) * b1 + IA(0, 2) * b2) / IA(0, 0);
+    data.ddpsi(i) = qdd;
+    a0 = b0 - qdd;
+    a1 = b1;
+    a2 = b2;
+    data.a(0, i) = a0;
+    data.a(1, i) = a1;
+    data.a(2, i) = a2;
+  }
+  data.qdd = data.ddpsi;
+  from_joint_rates(model, data.qdd);
+  if (model.input() == Input::force)
+    data.force = u;
+  else if (model.simplified())
+    data.force = model.total_mass() * xdd;
+  else
+    data.force = IA0(1, 1) * xdd + IA0(1, 2) * g + data.f(1, 0) + model.damping()(0) * data.dpsi(0);
+  return data.qdd;
+}
+
+}  // namespace ipend
