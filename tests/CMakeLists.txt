@@ -19,3 +19,13 @@ add_executable(ipend_no_malloc_tests main.cpp no_malloc.cpp)
 target_link_libraries(ipend_no_malloc_tests PRIVATE ipend::ipend Boost::headers doctest::doctest
                                                     ipend_project_options)
 doctest_discover_tests(ipend_no_malloc_tests TEST_PREFIX "no_malloc: ")
+
+# MuJoCo (optional) is the independent peer of tests/test_mjcf.cpp; Debian's CMake config for it
+# is broken (missing qhull include folder), so find the header and library directly.
+find_path(IPEND_MUJOCO_INCLUDE_DIR mujoco/mujoco.h)
+find_library(IPEND_MUJOCO_LIBRARY mujoco)
+if(IPEND_MUJOCO_INCLUDE_DIR AND IPEND_MUJOCO_LIBRARY)
+  target_include_directories(ipend_tests SYSTEM PRIVATE ${IPEND_MUJOCO_INCLUDE_DIR})
+  target_link_libraries(ipend_tests PRIVATE ${IPEND_MUJOCO_LIBRARY})
+  target_compile_definitions(ipend_tests PRIVATE IPEND_HAVE_MUJOCO=1)
+endif()

@@ -5,10 +5,27 @@
 #include <Eigen/Core>
 #include <doctest/doctest.h>
 #include <ipend/ipend.hpp>
+#include <ipend/simulate.hpp>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
 
 #include "support.hpp"
 
 using namespace ipend;
+
+// Every heap allocation of this executable is counted, not only Eigen's.
+namespace {
+std::atomic<long> allocations{0};
+}
+void* operator new(std::size_t size) {
+  ++allocations;
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 template <typename Scalar, int N>
 void run_without_malloc(const Description& d) {
@@ -17,16 +34,20 @@ void run_without_malloc(const Description& d) {
   using V = typename Data<Scalar, N>::VectorV;
   V q = V::Constant(model.nv(), Scalar(0.3)), v = V::Constant(model.nv(), Scalar(-0.2));
   V qdd = V::Constant(model.nv(), Scalar(0.1));
+  const long before = allocations.load();
   Eigen::internal::set_is_malloc_allowed(false);
   crba(model, data, q);
   bias_forces(model, data, q, v);
   gravity_forces(model, data, q);
   rnea(model, data, q, v, qdd);
   forward_dynamics(model, data, q, v, Scalar(0.5));
+  aba(model, data, q, v, Scalar(0.5));
+  forward_dynamics_crba(model, data, q, v, Scalar(0.5));
   kinetic_energy(model, data, q, v);
   potential_energy(model, data, q);
   positions(model, data, q);
   Eigen::internal::set_is_malloc_allowed(true);
+  CHECK(allocations.load() == before);
   CHECK(data.qdd.allFinite());
 }
 
@@ -51,4 +72,19 @@ TEST_CASE("no heap allocation per call: every model option") {
   d.input = Input::force;
   d.simplified = true;
   run_without_malloc<double, 4>(d);
+}
+
+TEST_CASE("no heap allocation per call: the simulation right-hand side") {
+  for (int n : {1, 2, 10, 100}) {
+    const Model<double> model(test::chain(n));
+    const InputSignal push = InputSignal::pulse(0.2, 0.0, 0.1);
+    OdeSystem<> rhs(model, push);
+    std::vector<double> z(static_cast<std::size_t>(2 * n + 2), 0.1), dz(z.size());
+    const long before = allocations.load();
+    Eigen::internal::set_is_malloc_allowed(false);
+    for (double t : {0.0, 0.05, 0.2}) rhs(z, dz, t);
+    Eigen::internal::set_is_malloc_allowed(true);
+    CHECK(allocations.load() == before);
+    CHECK(std::isfinite(dz.back()));
+  }
 }

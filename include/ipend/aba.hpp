@@ -50,7 +50,7 @@ void aba_joint_forces(const Model<Scalar, N>& model, Data<Scalar, N>& data, cons
 /// then F = S_0ᵀ(IA_0 a_0 + pA_0) + δ_0 ẋ (simplified: (m0 + Σm) ẍ).
 ///
 /// Workspace: data.IC holds IA_i, data.f pA_i, data.v v_i, data.a c_i and then a_i, data.tau
-/// τ_i and then u_i, data.ddpsi ψ̈. No allocation. Unlike forward_dynamics_crba it leaves data.M
+/// τ_i and then u_i, data.ddpsi 1/d_i and then ψ̈. No allocation. Unlike forward_dynamics_crba it leaves data.M
 /// and data.h untouched.
 template <typename Scalar, int N, typename DQ, typename DV>
 const typename Data<Scalar, N>::VectorV& aba(const Model<Scalar, N>& model, Data<Scalar, N>& data,
@@ -103,8 +103,9 @@ const typename Data<Scalar, N>::VectorV& aba(const Model<Scalar, N>& model, Data
   // Pass 2 (inward): articulated inertias and bias forces (upper triangle of IA only).
   for (int i = n; i >= 1; --i) {
     const typename Data<Scalar, N>::Mat3& IA = data.IC[i];
-    const Scalar &I00 = IA(0, 0), &I01 = IA(0, 1), &I02 = IA(0, 2);
-    const Scalar inv_d = Scalar(1) / I00;
+    const Scalar &I01 = IA(0, 1), &I02 = IA(0, 2);
+    const Scalar inv_d = Scalar(1) / IA(0, 0);
+    data.ddpsi(i) = inv_d;
     const Scalar ui = data.tau(i) + data.f(0, i);
     data.tau(i) = ui;
     const Scalar A = IA(1, 1) - I01 * I01 * inv_d, B = IA(1, 2) - I01 * I02 * inv_d,
@@ -152,9 +153,10 @@ const typename Data<Scalar, N>::VectorV& aba(const Model<Scalar, N>& model, Data
     const typename Data<Scalar, N>::Mat3& IA = data.IC[i];
     const Scalar t = a1 - L * a0;
     const Scalar b0 = a0, b1 = c * t - s * a2 + data.a(1, i), b2 = s * t + c * a2 + data.a(2, i);
-    const Scalar qdd = (data.tau(i) + IA(0, 0) * b0 + IA(0, 1) * b1 + IA(0, 2) * b2) / IA(0, 0);
-    data.ddpsi(i) = qdd;
-    a0 = b0 - qdd;
+    // ψ̈_i = (u_i − U_iᵀ b)/d_i = b0 + r with r = (u_i + IA_01 b1 + IA_02 b2)/d_i; a0 = b0 − ψ̈_i.
+    const Scalar r = (data.tau(i) + IA(0, 1) * b1 + IA(0, 2) * b2) * data.ddpsi(i);
+    data.ddpsi(i) = b0 + r;
+    a0 = -r;
     a1 = b1;
     a2 = b2;
     data.a(0, i) = a0;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
+#include "aba.hpp"
 #include "crba.hpp"
 #include "rnea.hpp"
 
@@ -42,13 +43,20 @@ const typename Data<Scalar, N>::VectorV& forward_dynamics_crba(const Model<Scala
   return data.qdd;
 }
 
-/// Forward dynamics q̈ = f(q, v, u); see forward_dynamics_crba for u and data.force.
+/// Links from which forward_dynamics uses the articulated-body algorithm rather than CRBA +
+/// Cholesky: measured crossover, see docs/PERFORMANCE.md.
+inline constexpr int aba_min_links = 1;
+
+/// Forward dynamics q̈ = f(q, v, u); see forward_dynamics_crba for u and data.force. Dispatches by
+/// the number of links n: aba (O(n)) for n ≥ aba_min_links, forward_dynamics_crba (O(n³))
+/// below. Only data.qdd and data.force are results; other members of data are workspace.
 template <typename Scalar, int N, typename DQ, typename DV>
 const typename Data<Scalar, N>::VectorV& forward_dynamics(const Model<Scalar, N>& model,
                                                           Data<Scalar, N>& data,
                                                           const Eigen::MatrixBase<DQ>& q,
                                                           const Eigen::MatrixBase<DV>& v,
                                                           const Scalar& u) {
+  if (model.links() >= aba_min_links) return aba(model, data, q, v, u);
   return forward_dynamics_crba(model, data, q, v, u);
 }
 
