@@ -49,8 +49,8 @@ void aba_joint_forces(const Model<Scalar, N>& model, Data<Scalar, N>& data, cons
 /// base with acceleration [0, ẍ, g] and the algorithm runs on the links only; the cart force is
 /// then F = S_0ᵀ(IA_0 a_0 + pA_0) + δ_0 ẋ (simplified: (m0 + Σm) ẍ).
 ///
-/// Workspace: data.IC holds IA_i, data.f pA_i, data.v v_i, data.a c_i and then a_i, data.tau
-/// τ_i and then u_i, data.ddpsi 1/d_i and then ψ̈. No allocation. Unlike forward_dynamics_crba it leaves data.M
+/// Workspace: data.IC holds IA_i (upper triangle), data.f pA_i, data.v v_i and then pass 3's
+/// coefficients, data.a c_i and then a_i, data.tau τ_i, data.ddpsi ψ̈. No allocation. Unlike forward_dynamics_crba it leaves data.M
 /// and data.h untouched.
 template <typename Scalar, int N, typename DQ, typename DV>
 const typename Data<Scalar, N>::VectorV& aba(const Model<Scalar, N>& model, Data<Scalar, N>& data,
@@ -100,27 +100,33 @@ const typename Data<Scalar, N>::VectorV& aba(const Model<Scalar, N>& model, Data
     vx0 = vx;
     vy0 = vy;
   }
-  // Pass 2 (inward): articulated inertias and bias forces (upper triangle of IA only).
+  // Pass 2 (inward): articulated inertias and bias forces (upper triangle of IA only). With
+  // w = (IA_01, IA_02), Ia's 2×2 block is K = [IA_11 IA_12; IA_12 IA_22] − w wᵀ/d, so
+  // Rᵀ K R = Rᵀ[IA_11 IA_12; IA_12 IA_22]R − (Rᵀw)(Rᵀw)ᵀ/d keeps the division off the products.
+  // Pass 3's ψ̈_i = (u_i − U_iᵀ a)/d_i is prepared as r0 + α t + γ a_2 (data.v(·, i), no longer
+  // needed for velocities).
   for (int i = n; i >= 1; --i) {
     const typename Data<Scalar, N>::Mat3& IA = data.IC[i];
-    const Scalar &I01 = IA(0, 1), &I02 = IA(0, 2);
-    const Scalar inv_d = Scalar(1) / IA(0, 0);
-    data.ddpsi(i) = inv_d;
-    const Scalar ui = data.tau(i) + data.f(0, i);
-    data.tau(i) = ui;
-    const Scalar A = IA(1, 1) - I01 * I01 * inv_d, B = IA(1, 2) - I01 * I02 * inv_d,
-                 C = IA(2, 2) - I02 * I02 * inv_d;
-    const Scalar c1 = data.a(1, i), c2 = data.a(2, i);
-    const Scalar uid = ui * inv_d;
-    const Scalar pa0 = data.f(0, i) - ui;
-    const Scalar pa1 = data.f(1, i) + A * c1 + B * c2 - I01 * uid;
-    const Scalar pa2 = data.f(2, i) + B * c1 + C * c2 - I02 * uid;
+    const Scalar &I01 = IA(0, 1), &I02 = IA(0, 2), &I11 = IA(1, 1), &I12 = IA(1, 2),
+                 &I22 = IA(2, 2);
     const Scalar &c = data.cos_psi(i), &s = data.sin_psi(i), &L = len(i - 1);
-    // K' = Rᵀ K R with K = [A B; B C], R = [c −s; s c].
+    const Scalar c1 = data.a(1, i), c2 = data.a(2, i);
+    const Scalar inv_d = Scalar(1) / IA(0, 0);
+    const Scalar ui = data.tau(i) + data.f(0, i);
+    const Scalar r0 = (ui + I01 * c1 + I02 * c2) * inv_d;
+    const Scalar alpha = c * I01 + s * I02, gamma = c * I02 - s * I01;
+    const Scalar alpha_d = alpha * inv_d, gamma_d = gamma * inv_d;
+    data.v(0, i) = r0;
+    data.v(1, i) = alpha_d;
+    data.v(2, i) = gamma_d;
+    // pa = pA + Ia c + U u/d.
+    const Scalar pa0 = data.f(0, i) - ui;
+    const Scalar pa1 = data.f(1, i) + I11 * c1 + I12 * c2 - I01 * r0;
+    const Scalar pa2 = data.f(2, i) + I12 * c1 + I22 * c2 - I02 * r0;
     const Scalar cc = c * c, ss = s * s, cs = c * s;
-    const Scalar K00 = cc * A + Scalar(2) * cs * B + ss * C;
-    const Scalar K01 = cs * (C - A) + (cc - ss) * B;
-    const Scalar K11 = ss * A - Scalar(2) * cs * B + cc * C;
+    const Scalar K00 = cc * I11 + Scalar(2) * cs * I12 + ss * I22 - alpha * alpha_d;
+    const Scalar K01 = cs * (I22 - I11) + (cc - ss) * I12 - alpha * gamma_d;
+    const Scalar K11 = ss * I11 - Scalar(2) * cs * I12 + cc * I22 - gamma * gamma_d;
     typename Data<Scalar, N>::Mat3& P = data.IC[i - 1];
     P(0, 0) += L * L * K00;
     P(0, 1) -= L * K00;
@@ -146,16 +152,15 @@ const typename Data<Scalar, N>::VectorV& aba(const Model<Scalar, N>& model, Data
     xdd = (data.tau(0) - data.f(1, 0) - IA0(1, 2) * g) / IA0(1, 1);
   }
   data.ddpsi(0) = xdd;
-  // Pass 3 (outward): accelerations.
+  // Pass 3 (outward): a_i = X_i a_{i−1} + c_i, ψ̈_i = a_{i−1,0} + r with
+  // r = (u_i − U_iᵀ a_i)/d_i − a_{i−1,0} = r0 + α t + γ a_2 (t = a_1 − L a_0), a_{i,0} = −r.
   Scalar a0(0), a1 = xdd, a2 = g;
   for (int i = 1; i <= n; ++i) {
     const Scalar &c = data.cos_psi(i), &s = data.sin_psi(i), &L = len(i - 1);
-    const typename Data<Scalar, N>::Mat3& IA = data.IC[i];
     const Scalar t = a1 - L * a0;
-    const Scalar b0 = a0, b1 = c * t - s * a2 + data.a(1, i), b2 = s * t + c * a2 + data.a(2, i);
-    // ψ̈_i = (u_i − U_iᵀ b)/d_i = b0 + r with r = (u_i + IA_01 b1 + IA_02 b2)/d_i; a0 = b0 − ψ̈_i.
-    const Scalar r = (data.tau(i) + IA(0, 1) * b1 + IA(0, 2) * b2) * data.ddpsi(i);
-    data.ddpsi(i) = b0 + r;
+    const Scalar r = data.v(0, i) + data.v(1, i) * t + data.v(2, i) * a2;
+    const Scalar b1 = c * t - s * a2 + data.a(1, i), b2 = s * t + c * a2 + data.a(2, i);
+    data.ddpsi(i) = a0 + r;
     a0 = -r;
     a1 = b1;
     a2 = b2;

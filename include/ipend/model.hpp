@@ -218,9 +218,8 @@ namespace detail {
 /// (sin, cos) of k·π/2 + a, exact for the quarter turn.
 template <typename Scalar>
 void quarter_sincos(int k, const Scalar& a, Scalar& s, Scalar& c) {
-  using std::cos;
-  using std::sin;
-  const Scalar sa = sin(a), ca = cos(a);
+  Scalar sa, ca;
+  sin_cos(a, sa, ca);
   switch (((k % 4) + 4) % 4) {
     case 0: s = sa; c = ca; break;
     case 1: s = ca; c = -sa; break;
@@ -237,16 +236,15 @@ void quarter_sincos(int k, const Scalar& a, Scalar& s, Scalar& c) {
 template <typename Scalar, int N, typename DQ>
 void joint_angles(const Model<Scalar, N>& model, Data<Scalar, N>& data,
                   const Eigen::MatrixBase<DQ>& q) {
-  using std::cos;
-  using std::sin;
   const int n = model.links();
   detail::require_vector("q", q, n + 1);
   const Scalar& s = model.sign();
   detail::quarter_sincos(model.quarter(), Scalar(s * q(1)), data.sin_psi(1), data.cos_psi(1));
-  for (int i = 2; i <= n; ++i) {
-    const Scalar psi = model.absolute_angles() ? Scalar(s * (q(i) - q(i - 1))) : Scalar(s * q(i));
-    data.sin_psi(i) = sin(psi);
-    data.cos_psi(i) = cos(psi);
+  if (model.absolute_angles()) {
+    for (int i = 2; i <= n; ++i)
+      detail::sin_cos(Scalar(s * (q(i) - q(i - 1))), data.sin_psi(i), data.cos_psi(i));
+  } else {
+    for (int i = 2; i <= n; ++i) detail::sin_cos(Scalar(s * q(i)), data.sin_psi(i), data.cos_psi(i));
   }
 }
 

@@ -8,7 +8,74 @@
 /// the frame's own axes. Our link angles are clockwise, so a revolute joint has S = [−1, 0, 0];
 /// the cart's prismatic joint along x has S = [0, 1, 0].
 
+#include <cmath>
+#include <cstdint>
+
 #include <Eigen/Core>
+
+namespace ipend {
+namespace detail {
+
+/// sin a and cos a of a double at once, inline: a = k·π/2 + r with a three-part Cody–Waite
+/// reduction (exact k·p_j for |k| < 2^20), fdlibm's minimax kernels on |r| ≤ π/4, and the
+/// quadrant k mod 4. Within 1 ulp of the correctly rounded values in our tests; |a| ≥ 8e5 (and
+/// NaN) go to std::sin/std::cos. About 3× cheaper than a libm sincos call.
+inline void sin_cos_double(double a, double& s, double& c) {
+  if (!(std::abs(a) < 8.0e5)) {
+    s = std::sin(a);
+    c = std::cos(a);
+    return;
+  }
+  constexpr double two_over_pi = 6.36619772367581382433e-01;
+  constexpr double p1 = 1.57079632673412561417e+00, p2 = 6.07710050630396597660e-11,
+                   p3 = 2.02226624871116645580e-21;
+  constexpr double shifter = 6755399441055744.0;  // 1.5·2^52: adding it rounds to an integer
+  const double k = (a * two_over_pi + shifter) - shifter;
+  const double r = ((a - k * p1) - k * p2) - k * p3;
+  const double z = r * r;
+  const double sr =
+      r + r * z *
+              (-1.66666666666666324348e-01 +
+               z * (8.33333333332248946124e-03 +
+                    z * (-1.98412698298579493134e-04 +
+                         z * (2.75573137070700676789e-06 +
+                              z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
+  const double hz = 0.5 * z, w = 1.0 - hz;
+  const double cr =
+      w + (((1.0 - w) - hz) +
+           z * z *
+               (4.16666666666666019037e-02 +
+                z * (-1.38888888888741095749e-03 +
+                     z * (2.48015872894767294178e-05 +
+                          z * (-2.75573143513906633035e-07 +
+                               z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11))))));
+  switch (static_cast<std::int64_t>(k) & 3) {
+    case 0: s = sr; c = cr; break;
+    case 1: s = cr; c = -sr; break;
+    case 2: s = -sr; c = -cr; break;
+    default: s = -cr; c = sr; break;
+  }
+}
+
+/// s = sin a, c = cos a: the inline kernel for double and float, std::sin/std::cos otherwise
+/// (long double, autodiff).
+template <typename Scalar>
+void sin_cos(const Scalar& a, Scalar& s, Scalar& c) {
+  using std::cos;
+  using std::sin;
+  s = sin(a);
+  c = cos(a);
+}
+inline void sin_cos(const double& a, double& s, double& c) { sin_cos_double(a, s, c); }
+inline void sin_cos(const float& a, float& s, float& c) {
+  double sd, cd;
+  sin_cos_double(static_cast<double>(a), sd, cd);
+  s = static_cast<float>(sd);
+  c = static_cast<float>(cd);
+}
+
+}  // namespace detail
+}  // namespace ipend
 
 namespace ipend::spatial {
 

@@ -1,0 +1,29 @@
+#!/bin/sh
+# SPDX-License-Identifier: MIT
+# Builds and runs ipend's benchmark suite, then regenerates the tables of docs/PERFORMANCE.md and
+# docs/perf_time_vs_n.png. Usage: bench/run.sh [extra Google Benchmark flags, e.g.
+# --benchmark_filter=fd_]. Environment: BUILD_DIR (default build), MIN_TIME (default 0.05 s per
+# benchmark; the whole suite then takes a few minutes).
+set -eu
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=${BUILD_DIR:-$root/build}
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DIPEND_BUILD_BENCHMARKS=ON >/dev/null
+cmake --build "$build" -j2 --target ipend_bench
+
+cxx=$(sed -n 's/^CMAKE_CXX_COMPILER:[A-Z]*=//p' "$build/CMakeCache.txt")
+release_flags=$(sed -n 's/^CMAKE_CXX_FLAGS_RELEASE:[A-Z]*=//p' "$build/CMakeCache.txt")
+eigen=$(sed -n 's/^Eigen3_DIR:[A-Z]*=//p' "$build/CMakeCache.txt")
+flags="$("$cxx" --version | head -n 1), \`$release_flags -std=c++17\` (CMake Release, no -march)"
+
+# Compile time of one translation unit that includes <ipend/ipend.hpp> and calls forward dynamics.
+start=$(date +%s.%N)
+"$cxx" -O2 -std=c++17 -I "$root/include" -isystem /usr/include/eigen3 -c "$root/bench/compile_time.cpp" \
+  -o "$build/compile_time.o"
+end=$(date +%s.%N)
+compile=$(python3 -c "print(round($end - $start, 2))")
+echo "compile time at -O2: $compile s (Eigen config: $eigen)"
+
+"$build/bench/ipend_bench" --benchmark_min_time="${MIN_TIME:-0.05}" \
+  --benchmark_out="$build/bench.json" --benchmark_out_format=json "$@"
+python3 "$root/bench/report.py" "$build/bench.json" "$root/docs" "$compile" "$flags"
+echo "wrote $root/docs/PERFORMANCE.md and $root/docs/perf_time_vs_n.png"
