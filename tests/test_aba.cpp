@@ -174,3 +174,35 @@ TEST_CASE("aba: bad input throws naming the argument") {
   CHECK_THROWS_WITH_AS(aba(model, data, q, bad, 0.0), "v[1]: must be finite, got inf",
                        InvalidArgument);
 }
+
+TEST_CASE("sin_cos: the inline double kernel is within 2e-16 of long double sin and cos") {
+  std::mt19937_64 rng(17);
+  for (double range : {1.0, 4.0, 100.0, 1e4, 7.9e5}) {
+    std::uniform_real_distribution<double> u(-range, range);
+    double worst = 0.0;
+    for (int k = 0; k < 20000; ++k) {
+      const double x = u(rng);
+      double s = 0.0, c = 0.0;
+      detail::sin_cos(x, s, c);
+      const long double xl = x;
+      worst = std::max({worst, static_cast<double>(std::fabs(s - std::sin(xl))),
+                        static_cast<double>(std::fabs(c - std::cos(xl)))});
+    }
+    INFO("range " << range << ": worst " << worst);
+    CHECK(worst <= 2e-16);
+  }
+  for (double x : {0.0, -0.0, EIGEN_PI / 4, EIGEN_PI / 2, -EIGEN_PI, 1e6, -3e300}) {
+    double s = 0.0, c = 0.0;
+    detail::sin_cos(x, s, c);
+    CHECK(std::abs(s - std::sin(x)) <= 2e-16);
+    CHECK(std::abs(c - std::cos(x)) <= 2e-16);
+  }
+  double s = 0.0, c = 0.0;
+  detail::sin_cos(std::nan(""), s, c);
+  CHECK(std::isnan(s));
+  CHECK(std::isnan(c));
+  float sf = 0.0f, cf = 0.0f;
+  detail::sin_cos(0.7f, sf, cf);
+  CHECK(sf == static_cast<float>(std::sin(0.7)));
+  CHECK(cf == static_cast<float>(std::cos(0.7)));
+}
