@@ -49,6 +49,9 @@ void aba_joint_forces(const Model<Scalar, N>& model, Data<Scalar, N>& data, cons
 /// base with acceleration [0, ẍ, g] and the algorithm runs on the links only; the cart force is
 /// then F = S_0ᵀ(IA_0 a_0 + pA_0) + δ_0 ẋ (simplified: (m0 + Σm) ẍ).
 ///
+/// Scalars: double, float, long double, and autodiff scalars whose derivative vectors all have
+/// the same size (fixed-size derivatives, or unseeded); forward_dynamics sends seeded
+/// run-time-size autodiff to forward_dynamics_crba instead.
 /// Workspace: data.IC holds IA_i (upper triangle), data.f pA_i, data.v v_i and then pass 3's
 /// coefficients, data.a c_i and then a_i, data.tau τ_i, data.ddpsi ψ̈. No allocation. Unlike forward_dynamics_crba it leaves data.M
 /// and data.h untouched.

@@ -230,25 +230,8 @@ void quarter_sincos(int k, const Scalar& a, Scalar& s, Scalar& c) {
 
 }  // namespace detail
 
-/// Maps user coordinates to the canonical chain: sin/cos of every joint angle ψ_i and, when v is
-/// given, ψ̇ = T v. Absolute angles: ψ_1 = φ_ref + s θ_1, ψ_i = s(θ_i − θ_{i−1});
-/// relative: ψ_1 = φ_ref + s θ_1, ψ_i = s θ_i.
-template <typename Scalar, int N, typename DQ>
-void joint_angles(const Model<Scalar, N>& model, Data<Scalar, N>& data,
-                  const Eigen::MatrixBase<DQ>& q) {
-  const int n = model.links();
-  detail::require_vector("q", q, n + 1);
-  const Scalar& s = model.sign();
-  detail::quarter_sincos(model.quarter(), Scalar(s * q(1)), data.sin_psi(1), data.cos_psi(1));
-  if (model.absolute_angles()) {
-    for (int i = 2; i <= n; ++i)
-      detail::sin_cos(Scalar(s * (q(i) - q(i - 1))), data.sin_psi(i), data.cos_psi(i));
-  } else {
-    for (int i = 2; i <= n; ++i) detail::sin_cos(Scalar(s * q(i)), data.sin_psi(i), data.cos_psi(i));
-  }
-}
-
-/// ψ̇ = T v (or ψ̈ = T q̈): x unchanged, angles as in joint_angles without the offset.
+/// ψ̇ = T v (or ψ̈ = T q̈, or ψ − ψ_ref = T q): x unchanged; absolute angles ψ̇_1 = s θ̇_1,
+/// ψ̇_i = s(θ̇_i − θ̇_{i−1}); relative angles ψ̇_i = s θ̇_i.
 template <typename Scalar, int N, typename DV, typename DOut>
 void to_joint_rates(const Model<Scalar, N>& model, const Eigen::MatrixBase<DV>& v,
                     Eigen::MatrixBase<DOut>& out) {
@@ -261,6 +244,19 @@ void to_joint_rates(const Model<Scalar, N>& model, const Eigen::MatrixBase<DV>& 
   } else {
     out.tail(n) = s * v.tail(n);
   }
+}
+
+/// Maps user coordinates to the canonical chain: sin/cos of every joint angle ψ_i.
+/// Absolute angles: ψ_1 = φ_ref + s θ_1, ψ_i = s(θ_i − θ_{i−1}); relative: ψ_i = s θ_i (i ≥ 2),
+/// i.e. ψ = ψ_ref + T q with T of to_joint_rates.
+template <typename Scalar, int N, typename DQ>
+void joint_angles(const Model<Scalar, N>& model, Data<Scalar, N>& data,
+                  const Eigen::MatrixBase<DQ>& q) {
+  const int n = model.links();
+  detail::require_vector("q", q, n + 1);
+  to_joint_rates(model, q, data.work);
+  detail::quarter_sincos(model.quarter(), data.work(1), data.sin_psi(1), data.cos_psi(1));
+  for (int i = 2; i <= n; ++i) detail::sin_cos(data.work(i), data.sin_psi(i), data.cos_psi(i));
 }
 
 /// v = T⁻¹ ψ̇: absolute θ̇_i = s Σ_{k≤i} ψ̇_k; relative θ̇_i = s ψ̇_i. In place.
@@ -292,6 +288,9 @@ void inertia_to_user(const Model<Scalar, N>& model, Eigen::MatrixBase<D>& M) {
   }
   M.col(0).tail(n) *= model.sign();
   M.row(0).tail(n) *= model.sign();
+  // Column-then-row differences round differently in (i, j) and (j, i): mirror the lower half.
+  for (int j = 1; j <= n && model.absolute_angles(); ++j)
+    for (int i = 0; i < j; ++i) M(i, j) = M(j, i);
 }
 
 }  // namespace ipend
