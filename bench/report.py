@@ -83,8 +83,9 @@ def main():
         f"{', '.join(f'{x:.2f}' for x in ctx.get('load_avg', []))} (the machine is shared: CPU time is "
         "reported, wall time is higher under load)\n")
     out.append(f"- compiler and flags: {flags}\n")
-    out.append(f"- compile time of one TU including `<ipend/ipend.hpp>` and calling forward dynamics at -O2: "
-               f"**{float(compile_seconds):.1f} s** wall (bench/compile_time.cpp)\n")
+    cpu_s, wall_s = (float(x) for x in compile_seconds.split())
+    out.append(f"- compile time of one TU including `<ipend/ipend.hpp>` and calling forward dynamics at -O2 "
+               f"(bench/compile_time.cpp): **{cpu_s:.1f} s CPU** ({wall_s:.1f} s wall on the shared machine)\n")
     out.append("\n### ns per call (CPU time), double, run-time n\n\n")
     have_mj = any(k[0].startswith("mujoco") for k in runs)
     cols = [q for q in QUANTITIES if any((q[0], "double", n) in runs for n in SIZES)]
@@ -104,11 +105,12 @@ def main():
                 p = runs.get((peer, "double", n))
                 row.append(f"{p / ours:.1f}×" if p and ours else "–")
         out.append("| " + " | ".join(row) + " |\n")
-    out.append("\n### ns per call (CPU time), float, run-time n\n\n")
     fcols = [q for q in QUANTITIES if any((q[0], "float", n) in runs for n in SIZES)]
-    out.append("| n | " + " | ".join(c[1] for c in fcols) + " |\n|" + "---:|" * (len(fcols) + 1) + "\n")
-    for n in SIZES:
-        out.append("| " + " | ".join([str(n)] + [fmt(runs.get((c[0], "float", n))) for c in fcols]) + " |\n")
+    if fcols:
+        out.append("\n### ns per call (CPU time), float, run-time n\n\n")
+        out.append("| n | " + " | ".join(c[1] for c in fcols) + " |\n|" + "---:|" * (len(fcols) + 1) + "\n")
+        for n in SIZES:
+            out.append("| " + " | ".join([str(n)] + [fmt(runs.get((c[0], "float", n))) for c in fcols]) + " |\n")
     out.append("\n### Compile-time n (`Model<Scalar, N>`), ns per call (run-time n in parentheses)\n\n")
     keys = sorted({(q, s) for (q, s, n) in fixed})
     out.append("| quantity | " + " | ".join(f"n = {n}" for n in (1, 2, 3, 5)) + " |\n|---|" + "---:|" * 4 + "\n")

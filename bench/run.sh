@@ -16,12 +16,16 @@ eigen=$(sed -n 's/^Eigen3_DIR:[A-Z]*=//p' "$build/CMakeCache.txt")
 flags="$("$cxx" --version | head -n 1), \`$release_flags -std=c++17\` (CMake Release, no -march)"
 
 # Compile time of one translation unit that includes <ipend/ipend.hpp> and calls forward dynamics.
-start=$(date +%s.%N)
-"$cxx" -O2 -std=c++17 -I "$root/include" -isystem /usr/include/eigen3 -c "$root/bench/compile_time.cpp" \
-  -o "$build/compile_time.o"
-end=$(date +%s.%N)
-compile=$(python3 -c "print(round($end - $start, 2))")
-echo "compile time at -O2: $compile s (Eigen config: $eigen)"
+compile=$(python3 - "$cxx" -O2 -std=c++17 -I "$root/include" -isystem /usr/include/eigen3 -c \
+  "$root/bench/compile_time.cpp" -o "$build/compile_time.o" <<'PY'
+import resource, subprocess, sys, time
+t = time.time()
+subprocess.run(sys.argv[1:], check=True)
+r = resource.getrusage(resource.RUSAGE_CHILDREN)
+print(f"{r.ru_utime + r.ru_stime:.2f} {time.time() - t:.2f}")
+PY
+)
+echo "compile time at -O2 (CPU s, wall s): $compile (Eigen config: $eigen)"
 
 "$build/bench/ipend_bench" --benchmark_min_time="${MIN_TIME:-0.05}" \
   --benchmark_out="$build/bench.json" --benchmark_out_format=json "$@"

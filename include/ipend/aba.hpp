@@ -52,8 +52,8 @@ void aba_joint_forces(const Model<Scalar, N>& model, Data<Scalar, N>& data, cons
 /// Scalars: double, float, long double, and autodiff scalars whose derivative vectors all have
 /// the same size (fixed-size derivatives, or unseeded); forward_dynamics sends seeded
 /// run-time-size autodiff to forward_dynamics_crba instead.
-/// Workspace: data.IC holds IA_i (upper triangle), data.f pA_i, data.v v_i and then pass 3's
-/// coefficients, data.a c_i and then a_i, data.tau τ_i, data.ddpsi ψ̈. No allocation. Unlike forward_dynamics_crba it leaves data.M
+/// Workspace: data.f holds pass 1's pA_i, data.a c_i, data.v pass 3's coefficients,
+/// data.tau τ_i, data.ddpsi ψ̈; IA_i lives in registers (a chain has one child per body). No allocation. Unlike forward_dynamics_crba it leaves data.M
 /// and data.h untouched.
 template <typename Scalar, int N, typename DQ, typename DV>
 const typename Data<Scalar, N>::VectorV& aba(const Model<Scalar, N>& model, Data<Scalar, N>& data,
@@ -69,53 +69,38 @@ const typename Data<Scalar, N>::VectorV& aba(const Model<Scalar, N>& model, Data
 
   const typename Data<Scalar, N>::VectorV &mass = model.mass(), &first = model.first_moment(),
                                           &inertia = model.pivot_inertia(), &len = model.length();
-  // Pass 1 (outward): velocities, velocity-product accelerations c_i, IA_i = I_i, pA_i.
+  // Pass 1 (outward): velocities, velocity-product accelerations c_i (data.a), pA_i = v ×* I v
+  // (data.f). IA_i starts as I_i and is formed in pass 2.
   Scalar w0(0), vx0 = data.dpsi(0), vy0(0);
-  {
-    typename Data<Scalar, N>::Mat3& IA = data.IC[0];
-    IA.setZero();
-    IA(1, 1) = IA(2, 2) = mass(0);
-    data.f.col(0).setZero();
-  }
+  data.f.col(0).setZero();
   for (int i = 1; i <= n; ++i) {
     const Scalar &c = data.cos_psi(i), &s = data.sin_psi(i), &L = len(i - 1);
-    const Scalar &m = mass(i), &h = first(i), &Io = inertia(i);
+    const Scalar &m = mass(i), &h = first(i);
     const Scalar qd = data.dpsi(i);
     const Scalar t = vx0 - L * w0;
     const Scalar w = w0 - qd, vx = c * t - s * vy0, vy = s * t + c * vy0;
-    data.v(0, i) = w;
-    data.v(1, i) = vx;
-    data.v(2, i) = vy;
     data.a(1, i) = -qd * vy;
     data.a(2, i) = qd * vx;
     const Scalar p1 = m * vx - h * w, p2 = m * vy;
     data.f(0, i) = vx * p2 - vy * p1;
     data.f(1, i) = -w * p2;
     data.f(2, i) = w * p1;
-    typename Data<Scalar, N>::Mat3& IA = data.IC[i];
-    IA(0, 0) = Io;
-    IA(0, 1) = -h;
-    IA(0, 2) = Scalar(0);
-    IA(1, 1) = m;
-    IA(1, 2) = Scalar(0);
-    IA(2, 2) = m;
     w0 = w;
     vx0 = vx;
     vy0 = vy;
   }
-  // Pass 2 (inward): articulated inertias and bias forces (upper triangle of IA only). With
-  // w = (IA_01, IA_02), Ia's 2×2 block is K = [IA_11 IA_12; IA_12 IA_22] − w wᵀ/d, so
-  // Rᵀ K R = Rᵀ[IA_11 IA_12; IA_12 IA_22]R − (Rᵀw)(Rᵀw)ᵀ/d keeps the division off the products.
-  // Pass 3's ψ̈_i = (u_i − U_iᵀ a)/d_i is prepared as r0 + α t + γ a_2 (data.v(·, i), no longer
-  // needed for velocities).
+  // Pass 2 (inward): articulated inertia IA_i (upper triangle I00 … I22) and bias pA_i, carried
+  // in registers: on a chain IA_{i−1} = I_{i−1} + X_iᵀ Ia_i X_i and pA_{i−1} = pA_{i−1} +
+  // X_iᵀ pa_i. With w = (IA_01, IA_02), Ia's 2×2 block is K = [I11 I12; I12 I22] − w wᵀ/d, so
+  // Rᵀ K R = Rᵀ[I11 I12; I12 I22]R − (Rᵀw)(Rᵀw)ᵀ/d keeps the division off the products.
+  // Pass 3's ψ̈_i = (u_i − U_iᵀ a)/d_i is prepared as r0 + α t + γ a_2 (into data.v(·, i)).
+  Scalar I00 = inertia(n), I01 = -first(n), I02(0), I11 = mass(n), I12(0), I22 = mass(n);
+  Scalar f0 = data.f(0, n), f1 = data.f(1, n), f2 = data.f(2, n);
   for (int i = n; i >= 1; --i) {
-    const typename Data<Scalar, N>::Mat3& IA = data.IC[i];
-    const Scalar &I01 = IA(0, 1), &I02 = IA(0, 2), &I11 = IA(1, 1), &I12 = IA(1, 2),
-                 &I22 = IA(2, 2);
     const Scalar &c = data.cos_psi(i), &s = data.sin_psi(i), &L = len(i - 1);
     const Scalar c1 = data.a(1, i), c2 = data.a(2, i);
-    const Scalar inv_d = Scalar(1) / IA(0, 0);
-    const Scalar ui = data.tau(i) + data.f(0, i);
+    const Scalar inv_d = Scalar(1) / I00;
+    const Scalar ui = data.tau(i) + f0;
     const Scalar r0 = (ui + I01 * c1 + I02 * c2) * inv_d;
     const Scalar alpha = c * I01 + s * I02, gamma = c * I02 - s * I01;
     const Scalar alpha_d = alpha * inv_d, gamma_d = gamma * inv_d;
@@ -123,36 +108,37 @@ const typename Data<Scalar, N>::VectorV& aba(const Model<Scalar, N>& model, Data
     data.v(1, i) = alpha_d;
     data.v(2, i) = gamma_d;
     // pa = pA + Ia c + U u/d.
-    const Scalar pa0 = data.f(0, i) - ui;
-    const Scalar pa1 = data.f(1, i) + I11 * c1 + I12 * c2 - I01 * r0;
-    const Scalar pa2 = data.f(2, i) + I12 * c1 + I22 * c2 - I02 * r0;
+    const Scalar pa0 = f0 - ui;
+    const Scalar pa1 = f1 + I11 * c1 + I12 * c2 - I01 * r0;
+    const Scalar pa2 = f2 + I12 * c1 + I22 * c2 - I02 * r0;
     const Scalar cc = c * c, ss = s * s, cs = c * s;
     const Scalar K00 = cc * I11 + Scalar(2) * cs * I12 + ss * I22 - alpha * alpha_d;
     const Scalar K01 = cs * (I22 - I11) + (cc - ss) * I12 - alpha * gamma_d;
     const Scalar K11 = ss * I11 - Scalar(2) * cs * I12 + cc * I22 - gamma * gamma_d;
-    typename Data<Scalar, N>::Mat3& P = data.IC[i - 1];
-    P(0, 0) += L * L * K00;
-    P(0, 1) -= L * K00;
-    P(0, 2) -= L * K01;
-    P(1, 1) += K00;
-    P(1, 2) += K01;
-    P(2, 2) += K11;
+    // IA_{i−1} = I_{i−1} + Xᵀ Ia X: shift of the rotated block by the parent's length L.
+    const Scalar &mp = mass(i - 1), &hp = first(i - 1);
+    I00 = inertia(i - 1) + L * L * K00;
+    I01 = -hp - L * K00;
+    I02 = -L * K01;
+    I11 = mp + K00;
+    I12 = K01;
+    I22 = mp + K11;
     // pA_{i−1} += Xᵀ pa.
     const Scalar fx = c * pa1 + s * pa2;
-    data.f(0, i - 1) += pa0 - L * fx;
-    data.f(1, i - 1) += fx;
-    data.f(2, i - 1) += c * pa2 - s * pa1;
+    f0 = data.f(0, i - 1) + pa0 - L * fx;
+    f1 = data.f(1, i - 1) + fx;
+    f2 = data.f(2, i - 1) + c * pa2 - s * pa1;
   }
-  // Cart: free joint along x (force input) or a base of known acceleration.
+  // Cart: free joint along x (force input) or a base of known acceleration; (I11, I12, f1) are
+  // now IA_0(1, 1), IA_0(1, 2), pA_0(1).
   const Scalar& g = model.gravity();
-  const typename Data<Scalar, N>::Mat3& IA0 = data.IC[0];
   Scalar xdd;
   if (model.input() == Input::acceleration) {
     xdd = u;
   } else if (model.simplified()) {
     xdd = u / model.total_mass();
   } else {
-    xdd = (data.tau(0) - data.f(1, 0) - IA0(1, 2) * g) / IA0(1, 1);
+    xdd = (data.tau(0) - f1 - I12 * g) / I11;
   }
   data.ddpsi(0) = xdd;
   // Pass 3 (outward): a_i = X_i a_{i−1} + c_i, ψ̈_i = a_{i−1,0} + r with
@@ -167,9 +153,6 @@ const typename Data<Scalar, N>::VectorV& aba(const Model<Scalar, N>& model, Data
     a0 = -r;
     a1 = b1;
     a2 = b2;
-    data.a(0, i) = a0;
-    data.a(1, i) = a1;
-    data.a(2, i) = a2;
   }
   data.qdd = data.ddpsi;
   from_joint_rates(model, data.qdd);
@@ -178,7 +161,7 @@ const typename Data<Scalar, N>::VectorV& aba(const Model<Scalar, N>& model, Data
   else if (model.simplified())
     data.force = model.total_mass() * xdd;
   else
-    data.force = IA0(1, 1) * xdd + IA0(1, 2) * g + data.f(1, 0) + model.damping()(0) * data.dpsi(0);
+    data.force = I11 * xdd + I12 * g + f1 + model.damping()(0) * data.dpsi(0);
   return data.qdd;
 }
 
