@@ -191,7 +191,7 @@ TEST_CASE("sin_cos: the inline double kernel is within 2e-16 of long double sin 
     INFO("range " << range << ": worst " << worst);
     CHECK(worst <= 2e-16);
   }
-  for (double x : {0.0, -0.0, EIGEN_PI / 4, EIGEN_PI / 2, -EIGEN_PI, 1e6, -3e300}) {
+  for (double x : {0.0, -0.0, 0.7853981633974483, 1.5707963267948966, -3.141592653589793, 1e6, -3e300}) {
     double s = 0.0, c = 0.0;
     detail::sin_cos(x, s, c);
     CHECK(std::abs(s - std::sin(x)) <= 2e-16);

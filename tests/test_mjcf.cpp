@@ -1,7 +1,14 @@
 // SPDX-License-Identifier: MIT
 // The MJCF writer: structure of the text, refusals, and (when MuJoCo is installed) agreement of
 // MuJoCo's M, bias forces and accelerations with ipend's to 1e-10 relative.
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <ipend/json.hpp>
 #include <ipend/mjcf.hpp>
+#include <sstream>
+
+#include <sys/wait.h>
 
 #include "support.hpp"
 #ifdef IPEND_HAVE_MUJOCO
@@ -72,6 +79,25 @@ TEST_CASE("mjcf: models without an MJCF equivalent are refused, naming the field
   d.links[0].mass = -0.2;
   CHECK_THROWS_WITH_AS(to_mjcf(d), "links[0].mass: must be > 0, got -0.2", InvalidArgument);
 }
+
+#ifdef IPEND_CLI
+TEST_CASE("mjcf: ipend export-mjcf writes to_mjcf of the model file, and exits 2 on bad input") {
+  const std::string model = std::string(IPEND_SOURCE_DIR) + "/examples/models/double_sphere.json";
+  const std::filesystem::path out =
+      std::filesystem::temp_directory_path() / "ipend_test_export_mjcf.xml";
+  const std::string cmd = std::string(IPEND_CLI) + " export-mjcf " + model + " -o " + out.string();
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  std::ifstream in(out);
+  std::ostringstream text;
+  text << in.rdbuf();
+  CHECK(text.str() == to_mjcf(load_model(model)));
+  std::filesystem::remove(out);
+  const std::string bad = std::string(IPEND_CLI) + " export-mjcf /nonexistent.json 2>/dev/null";
+  const int status = std::system(bad.c_str());
+  CHECK(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 2);
+}
+#endif
 
 #ifdef IPEND_HAVE_MUJOCO
 TEST_CASE("mjcf: MuJoCo's qM, qfrc_bias and qacc agree with ipend to 1e-10 (n <= 50)") {
