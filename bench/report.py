@@ -159,7 +159,7 @@ def main():
             style = "dashed" if key.startswith("mujoco") else "solid"
             plots.append(f"'{f}' using 1:2 with linespoints dt {1 if style == 'solid' else 2} lw 2 title '{title}'")
         script = (
-            "set terminal pngcairo size 1000,650 font ',11'\n"
+            "set terminal pngcairo size 1000,650 font ',11' noenhanced\n"
             f"set output '{os.path.join(docs, 'perf_time_vs_n.png')}'\n"
             "set logscale xy\nset grid\nset key top left\n"
             "set xlabel 'links n'\nset ylabel 'CPU time per call [ns]'\n"

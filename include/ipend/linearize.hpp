@@ -63,8 +63,8 @@ Linearization<Scalar> linearize(const Model<Scalar, N>& model, const Eigen::Matr
   lin.v = v;
   lin.u = u;
   Data<Scalar, N> data(model);
-  const VectorX<Scalar> qdd = forward_dynamics(model, data, lin.q, lin.v, u);
-  const MatrixX<Scalar> M = data.M;  // forward_dynamics ran crba at q
+  const VectorX<Scalar> qdd = forward_dynamics_crba(model, data, lin.q, lin.v, u);
+  const MatrixX<Scalar> M = data.M;  // forward_dynamics_crba ran crba at q
 
   const Model<AD, N> admodel = model.template cast<AD>();
   Data<AD, N> addata(admodel);
