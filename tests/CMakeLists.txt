@@ -12,6 +12,11 @@ if(TARGET ipend_cli)
   target_compile_definitions(ipend_tests PRIVATE IPEND_CLI="$<TARGET_FILE:ipend_cli>")
   add_dependencies(ipend_tests ipend_cli)
 endif()
+# Eigen (with autodiff), doctest and nlohmann/json are parsed once for all test sources.
+target_precompile_headers(ipend_tests PRIVATE <Eigen/Dense> <unsupported/Eigen/AutoDiff> <doctest/doctest.h>
+                                              <nlohmann/json.hpp>)
+# main.cpp defines DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN before doctest.h: it must not see the PCH.
+set_source_files_properties(main.cpp TARGET_DIRECTORY ipend_tests PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 doctest_discover_tests(ipend_tests)
 
 # Allocation checks need EIGEN_RUNTIME_NO_MALLOC before Eigen is included: a separate executable.
@@ -19,6 +24,17 @@ add_executable(ipend_no_malloc_tests main.cpp no_malloc.cpp)
 target_link_libraries(ipend_no_malloc_tests PRIVATE ipend::ipend Boost::headers doctest::doctest
                                                     ipend_project_options)
 doctest_discover_tests(ipend_no_malloc_tests TEST_PREFIX "no_malloc: ")
+
+# The installed package works for a consumer: find_package(ipend CONFIG) in a separate project.
+if(IPEND_INSTALL)
+  add_test(NAME downstream_find_package
+           COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/downstream
+                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/downstream -P ${CMAKE_CURRENT_SOURCE_DIR}/downstream/run.cmake)
+endif()
+# The README's usage example is examples/quickstart.cpp (test_readme.cpp checks they agree): it runs.
+if(TARGET quickstart)
+  add_test(NAME example_quickstart COMMAND quickstart)
+endif()
 
 # MuJoCo (optional) is the independent peer of tests/test_mjcf.cpp; Debian's CMake config for it
 # is broken (missing qhull include folder), so find the header and library directly.

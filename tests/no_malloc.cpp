@@ -74,17 +74,21 @@ TEST_CASE("no heap allocation per call: every model option") {
   run_without_malloc<double, 4>(d);
 }
 
+template <int N>
+void rhs_without_malloc(const Description& d) {
+  const Model<double, N> model(d);
+  const InputSignal input([](double t, const StateRef& z) { return -2.0 * z(0) + std::sin(t); });
+  OdeSystem<N> sys(model, input);
+  std::vector<double> z(static_cast<std::size_t>(2 * model.nv()), 0.1), dz(z.size());
+  const long before = allocations.load();
+  Eigen::internal::set_is_malloc_allowed(false);
+  for (double t : {0.0, 0.3}) sys(z, dz, t);
+  Eigen::internal::set_is_malloc_allowed(true);
+  CHECK(allocations.load() == before);
+  CHECK(std::isfinite(dz.back()));
+}
+
 TEST_CASE("no heap allocation per call: the simulation right-hand side") {
-  for (int n : {1, 2, 10, 100}) {
-    const Model<double> model(test::chain(n));
-    const InputSignal push = InputSignal::pulse(0.2, 0.0, 0.1);
-    OdeSystem<> rhs(model, push);
-    std::vector<double> z(static_cast<std::size_t>(2 * n + 2), 0.1), dz(z.size());
-    const long before = allocations.load();
-    Eigen::internal::set_is_malloc_allowed(false);
-    for (double t : {0.0, 0.05, 0.2}) rhs(z, dz, t);
-    Eigen::internal::set_is_malloc_allowed(true);
-    CHECK(allocations.load() == before);
-    CHECK(std::isfinite(dz.back()));
-  }
+  rhs_without_malloc<2>(test::chain(2));
+  for (int n : {1, 2, 10, 100}) rhs_without_malloc<Eigen::Dynamic>(test::chain(n));
 }

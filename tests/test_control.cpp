@@ -4,6 +4,7 @@
 // discrete design (two different algorithms: Hamiltonian Schur vs. doubling).
 #include <ipend/control.hpp>
 #include <ipend/equilibria.hpp>
+#include <ipend/json.hpp>
 
 #include "support.hpp"
 
@@ -39,8 +40,8 @@ TEST_CASE("care/lqr: double integrator closed form") {
   // (1,1): q1 − X12²/r = 0, (2,2): 2X12 + q2 − X22²/r = 0, (1,2): X11 − X12X22/r = 0.
   const double q1 = 4.0, q2 = 0.5, r = 0.25;
   const double X12 = std::sqrt(q1 * r), X22 = std::sqrt(r * (q2 + 2 * X12)), X11 = X12 * X22 / r;
-  const Lqr<double> l = lqr(mat(2, 2, {0, 1, 0, 0}), mat(2, 1, {0, 1}), mat(2, 2, {q1, 0, 0, q2}),
-                            scalar(r));
+  const Lqr<double> l =
+      lqr(mat(2, 2, {0, 1, 0, 0}), mat(2, 1, {0, 1}), mat(2, 2, {q1, 0, 0, q2}), scalar(r));
   IPEND_CHECK_CLOSE(l.X, mat(2, 2, {X11, X12, X12, X22}), 1e-13, 1e-13);
   IPEND_CHECK_CLOSE(l.K, mat(1, 2, {X12 / r, X22 / r}), 1e-13, 1e-13);
   CHECK(l.closed_loop_eigenvalues(0).real() < 0);
@@ -72,6 +73,9 @@ TEST_CASE("lqr/dlqr on pendulums: small residual, stable closed loop, discrete �
       const Lqr<double> c = lqr(lin.A, lin.B, Q, R);
       CHECK(c.residual < 1e-12);
       CHECK(c.closed_loop_eigenvalues(0).real() < 0);
+      // A's column 0 is zero (nothing depends on x), so the CARE's (0,0) entry reads
+      // Q00 − (BᵀX)_0²/R = 0: |K_x| = sqrt(Q00/R) = 10.
+      CHECK(std::abs(c.K(0, 0)) == doctest::Approx(10.0).epsilon(1e-10));
       CHECK((c.X - c.X.transpose()).norm() == 0.0);
       CHECK(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(c.X).eigenvalues().minCoeff() > 0);
       const double T = 1e-4;
@@ -91,7 +95,8 @@ TEST_CASE("lqr/dlqr on pendulums: small residual, stable closed loop, discrete �
 TEST_CASE("lqr: the upright 5-link chain with strongly unstable modes") {
   const Model<double> model(chain(5, 3));
   const Linearization<double> lin = linearize(model, equilibrium(model, "upright").q);
-  const Lqr<double> l = lqr(lin.A, lin.B, Eigen::MatrixXd(Eigen::MatrixXd::Identity(12, 12)), scalar(1));
+  const Lqr<double> l =
+      lqr(lin.A, lin.B, Eigen::MatrixXd(Eigen::MatrixXd::Identity(12, 12)), scalar(1));
   CHECK(l.residual < 1e-10);
   CHECK(l.closed_loop_eigenvalues(0).real() < 0);
 }
@@ -103,8 +108,9 @@ TEST_CASE("lyapunov: closed forms and residual") {
   const Eigen::MatrixXd C = mat(3, 3, {2, 1, 0, 1, 3, 0.5, 0, 0.5, 1});
   const Eigen::MatrixXd X = lyapunov(A, C);
   CHECK((A.transpose() * X + X * A + C).norm() < 1e-13);
-  CHECK_THROWS_AS(lyapunov(mat(2, 2, {0, 1, -1, 0}), Eigen::MatrixXd(Eigen::MatrixXd::Identity(2, 2))),
-                  InvalidArgument);
+  CHECK_THROWS_AS(
+      lyapunov(mat(2, 2, {0, 1, -1, 0}), Eigen::MatrixXd(Eigen::MatrixXd::Identity(2, 2))),
+      InvalidArgument);
 }
 
 TEST_CASE("controllability and observability: hand examples and the pendulum") {
@@ -161,6 +167,15 @@ TEST_CASE("riccati: no stabilizing solution and bad input are errors naming the 
   Eigen::MatrixXd Q = Eigen::MatrixXd::Identity(4, 4);
   Q(0, 0) = 0;
   CHECK_THROWS_AS(lqr(lin.A, lin.B, Q, scalar(1)), InvalidArgument);
+  const DiscreteSystem<double> s = c2d(lin, 0.01);
+  CHECK_THROWS_AS(dlqr(s.A, s.B, Q, scalar(1)), InvalidArgument);
+  Description frictionless;
+  frictionless.cart.mass = 0.5;
+  frictionless.links = {rod(0.2, 0.5)};
+  const Model<double> fm(frictionless);
+  const Linearization<double> fl = linearize(fm, equilibrium(fm, "upright").q);
+  CHECK_THROWS_AS(lqr(fl.A, fl.B, Q, scalar(1)), InvalidArgument);
+  CHECK_THROWS_AS(dlqr(c2d(fl, 0.01).A, c2d(fl, 0.01).B, Q, scalar(1)), InvalidArgument);
   const Eigen::MatrixXd I2 = Eigen::MatrixXd::Identity(2, 2);
   CHECK_THROWS_WITH_AS(lqr(I2, mat(2, 1, {0, 1}), mat(2, 2, {1, 0, 0, -1}), scalar(1)),
                        "Q: must be symmetric positive semidefinite, smallest eigenvalue -1",
@@ -174,12 +189,28 @@ TEST_CASE("riccati: no stabilizing solution and bad input are errors naming the 
                        InvalidArgument);
   CHECK_THROWS_WITH_AS(lqr(I2, mat(2, 1, {0, std::nan("")}), I2, scalar(1)),
                        "B(1,0): must be finite, got nan", InvalidArgument);
-  CHECK_THROWS_WITH_AS(controllability(I2, mat(2, 1, {0, 1}), 0.0),
-                       "tol: must be in (0, 1), got 0", InvalidArgument);
+  CHECK_THROWS_WITH_AS(controllability(I2, mat(2, 1, {0, 1}), 0.0), "tol: must be in (0, 1), got 0",
+                       InvalidArgument);
 }
 
 TEST_CASE("poles are the eigenvalues sorted by real part") {
   const VectorXc<double> p = poles(mat(2, 2, {0, 1, -4, 0}));
   CHECK(std::abs(p(0) - std::complex<double>(0, 2)) < 1e-14);
   CHECK(std::abs(p(1) - std::complex<double>(0, -2)) < 1e-14);
+}
+
+TEST_CASE("docs/CONTROL.md example: upright double.json, expressions as arguments") {
+  const Model<double> model(
+      load_model(std::string(IPEND_SOURCE_DIR) + "/examples/models/double.json"));
+  const Equilibrium<double> up = equilibrium(model, "upright");
+  const Linearization<double> lin = linearize(model, up.q);
+  CHECK(controllability(lin.A, lin.B).full);
+  Eigen::VectorXd qd(6);
+  qd << 10, 100, 100, 1, 1, 1;
+  const Lqr<double> k = lqr(lin.A, lin.B, qd.asDiagonal(), Eigen::MatrixXd::Constant(1, 1, 0.1));
+  CHECK(k.residual < 1e-12);
+  CHECK(std::abs(k.K(0, 0)) == doctest::Approx(10.0).epsilon(1e-10));  // √(Q00/R)
+  const DiscreteSystem<double> d = c2d(lin, 0.01);
+  const Lqr<double> kd = dlqr(d.A, d.B, qd.asDiagonal(), Eigen::MatrixXd::Constant(1, 1, 0.1));
+  CHECK(kd.closed_loop_eigenvalues.cwiseAbs().maxCoeff() < 1);
 }
