@@ -7,9 +7,25 @@
 #include <ipend/ipend.hpp>
 #include <ipend/simulate.hpp>
 
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
 #include "support.hpp"
 
 using namespace ipend;
+
+// Every heap allocation of this executable is counted, not only Eigen's.
+namespace {
+std::atomic<long> allocations{0};
+}
+void* operator new(std::size_t size) {
+  ++allocations;
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 template <typename Scalar, int N>
 void run_without_malloc(const Description& d) {
@@ -18,16 +34,20 @@ void run_without_malloc(const Description& d) {
   using V = typename Data<Scalar, N>::VectorV;
   V q = V::Constant(model.nv(), Scalar(0.3)), v = V::Constant(model.nv(), Scalar(-0.2));
   V qdd = V::Constant(model.nv(), Scalar(0.1));
+  const long before = allocations.load();
   Eigen::internal::set_is_malloc_allowed(false);
   crba(model, data, q);
   bias_forces(model, data, q, v);
   gravity_forces(model, data, q);
   rnea(model, data, q, v, qdd);
   forward_dynamics(model, data, q, v, Scalar(0.5));
+  aba(model, data, q, v, Scalar(0.5));
+  forward_dynamics_crba(model, data, q, v, Scalar(0.5));
   kinetic_energy(model, data, q, v);
   potential_energy(model, data, q);
   positions(model, data, q);
   Eigen::internal::set_is_malloc_allowed(true);
+  CHECK(allocations.load() == before);
   CHECK(data.qdd.allFinite());
 }
 
@@ -60,9 +80,11 @@ void rhs_without_malloc(const Description& d) {
   const InputSignal input([](double t, const StateRef& z) { return -2.0 * z(0) + std::sin(t); });
   OdeSystem<N> sys(model, input);
   std::vector<double> z(static_cast<std::size_t>(2 * model.nv()), 0.1), dz(z.size());
+  const long before = allocations.load();
   Eigen::internal::set_is_malloc_allowed(false);
-  sys(z, dz, 0.3);
+  for (double t : {0.0, 0.3}) sys(z, dz, t);
   Eigen::internal::set_is_malloc_allowed(true);
+  CHECK(allocations.load() == before);
   CHECK(std::isfinite(dz.back()));
 }
 

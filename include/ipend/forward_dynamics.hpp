@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
+#include <type_traits>
+
+#include "aba.hpp"
 #include "crba.hpp"
 #include "rnea.hpp"
 
@@ -42,13 +45,39 @@ const typename Data<Scalar, N>::VectorV& forward_dynamics_crba(const Model<Scala
   return data.qdd;
 }
 
-/// Forward dynamics q̈ = f(q, v, u); see forward_dynamics_crba for u and data.force.
+namespace detail {
+
+/// True for Eigen::AutoDiffScalar with a run-time derivative size: Eigen cannot combine an empty
+/// derivative vector (a model parameter) with a sized one inside a compound expression, so such
+/// scalars take the CRBA path, whose code is written for them (tests/test_autodiff.cpp).
+template <typename T>
+struct is_dynamic_autodiff : std::false_type {};
+template <typename D>
+struct is_dynamic_autodiff<Eigen::AutoDiffScalar<D>>
+    : std::bool_constant<std::decay_t<D>::SizeAtCompileTime == Eigen::Dynamic> {};
+
+}  // namespace detail
+
+/// Links from which forward_dynamics uses the articulated-body algorithm rather than CRBA +
+/// Cholesky: measured crossover, see docs/PERFORMANCE.md.
+inline constexpr int aba_min_links = 1;
+
+/// Forward dynamics q̈ = f(q, v, u); see forward_dynamics_crba for u and data.force. Dispatches by
+/// the number of links n: aba (O(n)) for n ≥ aba_min_links, forward_dynamics_crba (O(n³))
+/// below; autodiff scalars with run-time derivative size always take forward_dynamics_crba.
+/// Only data.qdd and data.force are results; other members of data are workspace.
 template <typename Scalar, int N, typename DQ, typename DV>
 const typename Data<Scalar, N>::VectorV& forward_dynamics(const Model<Scalar, N>& model,
                                                           Data<Scalar, N>& data,
                                                           const Eigen::MatrixBase<DQ>& q,
                                                           const Eigen::MatrixBase<DV>& v,
                                                           const Scalar& u) {
+  if constexpr (detail::is_dynamic_autodiff<Scalar>::value) {
+    return forward_dynamics_crba(model, data, q, v, u);
+  } else {
+    if (model.links() >= aba_min_links) return aba(model, data, q, v, u);
+    return forward_dynamics_crba(model, data, q, v, u);
+  }
   return forward_dynamics_crba(model, data, q, v, u);
 }
 

@@ -218,9 +218,8 @@ namespace detail {
 /// (sin, cos) of k·π/2 + a, exact for the quarter turn.
 template <typename Scalar>
 void quarter_sincos(int k, const Scalar& a, Scalar& s, Scalar& c) {
-  using std::cos;
-  using std::sin;
-  const Scalar sa = sin(a), ca = cos(a);
+  Scalar sa, ca;
+  sin_cos(a, sa, ca);
   switch (((k % 4) + 4) % 4) {
     case 0: s = sa; c = ca; break;
     case 1: s = ca; c = -sa; break;
@@ -253,16 +252,11 @@ void to_joint_rates(const Model<Scalar, N>& model, const Eigen::MatrixBase<DV>& 
 template <typename Scalar, int N, typename DQ>
 void joint_angles(const Model<Scalar, N>& model, Data<Scalar, N>& data,
                   const Eigen::MatrixBase<DQ>& q) {
-  using std::cos;
-  using std::sin;
   const int n = model.links();
   detail::require_vector("q", q, n + 1);
   to_joint_rates(model, q, data.work);
   detail::quarter_sincos(model.quarter(), data.work(1), data.sin_psi(1), data.cos_psi(1));
-  for (int i = 2; i <= n; ++i) {
-    data.sin_psi(i) = sin(data.work(i));
-    data.cos_psi(i) = cos(data.work(i));
-  }
+  for (int i = 2; i <= n; ++i) detail::sin_cos(data.work(i), data.sin_psi(i), data.cos_psi(i));
 }
 
 /// v = T⁻¹ ψ̇: absolute θ̇_i = s Σ_{k≤i} ψ̇_k; relative θ̇_i = s ψ̇_i. In place.
