@@ -84,16 +84,31 @@ using Vec3 = Eigen::Matrix<Scalar, 3, 1>;
 template <typename Scalar>
 using Mat3 = Eigen::Matrix<Scalar, 3, 3>;
 
+/// a·b − c·d and a·b + c·d with each product evaluated first. Eigen's AutoDiffScalar can only
+/// give an empty derivative vector (a constant) the size of a sized one when both are plain
+/// vectors, not unevaluated expressions; the products below keep every operand a plain Scalar.
+template <typename Scalar>
+Scalar ab_minus_cd(const Scalar& a, const Scalar& b, const Scalar& c, const Scalar& d) {
+  const Scalar ab = a * b, cd = c * d;
+  return ab - cd;
+}
+template <typename Scalar>
+Scalar ab_plus_cd(const Scalar& a, const Scalar& b, const Scalar& c, const Scalar& d) {
+  const Scalar ab = a * b, cd = c * d;
+  return ab + cd;
+}
+
 /// Motion cross product v ×: crm(v) = [0 0 0; vy 0 −ω; −vx ω 0].
 template <typename Scalar>
 Vec3<Scalar> crm(const Vec3<Scalar>& v, const Vec3<Scalar>& m) {
-  return Vec3<Scalar>(Scalar(0), v(2) * m(0) - v(0) * m(2), v(0) * m(1) - v(1) * m(0));
+  return Vec3<Scalar>(Scalar(0), ab_minus_cd(v(2), m(0), v(0), m(2)), ab_minus_cd(v(0), m(1), v(1), m(0)));
 }
 
 /// Force cross product v ×*: crf(v) = −crm(v)ᵀ = [0 −vy vx; 0 0 −ω; 0 ω 0].
 template <typename Scalar>
 Vec3<Scalar> crf(const Vec3<Scalar>& v, const Vec3<Scalar>& f) {
-  return Vec3<Scalar>(v(1) * f(2) - v(2) * f(1), -v(0) * f(2), v(0) * f(1));
+  const Scalar wfy = v(0) * f(2);
+  return Vec3<Scalar>(ab_minus_cd(v(1), f(2), v(2), f(1)), -wfy, v(0) * f(1));
 }
 
 /// Parent-to-child transform of one joint: the child frame sits at (0, L) of the parent frame
@@ -105,12 +120,13 @@ struct JointTransform {
 
   /// X m: motion from parent to child coordinates.
   Vec3<Scalar> apply(const Vec3<Scalar>& m) const {
-    return Vec3<Scalar>(m(0), c * (m(1) - L * m(0)) - s * m(2), s * (m(1) - L * m(0)) + c * m(2));
+    const Scalar Lw = L * m(0), vx = m(1) - Lw;
+    return Vec3<Scalar>(m(0), ab_minus_cd(c, vx, s, m(2)), ab_plus_cd(s, vx, c, m(2)));
   }
   /// Xᵀ f: force from child to parent coordinates.
   Vec3<Scalar> apply_transpose(const Vec3<Scalar>& f) const {
-    const Scalar fx = c * f(1) + s * f(2);
-    return Vec3<Scalar>(f(0) - L * fx, fx, c * f(2) - s * f(1));
+    const Scalar fx = ab_plus_cd(c, f(1), s, f(2)), Lfx = L * fx;
+    return Vec3<Scalar>(f(0) - Lfx, fx, ab_minus_cd(c, f(2), s, f(1)));
   }
   Mat3<Scalar> matrix() const {
     Mat3<Scalar> X;
@@ -132,7 +148,7 @@ Mat3<Scalar> inertia_on_axis(const Scalar& m, const Scalar& h, const Scalar& Io)
 /// I v for I = inertia_on_axis(m, h, Io): [Io ω − h vx, m vx − h ω, m vy].
 template <typename Scalar>
 Vec3<Scalar> inertia_times(const Scalar& m, const Scalar& h, const Scalar& Io, const Vec3<Scalar>& v) {
-  return Vec3<Scalar>(Io * v(0) - h * v(1), m * v(1) - h * v(0), m * v(2));
+  return Vec3<Scalar>(ab_minus_cd(Io, v(0), h, v(1)), ab_minus_cd(m, v(1), h, v(0)), m * v(2));
 }
 
 /// Motion subspace of joint i: S_0 = [0, 1, 0] (cart, along x), S_i = [−1, 0, 0] (clockwise hinge).
