@@ -2,6 +2,7 @@
 // The ipend command-line tool, run as a separate process: `ipend eval` output against the
 // library (plumbing) and against Bogdanov's closed form (independent); bad input gives exit code
 // 2 and exactly one line on stderr.
+#include "cli_runner.hpp"
 #include "support.hpp"
 
 #ifndef IPEND_CLI
@@ -30,41 +31,6 @@ using namespace ipend::test;
 using nlohmann::json;
 
 namespace {
-
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string temp_path(const std::string& name) {
-  static int counter = 0;
-  return (std::filesystem::temp_directory_path() / ("ipend_test_cli_" + std::to_string(getpid()) +
-                                                    "_" + std::to_string(++counter) + "_" + name))
-      .string();
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-std::string quote(const std::string& s) { return "'" + s + "'"; }
-
-/// Runs `ipend <args>` with stdout and stderr captured; stdin is empty unless args redirect it.
-Result ipend_cli(const std::string& args) {
-  const std::string out = temp_path("out"), err = temp_path("err");
-  const std::string command = quote(IPEND_CLI) + " " + args + " >" + quote(out) + " 2>" +
-                              quote(err) +
-                              (args.find('<') == std::string::npos ? " </dev/null" : "");
-  const int status = std::system(command.c_str());
-  Result r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  std::filesystem::remove(out);
-  std::filesystem::remove(err);
-  return r;
-}
 
 /// Runs `ipend eval <args>`.
 Result eval(const std::string& args) { return ipend_cli("eval " + args); }

@@ -2,6 +2,7 @@
 // `ipend linearize`, `ipend equilibria` and `ipend lqr` run as separate processes: output
 // against the library (plumbing), against the single cart-pole's closed form and physical laws
 // (independent), and bad input gives exit code 2 with exactly one line on stderr.
+#include "cli_runner.hpp"
 #include "support.hpp"
 
 #ifndef IPEND_CLI
@@ -31,40 +32,6 @@ using nlohmann::json;
 
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string temp_path(const std::string& name) {
-  static int counter = 0;
-  return (std::filesystem::temp_directory_path() /
-          ("ipend_test_cli_control_" + std::to_string(getpid()) + "_" + std::to_string(++counter) +
-           "_" + name))
-      .string();
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-std::string quote(const std::string& s) { return "'" + s + "'"; }
-
-Result run(const std::string& args) {
-  const std::string out = temp_path("out"), err = temp_path("err");
-  const std::string command =
-      quote(IPEND_CLI) + " " + args + " >" + quote(out) + " 2>" + quote(err) + " </dev/null";
-  const int status = std::system(command.c_str());
-  Result r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  std::filesystem::remove(out);
-  std::filesystem::remove(err);
-  return r;
-}
-
 std::string model_path(const char* name) {
   return quote(std::string(IPEND_SOURCE_DIR) + "/examples/models/" + name);
 }
@@ -79,7 +46,7 @@ json parse_output(const Result& r) {
 }
 
 void check_error(const std::string& args, const std::string& message) {
-  const Result r = run(args);
+  const Result r = ipend_cli(args);
   INFO("ipend " << args);
   INFO("stderr: " << r.err);
   CHECK(r.code == 2);
@@ -107,7 +74,7 @@ Eigen::VectorXcd complex_of(const json& j) {
 }  // namespace
 
 TEST_CASE("cli: linearize single.json matches the library and the cart-pole closed form") {
-  const json j = parse_output(run("linearize " + model_path("single.json")));
+  const json j = parse_output(ipend_cli("linearize " + model_path("single.json")));
   CHECK(j["equilibrium"] == "upright");
   CHECK(j["controllable"] == true);
   const Model<double> model(
@@ -143,9 +110,9 @@ TEST_CASE("cli: linearize single.json matches the library and the cart-pole clos
 }
 
 TEST_CASE("cli: linearize --dt gives Ad whose eigenvalues are e^(λ Ts), and --measure C") {
-  const json c = parse_output(run("linearize " + model_path("double.json") + " --at up-down"));
+  const json c = parse_output(ipend_cli("linearize " + model_path("double.json") + " --at up-down"));
   const json d = parse_output(
-      run("linearize " + model_path("double.json") + " --at up-down --dt 0.01 --measure 0,1,2"));
+      ipend_cli("linearize " + model_path("double.json") + " --at up-down --dt 0.01 --measure 0,1,2"));
   CHECK(d["dt"] == 0.01);
   const Eigen::VectorXcd lc = complex_of(c["eigenvalues"]), ld = complex_of(d["eigenvalues"]);
   REQUIRE(lc.size() == 6);
@@ -161,13 +128,13 @@ TEST_CASE("cli: linearize --dt gives Ad whose eigenvalues are e^(λ Ts), and --m
   CHECK(d["observable"] == true);
   // Off equilibrium the drift ż(z*, u*) is printed.
   const json off =
-      parse_output(run("linearize " + model_path("single.json") + " --at 0,0.1 --v 0,0.2 --u 0.5"));
+      parse_output(ipend_cli("linearize " + model_path("single.json") + " --at 0,0.1 --v 0,0.2 --u 0.5"));
   CHECK(off.contains("zdot"));
   CHECK(!off.contains("equilibrium"));
 }
 
 TEST_CASE("cli: equilibria of double.json: four, unstable modes = links up") {
-  const json j = parse_output(run("equilibria " + model_path("double.json")));
+  const json j = parse_output(ipend_cli("equilibria " + model_path("double.json")));
   REQUIRE(j.size() == 4);
   const char* names[] = {"upright", "down-up", "up-down", "downward"};
   const int ups[] = {2, 1, 1, 0};
@@ -182,8 +149,8 @@ TEST_CASE("cli: equilibria of double.json: four, unstable modes = links up") {
 TEST_CASE("cli: lqr prints a stabilizing gain whose closed loop matches A − BK") {
   for (const char* dt : {"", " --dt 0.01"}) {
     const std::string common = model_path("single.json") + " --at upright" + dt;
-    const json lin = parse_output(run("linearize " + common));
-    const json j = parse_output(run("lqr " + common + " --q-diag 10,100,1,1 --r 0.1"));
+    const json lin = parse_output(ipend_cli("linearize " + common));
+    const json j = parse_output(ipend_cli("lqr " + common + " --q-diag 10,100,1,1 --r 0.1"));
     const Eigen::MatrixXd A = matrix_of(lin["A"]), B = matrix_of(lin["B"]), K = matrix_of(j["K"]);
     REQUIRE(K.rows() == 1);
     REQUIRE(K.cols() == 4);

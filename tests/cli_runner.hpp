@@ -1,0 +1,56 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+// Runs the built `ipend` tool (path in IPEND_CLI) as a separate process for the CLI tests.
+
+#ifdef IPEND_CLI
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+namespace ipend::test {
+
+/// Exit code and captured output of one run.
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+/// A fresh path in the temporary folder, unique to this process and call.
+inline std::string temp_path(const std::string& name) {
+  static int counter = 0;
+  return (std::filesystem::temp_directory_path() /
+          ("ipend_test_cli_" + std::to_string(getpid()) + "_" + std::to_string(++counter) + "_" + name))
+      .string();
+}
+
+inline std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+inline std::string quote(const std::string& s) { return "'" + s + "'"; }
+
+/// Runs `ipend <args>` with stdout and stderr captured; stdin is empty unless args redirect it.
+inline Result ipend_cli(const std::string& args) {
+  const std::string out = temp_path("out"), err = temp_path("err");
+  const std::string command = quote(IPEND_CLI) + " " + args + " >" + quote(out) + " 2>" + quote(err) +
+                              (args.find('<') == std::string::npos ? " </dev/null" : "");
+  const int status = std::system(command.c_str());
+  Result r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(out);
+  r.err = slurp(err);
+  std::filesystem::remove(out);
+  std::filesystem::remove(err);
+  return r;
+}
+
+}  // namespace ipend::test
+
+#endif
