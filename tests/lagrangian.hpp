@@ -56,12 +56,12 @@ struct Lagrangian {
     Eigen::Matrix<S, Eigen::Dynamic, 1> phi, dphi;
     angles(q, v, phi, dphi);
     S px = S(q(0)), py = S(0), vx = S(v(0)), vy = S(0);
-    T = S(0.5) * d.cart.mass * vx * vx;
+    T = 0.5 * d.cart.mass * S(vx * vx);
     V = S(0);
     for (std::size_t i = 0; i < d.links.size(); ++i) {
       const LinkSpec& l = d.links[i];
       const double c = l.com ? *l.com : l.length / 2, J = l.inertia ? *l.inertia : l.mass * l.length * l.length / 12;
-      const S ex = sin(phi(i)), ey = cos(phi(i)), dex = cos(phi(i)) * dphi(i), dey = -sin(phi(i)) * dphi(i);
+      const S ex = sin(phi(i)), ey = cos(phi(i)), dex = ey * dphi(i), dey = -ex * dphi(i);
       auto body = [&](double m, double r, double Jb) {
         const S bx = vx + r * dex, by = vy + r * dey;
         const S translation = 0.5 * m * S(bx * bx + by * by), rotation = 0.5 * Jb * S(dphi(i) * dphi(i));
@@ -84,10 +84,11 @@ struct Lagrangian {
     if (d.simplified) return S(0);
     Eigen::Matrix<S, Eigen::Dynamic, 1> phi, dphi;
     angles(q, v, phi, dphi);
-    S D = S(0.5) * d.cart.damping * S(v(0)) * S(v(0));
+    const S xdot = S(v(0));
+    S D = 0.5 * d.cart.damping * S(xdot * xdot);
     for (std::size_t i = 0; i < d.links.size(); ++i) {
       const S w = (d.friction == Friction::absolute || i == 0) ? S(dphi(i)) : S(dphi(i) - dphi(i - 1));
-      D += S(S(0.5) * d.links[i].damping * w * w);
+      D += S(0.5 * d.links[i].damping * S(w * w));
     }
     return D;
   }
