@@ -6,9 +6,21 @@
 #include <stdexcept>
 #include <string>
 #include <system_error>
+#include <type_traits>
 
 #include <Eigen/Core>
 #include <unsupported/Eigen/AutoDiff>
+
+#if defined(__GNUC__) || defined(__clang__)
+/// Forces inlining of the small kernels the O(n) loops call once per link (GCC otherwise keeps
+/// them out of line in large loop bodies, and the call costs more than the kernel).
+#define IPEND_ALWAYS_INLINE inline __attribute__((always_inline))
+/// Keeps an error path out of line and out of the hot code.
+#define IPEND_COLD __attribute__((cold, noinline))
+#else
+#define IPEND_ALWAYS_INLINE inline
+#define IPEND_COLD
+#endif
 
 namespace ipend {
 
@@ -44,15 +56,17 @@ namespace detail {
   throw InvalidArgument(field + ": " + what);
 }
 
-inline void require_size(const char* name, Eigen::Index got, Eigen::Index expected) {
-  if (got != expected)
-    fail(name, "expected " + std::to_string(expected) + " entries, got " + std::to_string(got));
+IPEND_COLD inline void fail_size(const char* name, Eigen::Index got, Eigen::Index expected) {
+  fail(name, "expected " + std::to_string(expected) + " entries, got " + std::to_string(got));
 }
 
-/// Throws unless v has `expected` entries, all finite: "q[2]: must be finite, got nan".
+inline void require_size(const char* name, Eigen::Index got, Eigen::Index expected) {
+  if (got != expected) fail_size(name, got, expected);
+}
+
+/// Throws "name[i]: must be finite, got x" for the first non-finite entry of v.
 template <typename Derived>
-void require_vector(const char* name, const Eigen::MatrixBase<Derived>& v, Eigen::Index expected) {
-  require_size(name, v.size(), expected);
+IPEND_COLD void fail_not_finite(const char* name, const Eigen::MatrixBase<Derived>& v) {
   for (Eigen::Index i = 0; i < v.size(); ++i) {
     const double x = value_of(v(i));
     if (!std::isfinite(x))
@@ -60,9 +74,41 @@ void require_vector(const char* name, const Eigen::MatrixBase<Derived>& v, Eigen
   }
 }
 
+/// Whether every entry of v is finite. For the built-in float types one branch-free pass:
+/// Σ 0·v_i is ±0 when every v_i is finite and NaN as soon as one is NaN or ±∞.
+template <typename Derived>
+IPEND_ALWAYS_INLINE bool all_finite(const Eigen::MatrixBase<Derived>& v) {
+  using S = typename Derived::Scalar;
+  if constexpr (std::is_floating_point_v<S>) {
+    S even(0), odd(0);
+    Eigen::Index i = 0;
+    for (; i + 1 < v.size(); i += 2) {
+      even += v(i) * S(0);
+      odd += v(i + 1) * S(0);
+    }
+    if (i < v.size()) even += v(i) * S(0);
+    return even + odd == S(0);
+  } else {
+    for (Eigen::Index i = 0; i < v.size(); ++i)
+      if (!std::isfinite(value_of(v(i)))) return false;
+    return true;
+  }
+}
+
+/// Throws unless v has `expected` entries, all finite: "q[2]: must be finite, got nan".
+template <typename Derived>
+IPEND_ALWAYS_INLINE void require_vector(const char* name, const Eigen::MatrixBase<Derived>& v, Eigen::Index expected) {
+  if (v.size() != expected) fail_size(name, v.size(), expected);
+  if (!all_finite(v)) fail_not_finite(name, v);
+}
+
+IPEND_COLD inline void fail_not_finite(const char* name, double x) {
+  fail(name, "must be finite, got " + format_number(x));
+}
+
 template <typename Scalar>
-void require_finite(const char* name, const Scalar& x) {
-  if (!std::isfinite(value_of(x))) fail(name, "must be finite, got " + format_number(value_of(x)));
+IPEND_ALWAYS_INLINE void require_finite(const char* name, const Scalar& x) {
+  if (!std::isfinite(value_of(x))) fail_not_finite(name, value_of(x));
 }
 
 }  // namespace detail

@@ -36,7 +36,7 @@ void positions(const Model<Scalar, N>& model, Data<Scalar, N>& data, const Eigen
   for (int i = 1; i <= n; ++i) {
     Eigen::Matrix<Scalar, 2, 1> e;
     if (model.absolute_angles() || i == 1)
-      detail::quarter_sincos(model.quarter(), Scalar(model.sign() * q(i)), e(0), e(1));
+      detail::sin_cos_quarter(Scalar(model.sign() * q(i)), model.quarter(), e(0), e(1));
     else
       e << sin(data.phi(i - 1)), cos(data.phi(i - 1));
     data.cogs.col(i - 1) = data.pivots.col(i - 1) + model.com()(i) * e;

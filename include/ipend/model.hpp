@@ -63,6 +63,7 @@ class Model {
     length_(0) = Scalar(0);
     damping_(0) = Scalar(d.simplified ? 0.0 : d.cart.damping);
     double total = d.cart.mass;
+    std::vector<double> body_mass(nv, 0.0), body_first(nv, 0.0), body_inertia(nv, 0.0);
     for (int i = 1; i <= n_; ++i) {
       const LinkSpec& l = d.links[i - 1];
       const double c = l.com.value_or(0.5 * l.length);
@@ -79,6 +80,9 @@ class Model {
         Io += weight_inertia(w) + w.mass * p * p;
       }
       total += m;
+      body_mass[i] = m;
+      body_first[i] = h;
+      body_inertia[i] = Io;
       mass_(i) = Scalar(m);
       first_moment_(i) = Scalar(h);
       pivot_inertia_(i) = Scalar(Io);
@@ -86,6 +90,18 @@ class Model {
       damping_(i) = Scalar(d.simplified ? 0.0 : l.damping);
     }
     total_mass_ = Scalar(total);
+    // Lagrangian constants in absolute angles: β_j = h_j + L_j Σ_{i>j} m_i, α_j = Io_j + L_j² Σ_{i>j} m_i.
+    beta_.resize(nv);
+    alpha_.resize(nv);
+    beta_(0) = Scalar(0);
+    alpha_(0) = Scalar(0);
+    double outboard = 0.0;
+    for (int j = n_; j >= 1; --j) {
+      const double L = d.links[j - 1].length;
+      beta_(j) = Scalar(body_first[j] + L * outboard);
+      alpha_(j) = Scalar(body_inertia[j] + L * L * outboard);
+      outboard += body_mass[j];
+    }
     gravity_ = Scalar(d.gravity);
     sign_ = Scalar(d.frame.direction == Direction::cw ? 1 : -1);
     quarter_ = quarter_turns(d.frame.reference);
@@ -113,6 +129,11 @@ class Model {
   const VectorV& weight_position() const { return weight_position_; }
   /// Whether link i carries a weight of non-zero mass (a zero mass is exactly no weight).
   bool has_weight(int i) const { return has_weight_[static_cast<std::size_t>(i)]; }
+  /// Constants of the Lagrangian in absolute angles φ (body j = 1..n, index 0 unused):
+  /// β_j = h_j + L_j Σ_{i>j} m_i and α_j = Io_j + L_j² Σ_{i>j} m_i, so that
+  /// M_xφj = β_j cos φ_j, M_φjφj = α_j, M_φjφk = L_j β_k cos(φ_j − φ_k) (j < k), V = g Σ β_j cos φ_j.
+  const VectorV& beta() const { return beta_; }
+  const VectorV& alpha() const { return alpha_; }
   /// m0 + Σ m_i + Σ m_w.
   const Scalar& total_mass() const { return total_mass_; }
   const Scalar& gravity() const { return gravity_; }
@@ -128,7 +149,8 @@ class Model {
  private:
   Description desc_;
   int n_ = 0;
-  VectorV mass_, com_, weight_position_, first_moment_, pivot_inertia_, length_, damping_;
+  VectorV mass_, com_, weight_position_, first_moment_, pivot_inertia_, length_, damping_, beta_,
+      alpha_;
   std::vector<bool> has_weight_;
   Scalar total_mass_{0}, gravity_{0}, sign_{1};
   int quarter_ = 0;
@@ -161,6 +183,8 @@ struct Data {
     dpsi = VectorV::Zero(nv);
     ddpsi = VectorV::Zero(nv);
     tau = VectorV::Zero(nv);
+    cos_phi = VectorV::Ones(nv);
+    sin_phi = VectorV::Zero(nv);
     v = Motions::Zero(3, nv);
     a = Motions::Zero(3, nv);
     f = Motions::Zero(3, nv);
@@ -183,6 +207,8 @@ struct Data {
 
   // Canonical chain state (index 0 = cart: cos/sin unused, dpsi(0) = ẋ).
   VectorV cos_psi, sin_psi, dpsi, ddpsi, tau;
+  // World directions of the links for aba: cos and sin of the absolute angle φ_i (index 0 unused).
+  VectorV cos_phi, sin_phi;
   // RNEA: body velocities v, accelerations a (incl. gravity), forces f.
   Motions v, a, f;
   // CRBA composite inertias.
@@ -213,23 +239,6 @@ spatial::JointTransform<Scalar> Xup(const Model<Scalar, N>& model, const Data<Sc
   return {data.cos_psi(i), data.sin_psi(i), model.length()(i - 1)};
 }
 
-namespace detail {
-
-/// (sin, cos) of k·π/2 + a, exact for the quarter turn.
-template <typename Scalar>
-void quarter_sincos(int k, const Scalar& a, Scalar& s, Scalar& c) {
-  Scalar sa, ca;
-  sin_cos(a, sa, ca);
-  switch (((k % 4) + 4) % 4) {
-    case 0: s = sa; c = ca; break;
-    case 1: s = ca; c = -sa; break;
-    case 2: s = -sa; c = -ca; break;
-    default: s = -ca; c = sa; break;
-  }
-}
-
-}  // namespace detail
-
 /// ψ̇ = T v (or ψ̈ = T q̈, or ψ − ψ_ref = T q): x unchanged; absolute angles ψ̇_1 = s θ̇_1,
 /// ψ̇_i = s(θ̇_i − θ̇_{i−1}); relative angles ψ̇_i = s θ̇_i.
 template <typename Scalar, int N, typename DV, typename DOut>
@@ -255,7 +264,7 @@ void joint_angles(const Model<Scalar, N>& model, Data<Scalar, N>& data,
   const int n = model.links();
   detail::require_vector("q", q, n + 1);
   to_joint_rates(model, q, data.work);
-  detail::quarter_sincos(model.quarter(), data.work(1), data.sin_psi(1), data.cos_psi(1));
+  detail::sin_cos_quarter(data.work(1), model.quarter(), data.sin_psi(1), data.cos_psi(1));
   for (int i = 2; i <= n; ++i) detail::sin_cos(data.work(i), data.sin_psi(i), data.cos_psi(i));
 }
 
