@@ -42,6 +42,7 @@ void run_without_malloc(const Description& d) {
   rnea(model, data, q, v, qdd);
   forward_dynamics(model, data, q, v, Scalar(0.5));
   aba(model, data, q, v, Scalar(0.5));
+  if (model.links() <= closed_form_max_links) closed_form_dynamics(model, data, q, v, Scalar(0.5));
   forward_dynamics_crba(model, data, q, v, Scalar(0.5));
   kinetic_energy(model, data, q, v);
   potential_energy(model, data, q);

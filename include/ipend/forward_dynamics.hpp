@@ -4,6 +4,7 @@
 #include <type_traits>
 
 #include "aba.hpp"
+#include "closed_form.hpp"
 #include "crba.hpp"
 #include "rnea.hpp"
 
@@ -58,13 +59,10 @@ struct is_dynamic_autodiff<Eigen::AutoDiffScalar<D>>
 
 }  // namespace detail
 
-/// Links from which forward_dynamics uses the articulated-body algorithm rather than CRBA +
-/// Cholesky: measured crossover, see docs/PERFORMANCE.md.
-inline constexpr int aba_min_links = 1;
-
 /// Forward dynamics q̈ = f(q, v, u); see forward_dynamics_crba for u and data.force. Dispatches by
-/// the number of links n: aba (O(n)) for n ≥ aba_min_links, forward_dynamics_crba (O(n³))
-/// below; autodiff scalars with run-time derivative size always take forward_dynamics_crba.
+/// the number of links n (measured in bench/, see docs/PERFORMANCE.md): closed_form_dynamics for
+/// n ≤ closed_form_max_links (2), aba (O(n)) above; forward_dynamics_crba (O(n³)) is slower at
+/// every n and serves autodiff scalars with run-time derivative size, which always take it.
 /// Only data.qdd and data.force are results; other members of data are workspace.
 template <typename Scalar, int N, typename DQ, typename DV>
 const typename Data<Scalar, N>::VectorV& forward_dynamics(const Model<Scalar, N>& model,
@@ -74,11 +72,15 @@ const typename Data<Scalar, N>::VectorV& forward_dynamics(const Model<Scalar, N>
                                                           const Scalar& u) {
   if constexpr (detail::is_dynamic_autodiff<Scalar>::value) {
     return forward_dynamics_crba(model, data, q, v, u);
+  } else if constexpr (N != Eigen::Dynamic) {
+    if constexpr (N <= closed_form_max_links)
+      return closed_form_dynamics(model, data, q, v, u);
+    else
+      return aba(model, data, q, v, u);
   } else {
-    if (model.links() >= aba_min_links) return aba(model, data, q, v, u);
-    return forward_dynamics_crba(model, data, q, v, u);
+    if (model.links() <= closed_form_max_links) return closed_form_dynamics(model, data, q, v, u);
+    return aba(model, data, q, v, u);
   }
-  return forward_dynamics_crba(model, data, q, v, u);
 }
 
 }  // namespace ipend

@@ -5,6 +5,7 @@
 /// Everything but the simulation (ipend/simulate.hpp) and model files (ipend/json.hpp).
 
 #include "check.hpp"
+#include "closed_form.hpp"
 #include "crba.hpp"
 #include "description.hpp"
 #include "forward_dynamics.hpp"
