@@ -235,6 +235,8 @@ struct Job {
   double rtol;
 };
 
+/// Runs every model of the job through simulate; N is the compile-time link count (or Dynamic).
+template <int N = Eigen::Dynamic>
 void run_job(benchmark::State& state, const Job& job) {
   SimulationOptions o;
   o.t_end = job.horizon;
@@ -244,7 +246,7 @@ void run_job(benchmark::State& state, const Job& job) {
   o.atol = job.rtol * 1e-2;
   o.step = 1e-3;
   const InputSignal push = InputSignal::pulse(0.2, 0.0, 0.1);
-  std::vector<Model<double>> models;
+  std::vector<Model<double, N>> models;
   std::vector<Eigen::VectorXd> z0;
   for (const Description& d : job.models) {
     models.emplace_back(d);
@@ -316,6 +318,18 @@ void register_jobs() {
       "job/double_10s/rk4_1ms",
       [job = Job{{double_pendulum()}, 10.0, Stepper::rk4, 0.0}](benchmark::State& s) {
         run_job(s, job);
+      })
+      ->Unit(benchmark::kMicrosecond);
+  // The same two with the link count fixed at compile time (Model<double, 2>: std::array state).
+  benchmark::RegisterBenchmark(
+      "job/fig6_double_sphere_30s_N2/dopri5_rtol1e-8",
+      [job = Job{{double_pendulum(Shape::sphere)}, 30.0, Stepper::dopri5, 1e-8}](
+          benchmark::State& s) { run_job<2>(s, job); })
+      ->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark(
+      "job/double_10s_N2/rk4_1ms",
+      [job = Job{{double_pendulum()}, 10.0, Stepper::rk4, 0.0}](benchmark::State& s) {
+        run_job<2>(s, job);
       })
       ->Unit(benchmark::kMicrosecond);
   // One evaluation of the simulation's right-hand side ż = (v, q̈).

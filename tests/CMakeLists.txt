@@ -31,10 +31,14 @@ if(IPEND_INSTALL)
            COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/downstream
                    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/downstream -P ${CMAKE_CURRENT_SOURCE_DIR}/downstream/run.cmake)
 endif()
-# The README's usage example is examples/quickstart.cpp (test_readme.cpp checks they agree): it runs.
-if(TARGET quickstart)
-  add_test(NAME example_quickstart COMMAND quickstart)
+# The README's usage example is examples/quickstart.cpp (test_readme.cpp checks they agree): it
+# runs. Without the examples (the test command leaves the other, slower-to-build ones out) the
+# tests build it themselves.
+if(NOT TARGET quickstart)
+  add_executable(quickstart ${PROJECT_SOURCE_DIR}/examples/quickstart.cpp)
+  target_link_libraries(quickstart PRIVATE ipend::ipend ipend_project_options)
 endif()
+add_test(NAME example_quickstart COMMAND quickstart)
 
 # MuJoCo (optional) is the independent peer of tests/test_mjcf.cpp; Debian's CMake config for it
 # is broken (missing qhull include folder), so find the header and library directly.

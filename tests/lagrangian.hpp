@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include <Eigen/Core>
+#include <unsupported/Eigen/AutoDiff>
 #include <ipend/description.hpp>
 
 namespace ipend::test {

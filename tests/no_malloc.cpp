@@ -7,6 +7,7 @@
 #include <ipend/ipend.hpp>
 #include <ipend/simulate.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -80,7 +81,8 @@ void rhs_without_malloc(const Description& d) {
   const Model<double, N> model(d);
   const InputSignal input([](double t, const StateRef& z) { return -2.0 * z(0) + std::sin(t); });
   OdeSystem<N> sys(model, input);
-  std::vector<double> z(static_cast<std::size_t>(2 * model.nv()), 0.1), dz(z.size());
+  typename OdeSystem<N>::State z = detail::make_state<N>(2 * model.nv()), dz = z;
+  std::fill(z.begin(), z.end(), 0.1);
   const long before = allocations.load();
   Eigen::internal::set_is_malloc_allowed(false);
   for (double t : {0.0, 0.3}) sys(z, dz, t);

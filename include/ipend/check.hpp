@@ -9,7 +9,13 @@
 #include <type_traits>
 
 #include <Eigen/Core>
-#include <unsupported/Eigen/AutoDiff>
+
+namespace Eigen {
+// Declared only: the core headers support Eigen's autodiff scalar without including it (users of
+// autodiff include <unsupported/Eigen/AutoDiff> themselves).
+template <typename DerivativeType>
+class AutoDiffScalar;
+}  // namespace Eigen
 
 #if defined(__GNUC__) || defined(__clang__)
 /// Forces inlining of the small kernels the O(n) loops call once per link (GCC otherwise keeps

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <boost/numeric/odeint/stepper/bulirsch_stoer_dense_out.hpp>
 #include <boost/numeric/odeint/stepper/generation.hpp>
 #include <boost/numeric/odeint/stepper/runge_kutta4.hpp>
@@ -18,6 +19,7 @@
 #include <ostream>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -189,20 +191,40 @@ struct SimulationResult {
   std::size_t evaluations = 0;  ///< right-hand-side evaluations
 };
 
+namespace detail {
+
+/// Odeint's state z = (q, v): std::vector for a run-time link count, std::array (no resizing,
+/// fixed loops) for a compile-time one.
+template <int N>
+using OdeState = std::conditional_t<N == Eigen::Dynamic, std::vector<double>,
+                                    std::array<double, N == Eigen::Dynamic ? 1 : 2 * (N + 1)>>;
+
+/// The state of `size` entries: zeros, or a copy of z.
+template <int N>
+OdeState<N> make_state(int size, const double* z = nullptr) {
+  OdeState<N> s{};
+  if constexpr (N == Eigen::Dynamic) s.resize(static_cast<std::size_t>(size));
+  if (z) std::copy(z, z + size, s.begin());
+  return s;
+}
+
+}  // namespace detail
+
 /// The right-hand side ż = f(z, t) = (v, q̈) as Odeint calls it. Owns its Data workspace and does
 /// not allocate per call. Inside a segment [t_lo, t_hi) ending at a breakpoint, the input is
 /// evaluated at min(t, t_hi⁻): the left limit, so a jump at t_hi is not felt early.
 template <int N = Eigen::Dynamic>
 class OdeSystem {
  public:
-  using State = std::vector<double>;
+  using State = detail::OdeState<N>;
+  static constexpr int NZ = N == Eigen::Dynamic ? Eigen::Dynamic : 2 * (N + 1);
 
   OdeSystem(const Model<double, N>& model, const InputSignal& input)
       : model_(model), data_(model), input_(input), nv_(model.nv()) {}
 
   void operator()(const State& z, State& dz, double t) {
     ++evaluations_;
-    const Eigen::Map<const Eigen::VectorXd> zz(z.data(), 2 * nv_);
+    const Eigen::Map<const Eigen::Matrix<double, NZ, 1>> zz(z.data(), 2 * nv_);
     for (Eigen::Index i = 0; i < zz.size(); ++i)
       if (!std::isfinite(zz(i)))
         throw SimulationError("simulate: the state became non-finite near t = " + format_number(t) +
@@ -267,7 +289,7 @@ inline void check_options(const SimulationOptions& o) {
 template <int N>
 class Driver {
  public:
-  using State = std::vector<double>;
+  using State = OdeState<N>;
 
   Driver(const Model<double, N>& model, const InputSignal& input, const SimulationOptions& o,
          const std::function<void(const Sample&)>& observer)
@@ -277,7 +299,7 @@ class Driver {
         observer_(observer),
         sys_(model, input),
         data_(model),
-        zs_(2 * model.nv()),
+        zs_(make_state<N>(2 * model.nv())),
         zv_(2 * model.nv()),
         nv_(model.nv()) {
     // Sample k at t0 + k dt; the last one at t_end (kept when t_end is off the grid).
@@ -346,11 +368,14 @@ class Driver {
   void emit(double ts) {
     zv_ = Eigen::Map<const Eigen::VectorXd>(zs_.data(), 2 * nv_);
     const Eigen::VectorXd& zv = zv_;
-    const double u = input_(ts, zv);
-    forward_dynamics(model_, data_, zv.head(nv_), zv.tail(nv_), u);
-    const double T = kinetic_energy(model_, data_, zv.head(nv_), zv.tail(nv_));
-    const double V = potential_energy(model_, data_, zv.head(nv_));
-    if (observer_) observer_(Sample{ts, zv, data_.force, T, V});
+    // The cart force and the energies are only for the observer: without one, samples are free.
+    if (observer_) {
+      const double u = input_(ts, zv);
+      forward_dynamics(model_, data_, zv.head(nv_), zv.tail(nv_), u);
+      const double T = kinetic_energy(model_, data_, zv.head(nv_), zv.tail(nv_));
+      const double V = potential_energy(model_, data_, zv.head(nv_));
+      observer_(Sample{ts, zv, data_.force, T, V});
+    }
     ++result_.samples;
     result_.t_final = ts;
     result_.z_final = zv;
@@ -380,7 +405,7 @@ class Driver {
 /// Adaptive dense-output steppers (dopri5, Bulirsch–Stoer): step freely inside a segment, never
 /// across its end; samples come from the stepper's interpolant (calc_state).
 template <int N, typename Dense>
-void run_dense(Driver<N>& drv, Dense& stepper, std::vector<double> z, const SimulationOptions& o) {
+void run_dense(Driver<N>& drv, Dense& stepper, OdeState<N> z, const SimulationOptions& o) {
   OdeSystem<N>& sys = drv.system();
   double a = o.t0;
   const std::vector<double> ends = drv.segment_ends();
@@ -389,7 +414,7 @@ void run_dense(Driver<N>& drv, Dense& stepper, std::vector<double> z, const Simu
     const double eps = 1e-13 * std::max(1.0, std::abs(b));
     sys.set_segment_end(s + 1 < ends.size() ? b : std::numeric_limits<double>::infinity());
     stepper.initialize(z, a, std::min(o.initial_step, b - a));
-    drv.emit_until(a, [&](double, std::vector<double>& out) { out = stepper.current_state(); });
+    drv.emit_until(a, [&](double, OdeState<N>& out) { out = stepper.current_state(); });
     while (!drv.done() && stepper.current_time() < b - eps) {
       const double t = stepper.current_time();
       if (t + stepper.current_time_step() > b)
@@ -404,24 +429,24 @@ void run_dense(Driver<N>& drv, Dense& stepper, std::vector<double> z, const Simu
       const double t1 = stepper.current_time();
       drv.count_step(t1, stepper.current_state());
       drv.emit_until(std::min(t1, b - eps),
-                     [&](double ts, std::vector<double>& out) { stepper.calc_state(ts, out); });
+                     [&](double ts, OdeState<N>& out) { stepper.calc_state(ts, out); });
     }
     z = stepper.current_state();
     a = b;
     // A sample at (or within rounding of) b takes the state at the segment's end.
-    drv.emit_until(b, [&](double, std::vector<double>& out) { out = z; });
+    drv.emit_until(b, [&](double, OdeState<N>& out) { out = z; });
   }
 }
 
 /// Fixed-step rk4: equal steps ≤ o.step between consecutive sample times and breakpoints, so
 /// samples fall on step ends (no interpolation).
 template <int N>
-void run_rk4(Driver<N>& drv, std::vector<double> z, const SimulationOptions& o) {
-  boost::numeric::odeint::runge_kutta4<std::vector<double>> stepper;
+void run_rk4(Driver<N>& drv, OdeState<N> z, const SimulationOptions& o) {
+  boost::numeric::odeint::runge_kutta4<OdeState<N>> stepper;
   OdeSystem<N>& sys = drv.system();
   const std::vector<double> ends = drv.segment_ends();
   double a = o.t0;
-  drv.emit_until(a, [&](double, std::vector<double>& out) { out = z; });
+  drv.emit_until(a, [&](double, OdeState<N>& out) { out = z; });
   for (std::size_t s = 0; s < ends.size() && !drv.done(); ++s) {
     const double b = ends[s];
     sys.set_segment_end(s + 1 < ends.size() ? b : std::numeric_limits<double>::infinity());
@@ -435,7 +460,7 @@ void run_rk4(Driver<N>& drv, std::vector<double> z, const SimulationOptions& o) 
         drv.count_step(t + h, z);
       }
       a = stop;
-      drv.emit_until(a, [&](double, std::vector<double>& out) { out = z; });
+      drv.emit_until(a, [&](double, OdeState<N>& out) { out = z; });
     }
   }
 }
@@ -452,9 +477,9 @@ SimulationResult simulate(const Model<double, N>& model, const Eigen::VectorXd& 
   detail::require_vector("z0", z0, 2 * model.nv());
   detail::check_options(options);
   detail::Driver<N> drv(model, input, options, observer);
-  std::vector<double> z(z0.data(), z0.data() + z0.size());
+  detail::OdeState<N> z = detail::make_state<N>(static_cast<int>(z0.size()), z0.data());
   namespace odeint = boost::numeric::odeint;
-  using State = std::vector<double>;
+  using State = detail::OdeState<N>;
   switch (options.stepper) {
     case Stepper::dopri5: {
       auto stepper = odeint::make_dense_output(options.atol, options.rtol,
