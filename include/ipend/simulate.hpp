@@ -225,16 +225,10 @@ class OdeSystem {
   void operator()(const State& z, State& dz, double t) {
     ++evaluations_;
     const Eigen::Map<const Eigen::Matrix<double, NZ, 1>> zz(z.data(), 2 * nv_);
-    for (Eigen::Index i = 0; i < zz.size(); ++i)
-      if (!std::isfinite(zz(i)))
-        throw SimulationError("simulate: the state became non-finite near t = " + format_number(t) +
-                              " (z[" + std::to_string(i) + "] = " + format_number(zz(i)) +
-                              "); the motion diverged: tighten tolerances or check the model");
+    if (!detail::all_finite(zz)) non_finite_state(zz, t);
     const double tu = t < t_hi_ ? t : t_left_;
     const double u = input_(tu, zz);
-    if (!std::isfinite(u))
-      throw SimulationError("simulate: the input is not finite: u(t = " + format_number(tu) +
-                            ") = " + format_number(u));
+    if (!std::isfinite(u)) non_finite_input(u, tu);
     const typename Data<double, N>::VectorV& qdd =
         forward_dynamics(model_, data_, zz.head(nv_), zz.tail(nv_), u);
     for (int i = 0; i < nv_; ++i) {
@@ -252,6 +246,19 @@ class OdeSystem {
   Data<double, N>& data() { return data_; }
 
  private:
+  template <typename Z>
+  IPEND_COLD static void non_finite_state(const Z& zz, double t) {
+    for (Eigen::Index i = 0; i < zz.size(); ++i)
+      if (!std::isfinite(zz(i)))
+        throw SimulationError("simulate: the state became non-finite near t = " + format_number(t) +
+                              " (z[" + std::to_string(i) + "] = " + format_number(zz(i)) +
+                              "); the motion diverged: tighten tolerances or check the model");
+  }
+  IPEND_COLD static void non_finite_input(double u, double tu) {
+    throw SimulationError("simulate: the input is not finite: u(t = " + format_number(tu) +
+                          ") = " + format_number(u));
+  }
+
   const Model<double, N>& model_;
   Data<double, N> data_;
   const InputSignal& input_;
@@ -341,10 +348,7 @@ class Driver {
 
   void count_step(double t, const State& z) {
     ++result_.steps;
-    for (double x : z)
-      if (!std::isfinite(x))
-        throw SimulationError("simulate: the state became non-finite at t = " + format_number(t) +
-                              "; the motion diverged: tighten tolerances or check the model");
+    if (!all_finite(Eigen::Map<const Eigen::VectorXd>(z.data(), 2 * nv_))) non_finite_step(t);
     if (result_.steps > o_.max_steps)
       throw SimulationError("simulate: no progress: " + std::to_string(o_.max_steps) +
                             " steps reached at t = " + format_number(t) + " of t_end = " +
@@ -365,6 +369,11 @@ class Driver {
   }
 
  private:
+  IPEND_COLD static void non_finite_step(double t) {
+    throw SimulationError("simulate: the state became non-finite at t = " + format_number(t) +
+                          "; the motion diverged: tighten tolerances or check the model");
+  }
+
   void emit(double ts) {
     zv_ = Eigen::Map<const Eigen::VectorXd>(zs_.data(), 2 * nv_);
     const Eigen::VectorXd& zv = zv_;
