@@ -1,19 +1,28 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
-# The test command: installs what is missing (Debian packages), builds everything and runs every
-# test twice: an optimized build, then a build under AddressSanitizer + UndefinedBehaviorSanitizer.
+# The test command: installs what is missing (Debian packages), builds the library's tests, the
+# CLI and the README's quickstart example, and runs every test twice: an optimized build, then a
+# build under AddressSanitizer + UndefinedBehaviorSanitizer. (The other example programs are the
+# main job's, examples/run.sh; their experiment code is tested through examples/paper_experiments.hpp.)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash cmake/install-deps.sh
 jobs=$(nproc)
 
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
-cmake --build build -j"$jobs"
-ctest --test-dir build --output-on-failure -j"$jobs"
+echo "== optimized build (build-test/) [${SECONDS} s]"
+cmake -S . -B build-test -DCMAKE_BUILD_TYPE=Release -DIPEND_BUILD_EXAMPLES=OFF
+cmake --build build-test -j"$jobs"
+echo "== optimized tests [${SECONDS} s]"
+ctest --test-dir build-test --output-on-failure -j"$jobs"
 
-# Debug keeps Eigen's own assertions on (sizes, autodiff coherence); -O1 keeps the build short.
-cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" -DIPEND_SANITIZE=ON \
+# Debug keeps Eigen's own assertions on (sizes, autodiff coherence); -O0 with line tables only
+# (-g1, enough for the sanitizers' stack traces) halves the instrumented build against -O1 -g (the
+# suite then runs in about 1 min instead of 2 s).
+echo "== sanitizer build (build-sanitize/) [${SECONDS} s]"
+cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O0 -g1" -DIPEND_SANITIZE=ON \
   -DIPEND_BUILD_EXAMPLES=OFF
 cmake --build build-sanitize -j"$jobs"
+echo "== sanitizer tests [${SECONDS} s]"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build-sanitize --output-on-failure -j"$jobs"
+echo "== all tests passed [${SECONDS} s]"
