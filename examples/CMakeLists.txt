@@ -5,6 +5,6 @@ foreach(source IN LISTS IPEND_EXAMPLE_SOURCES)
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE ipend::ipend Boost::headers nlohmann_json::nlohmann_json
-                                        ipend_project_options)
+                                        ipend_control_instances ipend_project_options)
   target_compile_definitions(${name} PRIVATE IPEND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()

@@ -5,4 +5,4 @@ file(GLOB IPEND_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.
 add_executable(ipend_cli main.cpp ${IPEND_CLI_SOURCES})
 set_target_properties(ipend_cli PROPERTIES OUTPUT_NAME ipend)
 target_link_libraries(ipend_cli PRIVATE ipend::ipend Boost::headers nlohmann_json::nlohmann_json CLI11::CLI11
-                                        ipend_project_options)
+                                        ipend_control_instances ipend_project_options)

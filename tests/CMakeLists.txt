@@ -6,7 +6,7 @@ include(doctest)
 file(GLOB IPEND_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(ipend_tests main.cpp ${IPEND_TEST_SOURCES})
 target_link_libraries(ipend_tests PRIVATE ipend::ipend Boost::headers nlohmann_json::nlohmann_json
-                                          doctest::doctest ipend_project_options)
+                                          doctest::doctest ipend_control_instances ipend_project_options)
 target_compile_definitions(ipend_tests PRIVATE IPEND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(TARGET ipend_cli)
   target_compile_definitions(ipend_tests PRIVATE IPEND_CLI="$<TARGET_FILE:ipend_cli>")

@@ -195,4 +195,20 @@ DiscreteSystem<Scalar> c2d(const Linearization<Scalar>& lin,
   return c2d(lin.A, lin.B, dt);
 }
 
+/// The double instantiations of linearize (run-time n, Eigen::VectorXd arguments) and c2d; see
+/// IPEND_CONTROL_INSTANCES in control.hpp (the same switch, IPEND_EXTERN_CONTROL).
+#define IPEND_LINEARIZE_INSTANCES(PREFIX)                                                         \
+  PREFIX Linearization<double> linearize<double, Eigen::Dynamic, Eigen::VectorXd, Eigen::VectorXd>( \
+      const Model<double, Eigen::Dynamic>&, const Eigen::MatrixBase<Eigen::VectorXd>&,           \
+      const Eigen::MatrixBase<Eigen::VectorXd>&, const double&);                                 \
+  PREFIX Linearization<double> linearize<double, Eigen::Dynamic, Eigen::VectorXd>(                 \
+      const Model<double, Eigen::Dynamic>&, const Eigen::MatrixBase<Eigen::VectorXd>&);          \
+  PREFIX DiscreteSystem<double> c2d<double>(const MatrixX<double>&, const MatrixX<double>&,       \
+                                            const double&);                                      \
+  PREFIX DiscreteSystem<double> c2d<double>(const Linearization<double>&, const double&);
+
+#ifdef IPEND_EXTERN_CONTROL
+IPEND_LINEARIZE_INSTANCES(extern template)
+#endif
+
 }  // namespace ipend
