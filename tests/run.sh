@@ -17,7 +17,7 @@ ctest --test-dir build-test --output-on-failure -j"$jobs"
 
 # Debug keeps Eigen's own assertions on (sizes, autodiff coherence); -O0 with line tables only
 # (-g1, enough for the sanitizers' stack traces) halves the instrumented build against -O1 -g (the
-# suite then runs in about 75 s instead of 8 s).
+# suite then runs in about 90 s instead of 8 s).
 echo "== sanitizer build (build-sanitize/) [${SECONDS} s]"
 cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O0 -g1" -DIPEND_SANITIZE=ON \
   -DIPEND_BUILD_EXAMPLES=OFF

@@ -16,14 +16,33 @@ Description variant(int n, int option, const Frame& frame, Shape shape) {
   Description d = chain(n, static_cast<unsigned>(31 * n + option));
   d.frame = frame;
   switch (option) {
-    case 1: d.angles = Angles::relative; break;
-    case 2: d.friction = Friction::absolute; break;
-    case 3: d.angles = Angles::relative; d.friction = Friction::absolute; break;
-    case 4: d.input = Input::acceleration; break;
-    case 5: d.simplified = true; break;
-    case 6: d.input = Input::acceleration; d.angles = Angles::relative; d.friction = Friction::absolute; break;
-    case 7: d.simplified = true; d.angles = Angles::relative; break;
-    default: break;
+    case 1:
+      d.angles = Angles::relative;
+      break;
+    case 2:
+      d.friction = Friction::absolute;
+      break;
+    case 3:
+      d.angles = Angles::relative;
+      d.friction = Friction::absolute;
+      break;
+    case 4:
+      d.input = Input::acceleration;
+      break;
+    case 5:
+      d.simplified = true;
+      break;
+    case 6:
+      d.input = Input::acceleration;
+      d.angles = Angles::relative;
+      d.friction = Friction::absolute;
+      break;
+    case 7:
+      d.simplified = true;
+      d.angles = Angles::relative;
+      break;
+    default:
+      break;
   }
   WeightSpec& w = d.links.back().weight;
   w.shape = shape;
@@ -38,7 +57,9 @@ Description variant(int n, int option, const Frame& frame, Shape shape) {
 
 }  // namespace
 
-TEST_CASE("closed form: q'' and cart force equal aba and CRBA + Cholesky for every option, frame and weight") {
+TEST_CASE(
+    "closed form: q'' and cart force equal aba and CRBA + Cholesky for every option, frame and "
+    "weight") {
   std::mt19937 rng(41);
   const Shape shapes[] = {Shape::none, Shape::sphere, Shape::custom};
   double worst_aba = 0.0, worst_crba = 0.0;
@@ -51,7 +72,8 @@ TEST_CASE("closed form: q'' and cart force equal aba and CRBA + Cholesky for eve
           const Model<double> model(d);
           Data<double> dc(model), da(model), dr(model);
           for (int k = 0; k < 4; ++k) {
-            const Eigen::VectorXd q = random_vector(n + 1, 3.0, rng), v = random_vector(n + 1, 4.0, rng);
+            const Eigen::VectorXd q = random_vector(n + 1, 3.0, rng),
+                                  v = random_vector(n + 1, 4.0, rng);
             const double u = std::uniform_real_distribution<double>(-5.0, 5.0)(rng);
             const Eigen::VectorXd c = closed_form_dynamics(model, dc, q, v, u);
             const Eigen::VectorXd a = aba(model, da, q, v, u);
@@ -83,15 +105,18 @@ TEST_CASE("closed form: Lagrangian constants of two uniform rods on a cart, deri
   Data<double> data(model);
   const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
   const Eigen::VectorXd a = closed_form_dynamics(model, data, zero, zero, 1.0);
-  const Eigen::VectorXd expected = crba(model, data, zero).ldlt().solve(Eigen::Vector3d(1.0, 0.0, 0.0));
+  const Eigen::VectorXd expected =
+      crba(model, data, zero).ldlt().solve(Eigen::Vector3d(1.0, 0.0, 0.0));
   IPEND_CHECK_CLOSE(a, expected, 1e-15, 1e-14);
 }
 
-TEST_CASE_TEMPLATE("closed form: every scalar type agrees with double CRBA + Cholesky", Scalar, IPEND_SCALARS) {
+TEST_CASE_TEMPLATE("closed form: every scalar type agrees with double CRBA + Cholesky", Scalar,
+                   IPEND_SCALARS) {
   std::mt19937 rng(42);
   for (int n = 1; n <= 2; ++n)
     for (int option = 0; option < 8; ++option) {
-      const Description d = variant(n, option, all_frames()[static_cast<std::size_t>(option)], Shape::sphere);
+      const Description d =
+          variant(n, option, all_frames()[static_cast<std::size_t>(option)], Shape::sphere);
       const Model<double> reference(d);
       Data<double> dr(reference);
       const Model<Scalar> model(d);
@@ -101,7 +126,8 @@ TEST_CASE_TEMPLATE("closed form: every scalar type agrees with double CRBA + Cho
       const auto& c = closed_form_dynamics(model, data, as<Scalar>(q), as<Scalar>(v), Scalar(0.8));
       INFO("n = " << n << ", option " << option);
       IPEND_CHECK_CLOSE(c, r, tolerance<Scalar>() * 10, tolerance<Scalar>() * 10);
-      CHECK(close(value_of(data.force), dr.force, tolerance<Scalar>() * 10, tolerance<Scalar>() * 10));
+      CHECK(close(value_of(data.force), dr.force, tolerance<Scalar>() * 10,
+                  tolerance<Scalar>() * 10));
     }
 }
 
@@ -124,17 +150,19 @@ TEST_CASE("closed form: more than two links and bad input throw naming the argum
   Data<double> d3(three);
   const Eigen::Vector4d z4 = Eigen::Vector4d::Zero();
   CHECK_THROWS_WITH_AS(closed_form_dynamics(three, d3, z4, z4, 0.0),
-                       "links: closed_form_dynamics covers at most 2 links, got 3", InvalidArgument);
+                       "links: closed_form_dynamics covers at most 2 links, got 3",
+                       InvalidArgument);
   const Model<double> model(chain(2));
   Data<double> data(model);
   const Eigen::Vector3d q = Eigen::Vector3d::Zero();
-  CHECK_THROWS_WITH_AS(closed_form_dynamics(model, data, q, q, std::nan("")), "u: must be finite, got nan",
-                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(closed_form_dynamics(model, data, q, q, std::nan("")),
+                       "u: must be finite, got nan", InvalidArgument);
   CHECK_THROWS_WITH_AS(closed_form_dynamics(model, data, Eigen::Vector2d::Zero(), q, 0.0),
                        "q: expected 3 entries, got 2", InvalidArgument);
   const Eigen::Vector3d bad(0.0, 0.0, -INFINITY);
-  CHECK_THROWS_WITH_AS(closed_form_dynamics(model, data, q, bad, 0.0), "v[2]: must be finite, got -inf",
-                       InvalidArgument);
-  CHECK_THROWS_WITH_AS(closed_form_dynamics(model, data, Eigen::Vector3d(std::nan(""), 0.0, 0.0), q, 0.0),
-                       "q[0]: must be finite, got nan", InvalidArgument);
+  CHECK_THROWS_WITH_AS(closed_form_dynamics(model, data, q, bad, 0.0),
+                       "v[2]: must be finite, got -inf", InvalidArgument);
+  CHECK_THROWS_WITH_AS(
+      closed_form_dynamics(model, data, Eigen::Vector3d(std::nan(""), 0.0, 0.0), q, 0.0),
+      "q[0]: must be finite, got nan", InvalidArgument);
 }

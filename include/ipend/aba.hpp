@@ -177,7 +177,8 @@ const typename Data<Scalar, N>::VectorV& aba(const Model<Scalar, N>& model, Data
     const Scalar ex_i = -len(i - 1) * data.cos_phi(i - 1), ey_i = len(i - 1) * data.sin_phi(i - 1);
     const Scalar &beta1 = data.v(1, i), &beta2 = data.v(2, i);
     const Scalar t1 = a1 + data.a(0, i), t2 = a2 + data.a(1, i);
-    const Scalar r = (data.v(0, i) + beta1 * t1 + beta2 * t2) - (beta1 * ex_i + beta2 * ey_i) * r_prev;
+    const Scalar r =
+        (data.v(0, i) + beta1 * t1 + beta2 * t2) - (beta1 * ex_i + beta2 * ey_i) * r_prev;
     a1 = t1 - ex_i * r_prev;
     a2 = t2 - ey_i * r_prev;
     if (absolute)

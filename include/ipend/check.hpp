@@ -76,7 +76,8 @@ IPEND_COLD void fail_not_finite(const char* name, const Eigen::MatrixBase<Derive
   for (Eigen::Index i = 0; i < v.size(); ++i) {
     const double x = value_of(v(i));
     if (!std::isfinite(x))
-      fail(std::string(name) + "[" + std::to_string(i) + "]", "must be finite, got " + format_number(x));
+      fail(std::string(name) + "[" + std::to_string(i) + "]",
+           "must be finite, got " + format_number(x));
   }
 }
 
@@ -103,7 +104,8 @@ IPEND_ALWAYS_INLINE bool all_finite(const Eigen::MatrixBase<Derived>& v) {
 
 /// Throws unless v has `expected` entries, all finite: "q[2]: must be finite, got nan".
 template <typename Derived>
-IPEND_ALWAYS_INLINE void require_vector(const char* name, const Eigen::MatrixBase<Derived>& v, Eigen::Index expected) {
+IPEND_ALWAYS_INLINE void require_vector(const char* name, const Eigen::MatrixBase<Derived>& v,
+                                        Eigen::Index expected) {
   if (v.size() != expected) fail_size(name, v.size(), expected);
   if (!all_finite(v)) fail_not_finite(name, v);
 }

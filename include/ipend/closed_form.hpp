@@ -67,7 +67,7 @@ const typename Data<Scalar, N>::VectorV& closed_form_dynamics(const Model<Scalar
     const Scalar bs = beta(1) * s[0];
     hx = -(bs * w1sq);
     const Scalar r1 = g * bs - damping(1) * w1;
-    const Scalar &a = alpha(1);
+    const Scalar& a = alpha(1);
     if (known_xdd) {
       xdd = model.input() == Input::acceleration ? u : Scalar(u / m);
       p1 = (r1 - b1 * xdd) / a;
@@ -109,8 +109,10 @@ const typename Data<Scalar, N>::VectorV& closed_form_dynamics(const Model<Scalar
       // Adjugate of the symmetric M: cofactors C_ij.
       const Scalar C00 = a1 * a2 - e * e, C01 = b2 * e - b1 * a2, C02 = b1 * e - b2 * a1;
       const Scalar C11 = m * a2 - b2 * b2, C12 = b1 * b2 - m * e, C22 = m * a1 - b1 * b1;
-      // det M = (m a1 − b1²) a2 − b2² a1 + e (2 b1 b2 − m e): e, the last factor known, enters once.
-      const Scalar inv_det = Scalar(1) / ((C22 * a2 - b2 * b2 * a1) + e * (Scalar(2) * b1 * b2 - m * e));
+      // det M = (m a1 − b1²) a2 − b2² a1 + e (2 b1 b2 − m e): e, the last factor known, enters
+      // once.
+      const Scalar inv_det =
+          Scalar(1) / ((C22 * a2 - b2 * b2 * a1) + e * (Scalar(2) * b1 * b2 - m * e));
       xdd = ((C00 * r0 + C01 * r1) + C02 * r2) * inv_det;
       p1 = ((C01 * r0 + C11 * r1) + C12 * r2) * inv_det;
       p2 = ((C02 * r0 + C12 * r1) + C22 * r2) * inv_det;

@@ -27,6 +27,29 @@ typedef double Double2 __attribute__((vector_size(16)));
 typedef std::uint64_t Bits2 __attribute__((vector_size(16)));
 #endif
 
+/// (s, c) = (sin, cos)(a + k·π/2) from sa = sin a, ca = cos a: exact swaps and sign flips.
+template <typename Scalar>
+void quarter_turn(int k, const Scalar& sa, const Scalar& ca, Scalar& s, Scalar& c) {
+  switch (k & 3) {
+    case 0:
+      s = sa;
+      c = ca;
+      break;
+    case 1:
+      s = ca;
+      c = -sa;
+      break;
+    case 2:
+      s = -sa;
+      c = -ca;
+      break;
+    default:
+      s = -ca;
+      c = sa;
+      break;
+  }
+}
+
 /// The kernel of sin_cos_double for one lane type (V = double, B = std::uint64_t) or two
 /// (V = Double2, B = Bits2): valid for |a| < 8e5.
 template <typename V, typename B>
@@ -73,13 +96,7 @@ IPEND_ALWAYS_INLINE void sin_cos_kernel(V a, std::uint64_t k, V& s, V& c) {
 /// go to std::sin/std::cos. About 3× cheaper than a libm sincos call.
 IPEND_ALWAYS_INLINE void sin_cos_double(double a, int k, double& s, double& c) {
   if (!(std::abs(a) < 8.0e5)) {
-    const double sa = std::sin(a), ca = std::cos(a);
-    switch (k & 3) {
-      case 0: s = sa; c = ca; break;
-      case 1: s = ca; c = -sa; break;
-      case 2: s = -sa; c = -ca; break;
-      default: s = -ca; c = sa; break;
-    }
+    quarter_turn(k, std::sin(a), std::cos(a), s, c);
     return;
   }
   sin_cos_kernel<double, std::uint64_t>(a, static_cast<std::uint64_t>(k), s, c);
@@ -87,7 +104,8 @@ IPEND_ALWAYS_INLINE void sin_cos_double(double a, int k, double& s, double& c) {
 
 /// s_i = sin(a_i + k·π/2), c_i = cos(a_i + k·π/2) for i < count: sin_cos_double, two lanes at a
 /// time where the compiler has vector extensions (the same operations, so the same bits).
-IPEND_ALWAYS_INLINE void sin_cos_double_array(const double* a, int count, int k, double* s, double* c) {
+IPEND_ALWAYS_INLINE void sin_cos_double_array(const double* a, int count, int k, double* s,
+                                              double* c) {
   int i = 0;
 #ifdef IPEND_HAVE_VECTOR_EXTENSIONS
   for (; i + 1 < count; i += 2) {
@@ -112,13 +130,7 @@ template <typename Scalar>
 void sin_cos_quarter(const Scalar& a, int k, Scalar& s, Scalar& c) {
   using std::cos;
   using std::sin;
-  const Scalar sa = sin(a), ca = cos(a);
-  switch (k & 3) {
-    case 0: s = sa; c = ca; break;
-    case 1: s = ca; c = -sa; break;
-    case 2: s = -sa; c = -ca; break;
-    default: s = -ca; c = sa; break;
-  }
+  quarter_turn(k, Scalar(sin(a)), Scalar(cos(a)), s, c);
 }
 IPEND_ALWAYS_INLINE void sin_cos_quarter(const double& a, int k, double& s, double& c) {
   sin_cos_double(a, k, s, c);
@@ -163,7 +175,8 @@ Scalar ab_plus_cd(const Scalar& a, const Scalar& b, const Scalar& c, const Scala
 /// Motion cross product v ×: crm(v) = [0 0 0; vy 0 −ω; −vx ω 0].
 template <typename Scalar>
 Vec3<Scalar> crm(const Vec3<Scalar>& v, const Vec3<Scalar>& m) {
-  return Vec3<Scalar>(Scalar(0), ab_minus_cd(v(2), m(0), v(0), m(2)), ab_minus_cd(v(0), m(1), v(1), m(0)));
+  return Vec3<Scalar>(Scalar(0), ab_minus_cd(v(2), m(0), v(0), m(2)),
+                      ab_minus_cd(v(0), m(1), v(1), m(0)));
 }
 
 /// Force cross product v ×*: crf(v) = −crm(v)ᵀ = [0 −vy vx; 0 0 −ω; 0 ω 0].
@@ -209,7 +222,8 @@ Mat3<Scalar> inertia_on_axis(const Scalar& m, const Scalar& h, const Scalar& Io)
 
 /// I v for I = inertia_on_axis(m, h, Io): [Io ω − h vx, m vx − h ω, m vy].
 template <typename Scalar>
-Vec3<Scalar> inertia_times(const Scalar& m, const Scalar& h, const Scalar& Io, const Vec3<Scalar>& v) {
+Vec3<Scalar> inertia_times(const Scalar& m, const Scalar& h, const Scalar& Io,
+                           const Vec3<Scalar>& v) {
   return Vec3<Scalar>(ab_minus_cd(Io, v(0), h, v(1)), ab_minus_cd(m, v(1), h, v(0)), m * v(2));
 }
 
