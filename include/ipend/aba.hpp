@@ -19,48 +19,15 @@ IPEND_ALWAYS_INLINE void sin_cos_n(const Scalar* a, int count, int k, Scalar* s,
   }
 }
 
-}  // namespace detail
-
-/// Forward dynamics q̈ = M⁻¹(Q − h) in O(n) by the planar articulated-body algorithm
-/// (Featherstone, RBDA Table 7.1) on 3-vectors [ω, vx, vy]; same contract as
-/// forward_dynamics_crba (u = cart force F, or cart acceleration for `input: acceleration`;
-/// data.force receives the cart force).
-///
-/// Coordinates: body i's quantities are expressed at its pivot O_i in world-aligned axes, so
-/// every joint transform is a pure shift: O_i = O_{i−1} + L_{i−1} (sin φ_{i−1}, cos φ_{i−1}),
-/// X_i = [1 0 0; e_x 1 0; e_y 0 1] with e = L_{i−1} (−cos φ_{i−1}, sin φ_{i−1}), and the hinge
-/// axis is S = [−1, 0, 0] at every pivot (the cart: S_0 = [0, 1, 0]). φ_i is link i's absolute
-/// clockwise angle from up (MODEL.md §2 mapped to the top reference), so only the first-moment
-/// terms of the body inertia turn with the link: I_i = [Io h_a h_b; h_a m 0; h_b 0 m],
-/// (h_a, h_b) = h (−cos φ_i, sin φ_i). Gravity is the base acceleration a_0 = [0, ẍ, g].
-///  1. outward: ω_i = −φ̇_i, pivot velocity v_i = v_{i−1} + ω_{i−1} e, c_i = v_i × S ψ̇_i =
-///     [0, −ψ̇_i v_y, ψ̇_i v_x], pA_i = v_i ×* I_i v_i;
-///  2. inward:  d_i = IA_00, u_i = τ_i + pA_0 (U = IA S = −IA col 0), ρ_i = (u_i + w·c_i)/d_i with
-///     w = (IA_01, IA_02); with the linear block Ā of IA and g = w·e, the parent receives
-///     Xᵀ(IA − U Uᵀ/d)X = [eᵀĀe − g²/d, (Āe − w g/d)ᵀ; Āe − w g/d, Ā − w wᵀ/d] and
-///     Xᵀ(pA + Ia c + U u/d) = [−τ_i + e·b − g ρ_i, b − w ρ_i], b = pA_lin + Ā c_i;
-///  3. outward: ω̇ and φ̈_i = r_i = u_i/d_i + (w/d_i)·(X a_{i−1} + c_i)_lin (ω̇_i = −r_i).
-/// Each update is written as (terms free of 1/d) − (product)·(1/d), which keeps the division the
-/// only long step on the inward recursion. When ẍ is known (acceleration input; simplified model
-/// ẍ = F / (m0 + Σm)) the cart is a moving base; the cart force is then
-/// F = IA_0,11 ẍ + IA_0,12 g + pA_0,1 + δ_0 ẋ (simplified: (m0 + Σm) ẍ).
-/// Output: absolute angles θ̈_i = s φ̈_i, relative θ̈_i = s (φ̈_i − φ̈_{i−1}).
-///
-/// Scalars: double, float, long double, and autodiff scalars whose derivative vectors all have
-/// the same size (fixed-size derivatives, or unseeded); forward_dynamics sends seeded
-/// run-time-size autodiff to forward_dynamics_crba instead.
-/// Workspace: data.sin_phi/cos_phi hold the link directions, data.dpsi ψ̇, data.a (c_i, ω_i),
-/// data.f pA_i and data.v pass 3's coefficients (u/d, w/d); IA_i lives in registers (a chain
-/// has one child per body). No allocation. Unlike forward_dynamics_crba it leaves data.M and
-/// data.h untouched.
+/// aba without its argument checks: for callers that have checked the sizes and finiteness of q
+/// and v, and u (the simulation's right-hand side checks z and u).
 template <typename Scalar, int N, typename DQ, typename DV>
-const typename Data<Scalar, N>::VectorV& aba(const Model<Scalar, N>& model, Data<Scalar, N>& data,
-                                             const Eigen::MatrixBase<DQ>& q,
-                                             const Eigen::MatrixBase<DV>& v, const Scalar& u) {
-  detail::require_finite("u", u);
-  detail::require_vector("q", q, model.nv());
-  detail::require_vector("v", v, model.nv());
-  const int n = model.links(), quarter = model.quarter();
+const typename Data<Scalar, N>::VectorV& aba_unchecked(const Model<Scalar, N>& model,
+                                                       Data<Scalar, N>& data,
+                                                       const Eigen::MatrixBase<DQ>& q,
+                                                       const Eigen::MatrixBase<DV>& v,
+                                                       const Scalar& u) {
+  const int n = N == Eigen::Dynamic ? model.links() : N, quarter = model.quarter();
   const bool absolute = model.absolute_angles();
   const Scalar& sgn = model.sign();
   const typename Data<Scalar, N>::VectorV &mass = model.mass(), &first = model.first_moment(),
@@ -195,6 +162,50 @@ const typename Data<Scalar, N>::VectorV& aba(const Model<Scalar, N>& model, Data
   else
     data.force = A11 * xdd + A12 * g + Q1 + damping_force;
   return data.qdd;
+}
+
+}  // namespace detail
+
+/// Forward dynamics q̈ = M⁻¹(Q − h) in O(n) by the planar articulated-body algorithm
+/// (Featherstone, RBDA Table 7.1) on 3-vectors [ω, vx, vy]; same contract as
+/// forward_dynamics_crba (u = cart force F, or cart acceleration for `input: acceleration`;
+/// data.force receives the cart force).
+///
+/// Coordinates: body i's quantities are expressed at its pivot O_i in world-aligned axes, so
+/// every joint transform is a pure shift: O_i = O_{i−1} + L_{i−1} (sin φ_{i−1}, cos φ_{i−1}),
+/// X_i = [1 0 0; e_x 1 0; e_y 0 1] with e = L_{i−1} (−cos φ_{i−1}, sin φ_{i−1}), and the hinge
+/// axis is S = [−1, 0, 0] at every pivot (the cart: S_0 = [0, 1, 0]). φ_i is link i's absolute
+/// clockwise angle from up (MODEL.md §2 mapped to the top reference), so only the first-moment
+/// terms of the body inertia turn with the link: I_i = [Io h_a h_b; h_a m 0; h_b 0 m],
+/// (h_a, h_b) = h (−cos φ_i, sin φ_i). Gravity is the base acceleration a_0 = [0, ẍ, g].
+///  1. outward: ω_i = −φ̇_i, pivot velocity v_i = v_{i−1} + ω_{i−1} e, c_i = v_i × S ψ̇_i =
+///     [0, −ψ̇_i v_y, ψ̇_i v_x], pA_i = v_i ×* I_i v_i;
+///  2. inward:  d_i = IA_00, u_i = τ_i + pA_0 (U = IA S = −IA col 0), ρ_i = (u_i + w·c_i)/d_i with
+///     w = (IA_01, IA_02); with the linear block Ā of IA and g = w·e, the parent receives
+///     Xᵀ(IA − U Uᵀ/d)X = [eᵀĀe − g²/d, (Āe − w g/d)ᵀ; Āe − w g/d, Ā − w wᵀ/d] and
+///     Xᵀ(pA + Ia c + U u/d) = [−τ_i + e·b − g ρ_i, b − w ρ_i], b = pA_lin + Ā c_i;
+///  3. outward: ω̇ and φ̈_i = r_i = u_i/d_i + (w/d_i)·(X a_{i−1} + c_i)_lin (ω̇_i = −r_i).
+/// Each update is written as (terms free of 1/d) − (product)·(1/d), which keeps the division the
+/// only long step on the inward recursion. When ẍ is known (acceleration input; simplified model
+/// ẍ = F / (m0 + Σm)) the cart is a moving base; the cart force is then
+/// F = IA_0,11 ẍ + IA_0,12 g + pA_0,1 + δ_0 ẋ (simplified: (m0 + Σm) ẍ).
+/// Output: absolute angles θ̈_i = s φ̈_i, relative θ̈_i = s (φ̈_i − φ̈_{i−1}).
+///
+/// Scalars: double, float, long double, and autodiff scalars whose derivative vectors all have
+/// the same size (fixed-size derivatives, or unseeded); forward_dynamics sends seeded
+/// run-time-size autodiff to forward_dynamics_crba instead.
+/// Workspace: data.sin_phi/cos_phi hold the link directions, data.dpsi ψ̇, data.a (c_i, ω_i),
+/// data.f pA_i and data.v pass 3's coefficients (u/d, w/d); IA_i lives in registers (a chain
+/// has one child per body). No allocation. Unlike forward_dynamics_crba it leaves data.M and
+/// data.h untouched.
+template <typename Scalar, int N, typename DQ, typename DV>
+const typename Data<Scalar, N>::VectorV& aba(const Model<Scalar, N>& model, Data<Scalar, N>& data,
+                                             const Eigen::MatrixBase<DQ>& q,
+                                             const Eigen::MatrixBase<DV>& v, const Scalar& u) {
+  detail::require_finite("u", u);
+  detail::require_vector("q", q, model.nv());
+  detail::require_vector("v", v, model.nv());
+  return detail::aba_unchecked(model, data, q, v, u);
 }
 
 }  // namespace ipend

@@ -83,4 +83,30 @@ const typename Data<Scalar, N>::VectorV& forward_dynamics(const Model<Scalar, N>
   }
 }
 
+namespace detail {
+
+/// forward_dynamics without the argument checks of closed_form_dynamics and aba, for callers
+/// that have checked the sizes and finiteness of q and v, and u, themselves (the simulation's
+/// right-hand side checks its state z and the input once).
+template <typename Scalar, int N, typename DQ, typename DV>
+const typename Data<Scalar, N>::VectorV& forward_dynamics_unchecked(const Model<Scalar, N>& model,
+                                                                    Data<Scalar, N>& data,
+                                                                    const Eigen::MatrixBase<DQ>& q,
+                                                                    const Eigen::MatrixBase<DV>& v,
+                                                                    const Scalar& u) {
+  if constexpr (is_dynamic_autodiff<Scalar>::value) {
+    return forward_dynamics_crba(model, data, q, v, u);
+  } else if constexpr (N != Eigen::Dynamic) {
+    if constexpr (N <= closed_form_max_links)
+      return closed_form_unchecked(model, data, q, v, u);
+    else
+      return aba_unchecked(model, data, q, v, u);
+  } else {
+    if (model.links() <= closed_form_max_links) return closed_form_unchecked(model, data, q, v, u);
+    return aba_unchecked(model, data, q, v, u);
+  }
+}
+
+}  // namespace detail
+
 }  // namespace ipend

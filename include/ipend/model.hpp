@@ -90,7 +90,8 @@ class Model {
       damping_(i) = Scalar(d.simplified ? 0.0 : l.damping);
     }
     total_mass_ = Scalar(total);
-    // Lagrangian constants in absolute angles: β_j = h_j + L_j Σ_{i>j} m_i, α_j = Io_j + L_j² Σ_{i>j} m_i.
+    // Lagrangian constants in absolute angles: β_j = h_j + L_j Σ_{i>j} m_i, α_j = Io_j + L_j²
+    // Σ_{i>j} m_i.
     beta_.resize(nv);
     alpha_.resize(nv);
     beta_(0) = Scalar(0);
@@ -105,7 +106,29 @@ class Model {
     gravity_ = Scalar(d.gravity);
     sign_ = Scalar(d.frame.direction == Direction::cw ? 1 : -1);
     quarter_ = quarter_turns(d.frame.reference);
+    if (n_ <= 2) {
+      ClosedFormConstants& k = closed_form_;
+      k.inv_m = Scalar(1) / total_mass_;
+      for (int j = 1; j <= n_; ++j) {
+        k.sb[j] = sign_ * beta_(j);
+        k.gb[j] = gravity_ * beta_(j);
+        k.cb[j] = k.sb[j] * k.inv_m;
+      }
+      k.k11 = beta_(1) * beta_(1) * k.inv_m;
+      if (n_ == 2) {
+        k.k12 = beta_(1) * beta_(2) * k.inv_m;
+        k.k22 = beta_(2) * beta_(2) * k.inv_m;
+        k.a12 = length_(1) * beta_(2);
+      }
+    }
   }
+
+  /// Constants of closed_form_dynamics for n ≤ 2 (s = sign(), m = total_mass(), β = beta()):
+  /// sb_j = s β_j, gb_j = g β_j, cb_j = s β_j / m, k_jk = β_j β_k / m, a12 = α_12 = L_1 β_2.
+  /// Zero for n > 2.
+  struct ClosedFormConstants {
+    Scalar inv_m{0}, sb[3]{}, gb[3]{}, cb[3]{}, k11{0}, k12{0}, k22{0}, a12{0};
+  };
 
   /// The same model with another scalar type (e.g. an autodiff scalar for derivatives).
   template <typename Other>
@@ -131,9 +154,11 @@ class Model {
   bool has_weight(int i) const { return has_weight_[static_cast<std::size_t>(i)]; }
   /// Constants of the Lagrangian in absolute angles φ (body j = 1..n, index 0 unused):
   /// β_j = h_j + L_j Σ_{i>j} m_i and α_j = Io_j + L_j² Σ_{i>j} m_i, so that
-  /// M_xφj = β_j cos φ_j, M_φjφj = α_j, M_φjφk = L_j β_k cos(φ_j − φ_k) (j < k), V = g Σ β_j cos φ_j.
+  /// M_xφj = β_j cos φ_j, M_φjφj = α_j, M_φjφk = L_j β_k cos(φ_j − φ_k) (j < k), V = g Σ β_j cos
+  /// φ_j.
   const VectorV& beta() const { return beta_; }
   const VectorV& alpha() const { return alpha_; }
+  const ClosedFormConstants& closed_form_constants() const { return closed_form_; }
   /// m0 + Σ m_i + Σ m_w.
   const Scalar& total_mass() const { return total_mass_; }
   const Scalar& gravity() const { return gravity_; }
@@ -153,6 +178,7 @@ class Model {
       alpha_;
   std::vector<bool> has_weight_;
   Scalar total_mass_{0}, gravity_{0}, sign_{1};
+  ClosedFormConstants closed_form_;
   int quarter_ = 0;
 };
 
@@ -169,14 +195,13 @@ struct Data {
   using Vec3 = spatial::Vec3<Scalar>;
   using Mat3 = spatial::Mat3<Scalar>;
   using Motions = Eigen::Matrix<Scalar, 3, NV>;
-  using Mat3s = std::conditional_t<N == Eigen::Dynamic,
-                                   std::vector<Mat3, Eigen::aligned_allocator<Mat3>>,
-                                   std::array<Mat3, (N == Eigen::Dynamic ? 1 : N + 1)>>;
+  using Mat3s =
+      std::conditional_t<N == Eigen::Dynamic, std::vector<Mat3, Eigen::aligned_allocator<Mat3>>,
+                         std::array<Mat3, (N == Eigen::Dynamic ? 1 : N + 1)>>;
   using Points = Eigen::Matrix<Scalar, 2, NV>;
   using LinkPoints = Eigen::Matrix<Scalar, 2, N>;
 
-  explicit Data(const Model<Scalar, N>& model)
-      : llt(model.nv()), llt_links(model.links()) {
+  explicit Data(const Model<Scalar, N>& model) : llt(model.nv()), llt_links(model.links()) {
     const int n = model.links(), nv = n + 1;
     cos_psi = VectorV::Ones(nv);
     sin_psi = VectorV::Zero(nv);
@@ -214,11 +239,11 @@ struct Data {
   // CRBA composite inertias.
   Mat3s IC;
   // Results in user coordinates.
-  MatrixV M;    ///< joint-space inertia matrix
-  VectorV h;    ///< bias forces
-  VectorV g;    ///< gravity forces
-  VectorV Q;    ///< generalized forces of inverse dynamics
-  VectorV qdd;  ///< accelerations of forward dynamics
+  MatrixV M;        ///< joint-space inertia matrix
+  VectorV h;        ///< bias forces
+  VectorV g;        ///< gravity forces
+  VectorV Q;        ///< generalized forces of inverse dynamics
+  VectorV qdd;      ///< accelerations of forward dynamics
   Scalar force{0};  ///< cart force F of the last forward dynamics (the input, or implied by ẍ)
   // Forward dynamics workspaces.
   VectorV rhs, work;

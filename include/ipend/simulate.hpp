@@ -4,13 +4,8 @@
 /// Simulation of a Model with Boost.Odeint: ż = f(z, t), z = (q, v), f = (v, q̈(q, v, u(t, z))),
 /// sampled at a fixed rate through dense output. The only ipend header that needs Boost.
 
-#include <Eigen/Core>
 #include <algorithm>
 #include <array>
-#include <boost/numeric/odeint/stepper/bulirsch_stoer_dense_out.hpp>
-#include <boost/numeric/odeint/stepper/generation.hpp>
-#include <boost/numeric/odeint/stepper/runge_kutta4.hpp>
-#include <boost/numeric/odeint/stepper/runge_kutta_dopri5.hpp>
 #include <cmath>
 #include <cstddef>
 #include <functional>
@@ -22,6 +17,12 @@
 #include <type_traits>
 #include <utility>
 #include <vector>
+
+#include <Eigen/Core>
+#include <boost/numeric/odeint/stepper/bulirsch_stoer_dense_out.hpp>
+#include <boost/numeric/odeint/stepper/generation.hpp>
+#include <boost/numeric/odeint/stepper/runge_kutta4.hpp>
+#include <boost/numeric/odeint/stepper/runge_kutta_dopri5.hpp>
 
 #include "check.hpp"
 #include "forward_dynamics.hpp"
@@ -224,16 +225,19 @@ class OdeSystem {
 
   void operator()(const State& z, State& dz, double t) {
     ++evaluations_;
-    const Eigen::Map<const Eigen::Matrix<double, NZ, 1>> zz(z.data(), 2 * nv_);
+    const Eigen::Map<const Eigen::Matrix<double, NZ, 1>> zz(z.data(),
+                                                            NZ == Eigen::Dynamic ? 2 * nv_ : NZ);
     if (!detail::all_finite(zz)) non_finite_state(zz, t);
     const double tu = t < t_hi_ ? t : t_left_;
     const double u = input_(tu, zz);
     if (!std::isfinite(u)) non_finite_input(u, tu);
+    // z and u are checked above: the unchecked entry point skips checking them again.
     const typename Data<double, N>::VectorV& qdd =
-        forward_dynamics(model_, data_, zz.head(nv_), zz.tail(nv_), u);
-    for (int i = 0; i < nv_; ++i) {
-      dz[static_cast<std::size_t>(i)] = z[static_cast<std::size_t>(nv_ + i)];
-      dz[static_cast<std::size_t>(nv_ + i)] = qdd(i);
+        detail::forward_dynamics_unchecked(model_, data_, zz.head(nv_), zz.tail(nv_), u);
+    const int nv = N == Eigen::Dynamic ? nv_ : N + 1;
+    for (int i = 0; i < nv; ++i) {
+      dz[static_cast<std::size_t>(i)] = z[static_cast<std::size_t>(nv + i)];
+      dz[static_cast<std::size_t>(nv + i)] = qdd(i);
     }
   }
 
