@@ -14,11 +14,9 @@ namespace detail {
 
 /// closed_form_unchecked for n = L links, L a compile-time constant (1 or 2).
 template <int L, typename Scalar, int N, typename DQ, typename DV>
-const typename Data<Scalar, N>::VectorV& closed_form_links(const Model<Scalar, N>& model,
-                                                           Data<Scalar, N>& data,
-                                                           const Eigen::MatrixBase<DQ>& q,
-                                                           const Eigen::MatrixBase<DV>& v,
-                                                           const Scalar& u) {
+IPEND_ALWAYS_INLINE const typename Data<Scalar, N>::VectorV& closed_form_links(
+    const Model<Scalar, N>& model, Data<Scalar, N>& data, const Eigen::MatrixBase<DQ>& q,
+    const Eigen::MatrixBase<DV>& v, const Scalar& u) {
   static_assert(L == 1 || L == 2, "closed_form_links covers 1 or 2 links");
   constexpr int n = L;
   const typename Model<Scalar, N>::ClosedFormConstants& K = model.closed_form_constants();
@@ -26,12 +24,11 @@ const typename Data<Scalar, N>::VectorV& closed_form_links(const Model<Scalar, N
   const Scalar& m = model.total_mass();
   const bool absolute = model.absolute_angles();
   const bool known_xdd = model.input() == Input::acceleration || model.simplified();
-  const int k = model.sign() > Scalar(0) ? model.quarter() : -model.quarter();
   // Raw angles a_j and rates ȧ_j: a_1 = θ_1, a_2 = θ_2 (absolute) or θ_1 + θ_2 (relative).
   const Scalar a[2] = {q(1), n == 1 || absolute ? Scalar(q(n)) : Scalar(q(1) + q(2))};
   const Scalar w1 = v(1), w2 = n == 1 || absolute ? Scalar(v(n)) : Scalar(v(1) + v(2));
   Scalar S[2], C[2];
-  detail::sin_cos_n(a, n, k, S, C);
+  detail::sin_cos_n(a, n, K.quarter, S, C);
   const Scalar w1sq = w1 * w1, w2sq = w2 * w2;
   const Scalar damping_force = damping(0) * v(0);
   // r0 = u − δ_0 ẋ − h_x, r_j = (s Q − s h)_j.

@@ -109,6 +109,7 @@ class Model {
     if (n_ <= 2) {
       ClosedFormConstants& k = closed_form_;
       k.inv_m = Scalar(1) / total_mass_;
+      k.quarter = d.frame.direction == Direction::cw ? quarter_ : -quarter_;
       for (int j = 1; j <= n_; ++j) {
         k.sb[j] = sign_ * beta_(j);
         k.gb[j] = gravity_ * beta_(j);
@@ -124,10 +125,12 @@ class Model {
   }
 
   /// Constants of closed_form_dynamics for n ≤ 2 (s = sign(), m = total_mass(), β = beta()):
-  /// sb_j = s β_j, gb_j = g β_j, cb_j = s β_j / m, k_jk = β_j β_k / m, a12 = α_12 = L_1 β_2.
+  /// sb_j = s β_j, gb_j = g β_j, cb_j = s β_j / m, k_jk = β_j β_k / m, a12 = α_12 = L_1 β_2,
+  /// quarter = s · quarter().
   /// Zero for n > 2.
   struct ClosedFormConstants {
     Scalar inv_m{0}, sb[3]{}, gb[3]{}, cb[3]{}, k11{0}, k12{0}, k22{0}, a12{0};
+    int quarter = 0;
   };
 
   /// The same model with another scalar type (e.g. an autodiff scalar for derivatives).
