@@ -166,3 +166,67 @@ TEST_CASE("closed form: more than two links and bad input throw naming the argum
       closed_form_dynamics(model, data, Eigen::Vector3d(std::nan(""), 0.0, 0.0), q, 0.0),
       "q[0]: must be finite, got nan", InvalidArgument);
 }
+
+TEST_CASE_TEMPLATE(
+    "closed form: a NaN or infinity in any argument is named, for every option and frame", Scalar,
+    double, float) {
+  // closed_form_dynamics checks finiteness on its result (and x, ẋ directly): this proves that
+  // every non-finite argument still reaches it, including through terms that vanish (zero
+  // damping, aligned links, q = 0) where 0·NaN and 0·∞ must carry it.
+  using V = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+  std::mt19937 rng(47);
+  const double bad_values[] = {std::nan(""), INFINITY, -INFINITY};
+  int cases = 0;
+  for (int n = 1; n <= closed_form_max_links; ++n)
+    for (int option = 0; option < 8; ++option)
+      for (const Frame& frame : all_frames())
+        for (bool frictionless : {false, true}) {
+          Description d = variant(n, option, frame, Shape::none);
+          if (frictionless) {
+            d.cart.damping = 0.0;
+            for (LinkSpec& l : d.links) l.damping = 0.0;
+          }
+          const Model<Scalar> model(d);
+          Data<Scalar> data(model);
+          for (bool at_rest : {false, true}) {
+            const V q0 =
+                at_rest ? V(V::Zero(n + 1)) : V(random_vector(n + 1, 3.0, rng).cast<Scalar>());
+            const V v0 =
+                at_rest ? V(V::Zero(n + 1)) : V(random_vector(n + 1, 3.0, rng).cast<Scalar>());
+            INFO("n = " << n << ", option " << option << ", frame " << name(frame)
+                        << (frictionless ? ", frictionless" : "") << (at_rest ? ", at rest" : ""));
+            CHECK_NOTHROW(closed_form_dynamics(model, data, q0, v0, Scalar(0.3)));
+            for (double b : bad_values) {
+              const std::string got = "must be finite, got " + format_number(b);
+              CHECK_THROWS_WITH_AS(closed_form_dynamics(model, data, q0, v0, Scalar(b)),
+                                   ("u: " + got).c_str(), InvalidArgument);
+              for (int i = 0; i <= n; ++i) {
+                V q = q0, v = v0;
+                q(i) = Scalar(b);
+                v(i) = Scalar(b);
+                const std::string index = "[" + std::to_string(i) + "]: ";
+                CHECK_THROWS_WITH_AS(closed_form_dynamics(model, data, q, v0, Scalar(0.3)),
+                                     ("q" + index + got).c_str(), InvalidArgument);
+                CHECK_THROWS_WITH_AS(closed_form_dynamics(model, data, q0, v, Scalar(0.3)),
+                                     ("v" + index + got).c_str(), InvalidArgument);
+                cases += 2;
+              }
+            }
+          }
+        }
+  // 8 options × 8 frames × 2 dampings × 2 states × 3 values × (q and v at 2 + 3 indices).
+  CHECK(cases == 8 * 8 * 2 * 2 * 3 * 2 * (2 + 3));
+}
+
+TEST_CASE("closed form: finite arguments whose result overflows are reported, not returned") {
+  const Model<double> model(chain(2));
+  Data<double> data(model);
+  const Eigen::Vector3d q(0.0, 0.3, -0.2), v(0.0, 1e200, 0.0);
+  CHECK_THROWS_WITH_AS(
+      closed_form_dynamics(model, data, q, v, 0.0),
+      doctest::Contains("for finite q, v and u: they are too large for double precision"),
+      InvalidArgument);
+  CHECK_THROWS_AS(forward_dynamics(model, data, q, v, 0.0), InvalidArgument);
+  // Large but representable arguments pass.
+  CHECK_NOTHROW(closed_form_dynamics(model, data, q, Eigen::Vector3d(0.0, 1e100, 0.0), 0.0));
+}
