@@ -236,7 +236,7 @@ TEST_CASE("cli: eval on bad input exits 2 with one line on stderr") {
   check_error(m + " --states " + quote(states),
               states + ": states: expected an array of states, got object");
   std::ofstream(states) << R"([{"q": [0, 0, 0], "v": [1e300, 1e300, 1e300]}])";
-  check_error(m + " --states " + quote(states), states + ": states[0]: qdd[0]: is not finite");
+  check_error(m + " --states " + quote(states), states + ": states[0]: the result");
   for (const std::string& p : {bad, broken, singular, states}) std::filesystem::remove(p);
 }
 

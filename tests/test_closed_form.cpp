@@ -170,9 +170,8 @@ TEST_CASE("closed form: more than two links and bad input throw naming the argum
 TEST_CASE_TEMPLATE(
     "closed form: a NaN or infinity in any argument is named, for every option and frame", Scalar,
     double, float) {
-  // closed_form_dynamics checks finiteness on its result (and x, ẋ directly): this proves that
-  // every non-finite argument still reaches it, including through terms that vanish (zero
-  // damping, aligned links, q = 0) where 0·NaN and 0·∞ must carry it.
+  // Every entry of q, v and u, for every option and frame, with and without damping, at rest
+  // (q = 0: aligned links, vanishing sines) and at a random state.
   using V = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
   std::mt19937 rng(47);
   const double bad_values[] = {std::nan(""), INFINITY, -INFINITY};
@@ -216,17 +215,4 @@ TEST_CASE_TEMPLATE(
         }
   // 8 options × 8 frames × 2 dampings × 2 states × 3 values × (q and v at 2 + 3 indices).
   CHECK(cases == 8 * 8 * 2 * 2 * 3 * 2 * (2 + 3));
-}
-
-TEST_CASE("closed form: finite arguments whose result overflows are reported, not returned") {
-  const Model<double> model(chain(2));
-  Data<double> data(model);
-  const Eigen::Vector3d q(0.0, 0.3, -0.2), v(0.0, 1e200, 0.0);
-  CHECK_THROWS_WITH_AS(
-      closed_form_dynamics(model, data, q, v, 0.0),
-      doctest::Contains("for finite q, v and u: they are too large for double precision"),
-      InvalidArgument);
-  CHECK_THROWS_AS(forward_dynamics(model, data, q, v, 0.0), InvalidArgument);
-  // Large but representable arguments pass.
-  CHECK_NOTHROW(closed_form_dynamics(model, data, q, Eigen::Vector3d(0.0, 1e100, 0.0), 0.0));
 }

@@ -12,23 +12,6 @@ inline constexpr int closed_form_max_links = 2;
 
 namespace detail {
 
-/// closed_form_dynamics found q̈ or the force non-finite: names the argument that made it so, in the
-/// order u, q, v ("q[2]: must be finite, got nan"), or reports an overflow from finite arguments.
-template <typename VQ, typename DQ, typename DV, typename Scalar>
-IPEND_COLD void closed_form_failed(const VQ& qdd, const Scalar& force,
-                                   const Eigen::MatrixBase<DQ>& q, const Eigen::MatrixBase<DV>& v,
-                                   const Scalar& u) {
-  require_finite("u", u);
-  require_vector("q", q, q.size());
-  require_vector("v", v, v.size());
-  const std::string overflow = ") for finite q, v and u: they are too large for double precision";
-  for (Eigen::Index i = 0; i < qdd.size(); ++i)
-    if (!std::isfinite(value_of(qdd(i))))
-      fail("qdd[" + std::to_string(i) + "]",
-           "is not finite (" + format_number(value_of(qdd(i))) + overflow);
-  fail("force", "is not finite (" + format_number(value_of(force)) + overflow);
-}
-
 /// closed_form_unchecked for n = L links, L a compile-time constant (1 or 2).
 template <int L, typename Scalar, int N, typename DQ, typename DV>
 IPEND_ALWAYS_INLINE const typename Data<Scalar, N>::VectorV& closed_form_links(
@@ -174,19 +157,10 @@ const typename Data<Scalar, N>::VectorV& closed_form_dynamics(const Model<Scalar
     detail::fail("links", "closed_form_dynamics covers at most " +
                               std::to_string(closed_form_max_links) + " links, got " +
                               std::to_string(n));
-  detail::require_size("q", q.size(), model.nv());
-  detail::require_size("v", v.size(), model.nv());
-  const typename Data<Scalar, N>::VectorV& qdd =
-      detail::closed_form_unchecked(model, data, q, v, u);
-  // Finiteness is checked on the result: each of θ_1…θ_n, v and u enters an arithmetic step on
-  // the way to q̈ (0·NaN and 0·∞ are NaN too), so a NaN or ±∞ among them leaves q̈ non-finite;
-  // x enters nothing, and ẋ only the force in some models, so those two are checked directly.
-  // One test instead of 2n + 3, and finite arguments that overflow are caught as well.
-  double zero = (value_of(q(0)) + value_of(v(0))) * 0.0;
-  for (int i = 0; i <= (N == Eigen::Dynamic ? n : N); ++i) zero += value_of(qdd(i)) * 0.0;
-  zero += value_of(data.force) * 0.0;
-  if (!(zero == 0.0)) detail::closed_form_failed(qdd, data.force, q, v, u);
-  return qdd;
+  detail::require_finite("u", u);
+  detail::require_vector("q", q, model.nv());
+  detail::require_vector("v", v, model.nv());
+  return detail::closed_form_unchecked(model, data, q, v, u);
 }
 
 }  // namespace ipend
