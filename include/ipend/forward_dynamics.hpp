@@ -57,37 +57,9 @@ template <typename D>
 struct is_dynamic_autodiff<Eigen::AutoDiffScalar<D>>
     : std::bool_constant<std::decay_t<D>::SizeAtCompileTime == Eigen::Dynamic> {};
 
-}  // namespace detail
-
-/// Forward dynamics q̈ = f(q, v, u); see forward_dynamics_crba for u and data.force. Dispatches by
-/// the number of links n (measured in bench/, see docs/PERFORMANCE.md): closed_form_dynamics for
-/// n ≤ closed_form_max_links (2), aba (O(n)) above; forward_dynamics_crba (O(n³)) is slower at
-/// every n and serves autodiff scalars with run-time derivative size, which always take it.
-/// Only data.qdd and data.force are results; other members of data are workspace.
-template <typename Scalar, int N, typename DQ, typename DV>
-const typename Data<Scalar, N>::VectorV& forward_dynamics(const Model<Scalar, N>& model,
-                                                          Data<Scalar, N>& data,
-                                                          const Eigen::MatrixBase<DQ>& q,
-                                                          const Eigen::MatrixBase<DV>& v,
-                                                          const Scalar& u) {
-  if constexpr (detail::is_dynamic_autodiff<Scalar>::value) {
-    return forward_dynamics_crba(model, data, q, v, u);
-  } else if constexpr (N != Eigen::Dynamic) {
-    if constexpr (N <= closed_form_max_links)
-      return closed_form_dynamics(model, data, q, v, u);
-    else
-      return aba(model, data, q, v, u);
-  } else {
-    if (model.links() <= closed_form_max_links) return closed_form_dynamics(model, data, q, v, u);
-    return aba(model, data, q, v, u);
-  }
-}
-
-namespace detail {
-
-/// forward_dynamics without the argument checks of closed_form_dynamics and aba, for callers
-/// that have checked the sizes and finiteness of q and v, and u, themselves (the simulation's
-/// right-hand side checks its state z and the input once).
+/// forward_dynamics without its argument checks, for callers that have checked the sizes and
+/// finiteness of q and v, and u, themselves (the simulation's right-hand side checks its state z
+/// and the input once).
 template <typename Scalar, int N, typename DQ, typename DV>
 const typename Data<Scalar, N>::VectorV& forward_dynamics_unchecked(const Model<Scalar, N>& model,
                                                                     Data<Scalar, N>& data,
@@ -108,5 +80,22 @@ const typename Data<Scalar, N>::VectorV& forward_dynamics_unchecked(const Model<
 }
 
 }  // namespace detail
+
+/// Forward dynamics q̈ = f(q, v, u); see forward_dynamics_crba for u and data.force. Dispatches by
+/// the number of links n (measured in bench/, see docs/PERFORMANCE.md): closed_form_dynamics for
+/// n ≤ closed_form_max_links (2), aba (O(n)) above; forward_dynamics_crba (O(n³)) is slower at
+/// every n and serves autodiff scalars with run-time derivative size, which always take it.
+/// Only data.qdd and data.force are results; other members of data are workspace.
+template <typename Scalar, int N, typename DQ, typename DV>
+const typename Data<Scalar, N>::VectorV& forward_dynamics(const Model<Scalar, N>& model,
+                                                          Data<Scalar, N>& data,
+                                                          const Eigen::MatrixBase<DQ>& q,
+                                                          const Eigen::MatrixBase<DV>& v,
+                                                          const Scalar& u) {
+  detail::require_finite("u", u);
+  detail::require_vector("q", q, model.nv());
+  detail::require_vector("v", v, model.nv());
+  return detail::forward_dynamics_unchecked(model, data, q, v, u);
+}
 
 }  // namespace ipend
