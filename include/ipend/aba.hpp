@@ -202,9 +202,7 @@ template <typename Scalar, int N, typename DQ, typename DV>
 const typename Data<Scalar, N>::VectorV& aba(const Model<Scalar, N>& model, Data<Scalar, N>& data,
                                              const Eigen::MatrixBase<DQ>& q,
                                              const Eigen::MatrixBase<DV>& v, const Scalar& u) {
-  detail::require_finite("u", u);
-  detail::require_vector("q", q, model.nv());
-  detail::require_vector("v", v, model.nv());
+  detail::require_arguments(model.nv(), q, v, u);
   return detail::aba_unchecked(model, data, q, v, u);
 }
 

@@ -119,5 +119,15 @@ IPEND_ALWAYS_INLINE void require_finite(const char* name, const Scalar& x) {
   if (!std::isfinite(value_of(x))) fail_not_finite(name, value_of(x));
 }
 
+/// The arguments of every forward-dynamics function: u finite, then q and v with nv finite
+/// entries each (first failure wins: "u: …", "q[1]: …", "v: expected 3 entries, got 2").
+template <typename Scalar, typename DQ, typename DV>
+IPEND_ALWAYS_INLINE void require_arguments(Eigen::Index nv, const Eigen::MatrixBase<DQ>& q,
+                                           const Eigen::MatrixBase<DV>& v, const Scalar& u) {
+  require_finite("u", u);
+  require_vector("q", q, nv);
+  require_vector("v", v, nv);
+}
+
 }  // namespace detail
 }  // namespace ipend

@@ -33,6 +33,9 @@ IPEND_ALWAYS_INLINE const typename Data<Scalar, N>::VectorV& closed_form_links(
   const Scalar damping_force = damping(0) * v(0);
   // r0 = u − δ_0 ẋ − h_x, r_j = (s Q − s h)_j.
   Scalar b1 = K.sb[1] * C[0], b2(0), hx = -(K.sb[1] * S[0]) * w1sq, r1 = K.gb[1] * S[0], r2(0);
+  // The link rows after eliminating ẍ: A ä = ρ with A = M_aa − b bᵀ/m (M_aa for known ẍ);
+  // A12, A22 and everything of link 2 only exist for n = 2.
+  Scalar A11 = alpha(1), A12(0), A22(0);
   if constexpr (n == 1) {
     r1 -= damping(1) * w1;
   } else {
@@ -51,64 +54,56 @@ IPEND_ALWAYS_INLINE const typename Data<Scalar, N>::VectorV& closed_form_links(
       r1 += f2 - damping(1) * w1;
       r2 -= f2;
     }
-    // The link rows after eliminating ẍ: A ä = ρ, A = M_aa − b bᵀ/m (or M_aa for known ẍ).
-    const Scalar e = K.a12 * Cd;
-    Scalar A11 = alpha(1), A12 = e, A22 = alpha(2), rho1, rho2, xdd_num(0);
-    Scalar r0(0), xdd(0);
-    if (known_xdd) {
-      xdd = model.input() == Input::acceleration ? u : Scalar(u * K.inv_m);
-      rho1 = r1 - b1 * xdd;
-      rho2 = r2 - b2 * xdd;
-    } else {
-      r0 = (u - damping_force) - hx;
-      const Scalar cb1 = K.cb[1] * C[0], cb2 = K.cb[2] * C[1];
-      A11 -= K.k11 * (C[0] * C[0]);
-      A22 -= K.k22 * (C[1] * C[1]);
-      A12 -= K.k12 * (C[0] * C[1]);
-      rho1 = r1 - cb1 * r0;
-      rho2 = r2 - cb2 * r0;
-    }
-    const Scalar det = A11 * A22 - A12 * A12;
-    const Scalar n1 = A22 * rho1 - A12 * rho2, n2 = A11 * rho2 - A12 * rho1;
-    const Scalar inv_det = Scalar(1) / det;
-    if (!known_xdd) {
-      // ẍ = (r0 − b·ä)/m = ((r0/m) det − (b/m)·n)/det.
-      xdd_num = (K.inv_m * r0) * det - ((K.cb[1] * C[0]) * n1 + (K.cb[2] * C[1]) * n2);
-      xdd = xdd_num * inv_det;
-    }
-    const Scalar add1 = n1 * inv_det, add2 = n2 * inv_det;
-    data.qdd(0) = xdd;
-    data.qdd(1) = add1;
-    data.qdd(2) = absolute ? add2 : Scalar((n2 - n1) * inv_det);
-    if (model.input() == Input::force)
-      data.force = u;
-    else if (model.simplified())
-      data.force = m * xdd;
-    else
-      data.force = ((m * xdd + b1 * add1) + b2 * add2) + hx + damping_force;
-    return data.qdd;
+    A12 = K.a12 * Cd;
+    A22 = alpha(2);
   }
-  // n = 1: m ẍ + b1 ä = r0, b1 ẍ + α_1 ä = r1.
-  Scalar xdd, add;
+  // cb_j = b_j / m; ρ = r − b ẍ (known ẍ) or r − (b/m) r0.
+  Scalar rho1, rho2(0), r0(0), xdd(0), cb1(0), cb2(0);
   if (known_xdd) {
     xdd = model.input() == Input::acceleration ? u : Scalar(u * K.inv_m);
-    add = (r1 - b1 * xdd) / alpha(1);
+    rho1 = r1 - b1 * xdd;
+    if constexpr (n == 2) rho2 = r2 - b2 * xdd;
   } else {
-    const Scalar r0 = (u - damping_force) - hx;
-    const Scalar cb1 = K.cb[1] * C[0];
-    const Scalar A = alpha(1) - K.k11 * (C[0] * C[0]), rho = r1 - cb1 * r0;
-    const Scalar inv_A = Scalar(1) / A;
-    add = rho * inv_A;
-    xdd = ((K.inv_m * r0) * A - cb1 * rho) * inv_A;
+    r0 = (u - damping_force) - hx;
+    cb1 = K.cb[1] * C[0];
+    A11 -= cb1 * b1;
+    rho1 = r1 - cb1 * r0;
+    if constexpr (n == 2) {
+      cb2 = K.cb[2] * C[1];
+      A12 -= cb1 * b2;
+      A22 -= cb2 * b2;
+      rho2 = r2 - cb2 * r0;
+    }
   }
+  // ä = adj(A) ρ / det A (n = 1: ä_1 = ρ_1 / A_11): one division.
+  Scalar det = A11, n1 = rho1, n2(0);
+  if constexpr (n == 2) {
+    det = A11 * A22 - A12 * A12;
+    n1 = A22 * rho1 - A12 * rho2;
+    n2 = A11 * rho2 - A12 * rho1;
+  }
+  const Scalar inv_det = Scalar(1) / det;
+  // ẍ = (r0 − b·ä)/m = ((r0/m) det − (b/m)·n)/det.
+  if (!known_xdd) {
+    Scalar cbn = cb1 * n1;
+    if constexpr (n == 2) cbn += cb2 * n2;
+    xdd = ((K.inv_m * r0) * det - cbn) * inv_det;
+  }
+  const Scalar add1 = n1 * inv_det;
+  Scalar b_add = b1 * add1;  // b·ä
   data.qdd(0) = xdd;
-  data.qdd(1) = add;
+  data.qdd(1) = add1;
+  if constexpr (n == 2) {
+    const Scalar add2 = n2 * inv_det;
+    data.qdd(2) = absolute ? add2 : Scalar((n2 - n1) * inv_det);
+    b_add += b2 * add2;
+  }
   if (model.input() == Input::force)
     data.force = u;
   else if (model.simplified())
     data.force = m * xdd;
   else
-    data.force = (m * xdd + b1 * add) + hx + damping_force;
+    data.force = ((m * xdd + b_add) + hx) + damping_force;
   return data.qdd;
 }
 
@@ -157,9 +152,7 @@ const typename Data<Scalar, N>::VectorV& closed_form_dynamics(const Model<Scalar
     detail::fail("links", "closed_form_dynamics covers at most " +
                               std::to_string(closed_form_max_links) + " links, got " +
                               std::to_string(n));
-  detail::require_finite("u", u);
-  detail::require_vector("q", q, model.nv());
-  detail::require_vector("v", v, model.nv());
+  detail::require_arguments(model.nv(), q, v, u);
   return detail::closed_form_unchecked(model, data, q, v, u);
 }
 

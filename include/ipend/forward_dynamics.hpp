@@ -92,9 +92,7 @@ const typename Data<Scalar, N>::VectorV& forward_dynamics(const Model<Scalar, N>
                                                           const Eigen::MatrixBase<DQ>& q,
                                                           const Eigen::MatrixBase<DV>& v,
                                                           const Scalar& u) {
-  detail::require_finite("u", u);
-  detail::require_vector("q", q, model.nv());
-  detail::require_vector("v", v, model.nv());
+  detail::require_arguments(model.nv(), q, v, u);
   return detail::forward_dynamics_unchecked(model, data, q, v, u);
 }
 

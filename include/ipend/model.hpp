@@ -115,21 +115,16 @@ class Model {
         k.gb[j] = gravity_ * beta_(j);
         k.cb[j] = k.sb[j] * k.inv_m;
       }
-      k.k11 = beta_(1) * beta_(1) * k.inv_m;
-      if (n_ == 2) {
-        k.k12 = beta_(1) * beta_(2) * k.inv_m;
-        k.k22 = beta_(2) * beta_(2) * k.inv_m;
-        k.a12 = length_(1) * beta_(2);
-      }
+      if (n_ == 2) k.a12 = length_(1) * beta_(2);
     }
   }
 
   /// Constants of closed_form_dynamics for n ≤ 2 (s = sign(), m = total_mass(), β = beta()):
-  /// sb_j = s β_j, gb_j = g β_j, cb_j = s β_j / m, k_jk = β_j β_k / m, a12 = α_12 = L_1 β_2,
+  /// sb_j = s β_j, gb_j = g β_j, cb_j = s β_j / m, a12 = α_12 = L_1 β_2,
   /// quarter = s · quarter().
   /// Zero for n > 2.
   struct ClosedFormConstants {
-    Scalar inv_m{0}, sb[3]{}, gb[3]{}, cb[3]{}, k11{0}, k12{0}, k22{0}, a12{0};
+    Scalar inv_m{0}, sb[3]{}, gb[3]{}, cb[3]{}, a12{0};
     int quarter = 0;
   };
 

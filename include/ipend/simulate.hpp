@@ -225,16 +225,15 @@ class OdeSystem {
 
   void operator()(const State& z, State& dz, double t) {
     ++evaluations_;
-    const Eigen::Map<const Eigen::Matrix<double, NZ, 1>> zz(z.data(),
-                                                            NZ == Eigen::Dynamic ? 2 * nv_ : NZ);
+    const int nv = N == Eigen::Dynamic ? nv_ : N + 1;
+    const Eigen::Map<const Eigen::Matrix<double, NZ, 1>> zz(z.data(), 2 * nv);
     if (!detail::all_finite(zz)) non_finite_state(zz, t);
     const double tu = t < t_hi_ ? t : t_left_;
     const double u = input_(tu, zz);
     if (!std::isfinite(u)) non_finite_input(u, tu);
     // z and u are checked above: the unchecked entry point skips checking them again.
     const typename Data<double, N>::VectorV& qdd =
-        detail::forward_dynamics_unchecked(model_, data_, zz.head(nv_), zz.tail(nv_), u);
-    const int nv = N == Eigen::Dynamic ? nv_ : N + 1;
+        detail::forward_dynamics_unchecked(model_, data_, zz.head(nv), zz.tail(nv), u);
     for (int i = 0; i < nv; ++i) {
       dz[static_cast<std::size_t>(i)] = z[static_cast<std::size_t>(nv + i)];
       dz[static_cast<std::size_t>(nv + i)] = qdd(i);
