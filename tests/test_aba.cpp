@@ -206,3 +206,43 @@ TEST_CASE("sin_cos: the inline double kernel is within 2e-16 of long double sin 
   CHECK(sf == static_cast<float>(std::sin(0.7)));
   CHECK(cf == static_cast<float>(std::cos(0.7)));
 }
+
+TEST_CASE("sin_cos: the two-lane array kernel gives the bits of the one-lane kernel") {
+  // Odd and even counts, every quarter turn, and lanes that leave the fast range (|a| ≥ 8e5,
+  // NaN) next to ones that do not.
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-20.0, 20.0);
+  int compared = 0, differing = 0;
+  for (int count : {1, 2, 3, 6, 7}) {
+    for (int k : {-3, -1, 0, 1, 2, 3, 5}) {
+      for (int trial = 0; trial < 200; ++trial) {
+        double a[7], s[7], c[7];
+        for (int i = 0; i < count; ++i) a[i] = u(rng);
+        if (trial % 7 == 1) a[trial % count] = 9e5;
+        if (trial % 11 == 2) a[trial % count] = std::nan("");
+        detail::sin_cos_double_array(a, count, k, s, c);
+        for (int i = 0; i < count; ++i) {
+          double s1 = 0.0, c1 = 0.0;
+          detail::sin_cos_quarter(a[i], k, s1, c1);
+          const bool same = (std::isnan(s1) ? std::isnan(s[i]) : s[i] == s1) &&
+                            (std::isnan(c1) ? std::isnan(c[i]) : c[i] == c1);
+          ++compared;
+          if (!same && differing++ == 0)
+            MESSAGE("first difference: count " << count << ", k " << k << ", a[" << i
+                                               << "] = " << a[i]);
+        }
+      }
+    }
+  }
+  CHECK(compared == (1 + 2 + 3 + 6 + 7) * 7 * 200);
+  CHECK(differing == 0);
+  // The quarter turn itself: sin(a + π/2) = cos a, cos(a + π/2) = −sin a, exactly.
+  const double a[2] = {0.3, -2.0};
+  double s[2], c[2], s0[2], c0[2];
+  detail::sin_cos_double_array(a, 2, 1, s, c);
+  detail::sin_cos_double_array(a, 2, 0, s0, c0);
+  for (int i = 0; i < 2; ++i) {
+    CHECK(s[i] == c0[i]);
+    CHECK(c[i] == -s0[i]);
+  }
+}
