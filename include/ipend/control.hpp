@@ -12,16 +12,17 @@
 /// the discrete one (DARE) by the structure-preserving doubling algorithm (SDA, Chu, Fan & Lin
 /// 2005), which converges quadratically whenever the stabilizing solution exists.
 
-#include <Eigen/Cholesky>
-#include <Eigen/Core>
-#include <Eigen/Eigenvalues>
-#include <Eigen/LU>
-#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <complex>
 #include <limits>
 #include <string>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <Eigen/SVD>
 
 #include "check.hpp"
 #include "linearize.hpp"
@@ -448,26 +449,26 @@ Lqr<Scalar> dlqr(const MatrixX<Scalar>& A, const MatrixArg<Scalar>& B, const Mat
 /// defined everywhere else (ipend's own CLI, tests and examples do this through the CMake target
 /// ipend_control_instances; the Eigen eigen-, Schur- and SVD-solvers behind them dominate the
 /// compile time of every file that uses them). Users of the header need neither.
-#define IPEND_CONTROL_INSTANCES(PREFIX)                                                          \
-  PREFIX VectorXc<double> poles<double>(const MatrixX<double>&);                                 \
-  PREFIX RankTest<double> controllability<double>(const MatrixX<double>&,                       \
-                                                  const MatrixArg<double>&, double);            \
+#define IPEND_CONTROL_INSTANCES(PREFIX)                                                           \
+  PREFIX VectorXc<double> poles<double>(const MatrixX<double>&);                                  \
+  PREFIX RankTest<double> controllability<double>(const MatrixX<double>&,                         \
+                                                  const MatrixArg<double>&, double);              \
   PREFIX RankTest<double> observability<double>(const MatrixX<double>&, const MatrixArg<double>&, \
-                                                double);                                         \
-  PREFIX MatrixX<double> lyapunov<double>(const MatrixX<double>&, const MatrixArg<double>&);     \
-  PREFIX double care_residual<double>(const MatrixX<double>&, const MatrixArg<double>&,         \
-                                      const MatrixArg<double>&, const MatrixArg<double>&,       \
-                                      const MatrixArg<double>&);                                \
-  PREFIX double dare_residual<double>(const MatrixX<double>&, const MatrixArg<double>&,         \
-                                      const MatrixArg<double>&, const MatrixArg<double>&,       \
-                                      const MatrixArg<double>&);                                \
-  PREFIX MatrixX<double> care<double>(const MatrixX<double>&, const MatrixArg<double>&,         \
-                                      const MatrixArg<double>&, const MatrixArg<double>&);      \
-  PREFIX MatrixX<double> dare<double>(const MatrixX<double>&, const MatrixArg<double>&,         \
-                                      const MatrixArg<double>&, const MatrixArg<double>&);      \
-  PREFIX Lqr<double> lqr<double>(const MatrixX<double>&, const MatrixArg<double>&,              \
-                                 const MatrixArg<double>&, const MatrixArg<double>&);           \
-  PREFIX Lqr<double> dlqr<double>(const MatrixX<double>&, const MatrixArg<double>&,             \
+                                                double);                                          \
+  PREFIX MatrixX<double> lyapunov<double>(const MatrixX<double>&, const MatrixArg<double>&);      \
+  PREFIX double care_residual<double>(const MatrixX<double>&, const MatrixArg<double>&,           \
+                                      const MatrixArg<double>&, const MatrixArg<double>&,         \
+                                      const MatrixArg<double>&);                                  \
+  PREFIX double dare_residual<double>(const MatrixX<double>&, const MatrixArg<double>&,           \
+                                      const MatrixArg<double>&, const MatrixArg<double>&,         \
+                                      const MatrixArg<double>&);                                  \
+  PREFIX MatrixX<double> care<double>(const MatrixX<double>&, const MatrixArg<double>&,           \
+                                      const MatrixArg<double>&, const MatrixArg<double>&);        \
+  PREFIX MatrixX<double> dare<double>(const MatrixX<double>&, const MatrixArg<double>&,           \
+                                      const MatrixArg<double>&, const MatrixArg<double>&);        \
+  PREFIX Lqr<double> lqr<double>(const MatrixX<double>&, const MatrixArg<double>&,                \
+                                 const MatrixArg<double>&, const MatrixArg<double>&);             \
+  PREFIX Lqr<double> dlqr<double>(const MatrixX<double>&, const MatrixArg<double>&,               \
                                   const MatrixArg<double>&, const MatrixArg<double>&);
 
 #ifdef IPEND_EXTERN_CONTROL
