@@ -4,12 +4,13 @@
 /// Exact linearization of the equations of motion, output matrices and zero-order-hold
 /// discretization (docs/CONTROL.md). Eigen only.
 
+#include <string>
+#include <vector>
+
 #include <Eigen/Core>
 #include <Eigen/LU>
-#include <string>
 #include <unsupported/Eigen/AutoDiff>
 #include <unsupported/Eigen/MatrixFunctions>
-#include <vector>
 
 #include "check.hpp"
 #include "forward_dynamics.hpp"
@@ -35,32 +36,15 @@ struct Linearization {
   MatrixX<Scalar> B;     ///< ∂ż/∂u = [0; ∂q̈/∂u], (2n+2)×1
 };
 
-/// The exact Jacobians of the forward dynamics q̈ = f(q, v, u) at (q, v, u).
-///
-/// Method: the inverse dynamics ID(q, v, q̈) = M(q) q̈ + h(q, v) is differentiated by forward-mode
-/// automatic differentiation (Eigen's AutoDiffScalar through the templated RNEA, the model cast
-/// with `model.cast<AD>()`), at q̈ = f(q, v, u) held fixed; the implicit function theorem on
-/// ID(q, v, q̈) = Q(u) then gives, exactly (no finite differences),
-///   force input:         ∂q̈/∂z = −M⁻¹ ∂ID/∂z,        ∂q̈/∂F = M⁻¹ e_0;
-///   acceleration input:  ẍ = u, ∂θ̈/∂z = −M_θθ⁻¹ ∂ID_θ/∂z, ∂θ̈/∂u = −M_θθ⁻¹ M_θx.
-/// In the simplified model M is its (non-symmetric) simplified form, so this is the
-/// linearization of the simplified equations. Cost O(n²) for the derivatives plus O(n³) for the
-/// solve; it allocates (it is not a hot-path function). Throws InvalidArgument on wrong sizes
-/// or non-finite entries ("q[1]: must be finite, got nan").
-template <typename Scalar, int N, typename DQ, typename DV>
-Linearization<Scalar> linearize(const Model<Scalar, N>& model, const Eigen::MatrixBase<DQ>& q,
-                                const Eigen::MatrixBase<DV>& v,
-                                const typename Model<Scalar, N>::Scalar& u = 0) {
+namespace detail {
+
+/// The body of linearize at the checked operating point lin.q, lin.v, lin.u: fills lin.f, lin.A
+/// and lin.B. One instantiation per scalar type and N, whatever vector types the caller passes.
+template <typename Scalar, int N>
+void linearize_at(const Model<Scalar, N>& model, Linearization<Scalar>& lin) {
   using AD = Eigen::AutoDiffScalar<VectorX<Scalar>>;
   const int n = model.links(), nv = n + 1, nz = 2 * nv;
-  detail::require_vector("q", q, nv);
-  detail::require_vector("v", v, nv);
-  detail::require_finite("u", u);
-
-  Linearization<Scalar> lin;
-  lin.q = q;
-  lin.v = v;
-  lin.u = u;
+  const Scalar u = lin.u;
   Data<Scalar, N> data(model);
   const VectorX<Scalar> qdd = forward_dynamics_crba(model, data, lin.q, lin.v, u);
   const MatrixX<Scalar> M = data.M;  // forward_dynamics_crba ran crba at q
@@ -99,6 +83,34 @@ Linearization<Scalar> linearize(const Model<Scalar, N>& model, const Eigen::Matr
   lin.B.bottomRows(nv) = dqdd_du;
   lin.f.resize(nz);
   lin.f << lin.v, qdd;
+}
+
+}  // namespace detail
+
+/// The exact Jacobians of the forward dynamics q̈ = f(q, v, u) at (q, v, u).
+///
+/// Method: the inverse dynamics ID(q, v, q̈) = M(q) q̈ + h(q, v) is differentiated by forward-mode
+/// automatic differentiation (Eigen's AutoDiffScalar through the templated RNEA, the model cast
+/// with `model.cast<AD>()`), at q̈ = f(q, v, u) held fixed; the implicit function theorem on
+/// ID(q, v, q̈) = Q(u) then gives, exactly (no finite differences),
+///   force input:         ∂q̈/∂z = −M⁻¹ ∂ID/∂z,        ∂q̈/∂F = M⁻¹ e_0;
+///   acceleration input:  ẍ = u, ∂θ̈/∂z = −M_θθ⁻¹ ∂ID_θ/∂z, ∂θ̈/∂u = −M_θθ⁻¹ M_θx.
+/// In the simplified model M is its (non-symmetric) simplified form, so this is the
+/// linearization of the simplified equations. Cost O(n²) for the derivatives plus O(n³) for the
+/// solve; it allocates (it is not a hot-path function). Throws InvalidArgument on wrong sizes
+/// or non-finite entries ("q[1]: must be finite, got nan").
+template <typename Scalar, int N, typename DQ, typename DV>
+Linearization<Scalar> linearize(const Model<Scalar, N>& model, const Eigen::MatrixBase<DQ>& q,
+                                const Eigen::MatrixBase<DV>& v,
+                                const typename Model<Scalar, N>::Scalar& u = 0) {
+  detail::require_vector("q", q, model.nv());
+  detail::require_vector("v", v, model.nv());
+  detail::require_finite("u", u);
+  Linearization<Scalar> lin;
+  lin.q = q;
+  lin.v = v;
+  lin.u = u;
+  detail::linearize_at(model, lin);
   return lin;
 }
 
@@ -106,7 +118,8 @@ Linearization<Scalar> linearize(const Model<Scalar, N>& model, const Eigen::Matr
 /// q* is one, see equilibria.hpp).
 template <typename Scalar, int N, typename DQ>
 Linearization<Scalar> linearize(const Model<Scalar, N>& model, const Eigen::MatrixBase<DQ>& q) {
-  return linearize(model, q, VectorX<Scalar>::Zero(model.nv()), Scalar(0));
+  const VectorX<Scalar> v = VectorX<Scalar>::Zero(model.nv());
+  return linearize(model, q, v, Scalar(0));
 }
 
 /// y = C z + D u for measured state entries: `measured` lists indices into z = (q, v)
@@ -195,15 +208,13 @@ DiscreteSystem<Scalar> c2d(const Linearization<Scalar>& lin,
   return c2d(lin.A, lin.B, dt);
 }
 
-/// The double instantiations of linearize (run-time n, Eigen::VectorXd arguments) and c2d; see
+/// The double instantiations of the linearization (run-time n; the linearize wrappers for any
+/// vector types are cheap, detail::linearize_at is the work) and of c2d; see
 /// IPEND_CONTROL_INSTANCES in control.hpp (the same switch, IPEND_EXTERN_CONTROL).
-#define IPEND_LINEARIZE_INSTANCES(PREFIX)                                                         \
-  PREFIX Linearization<double> linearize<double, Eigen::Dynamic, Eigen::VectorXd, Eigen::VectorXd>( \
-      const Model<double, Eigen::Dynamic>&, const Eigen::MatrixBase<Eigen::VectorXd>&,           \
-      const Eigen::MatrixBase<Eigen::VectorXd>&, const double&);                                 \
-  PREFIX Linearization<double> linearize<double, Eigen::Dynamic, Eigen::VectorXd>(                 \
-      const Model<double, Eigen::Dynamic>&, const Eigen::MatrixBase<Eigen::VectorXd>&);          \
-  PREFIX DiscreteSystem<double> c2d<double>(const MatrixX<double>&, const MatrixX<double>&,       \
+#define IPEND_LINEARIZE_INSTANCES(PREFIX)                                                        \
+  PREFIX void detail::linearize_at<double, Eigen::Dynamic>(const Model<double, Eigen::Dynamic>&, \
+                                                           Linearization<double>&);              \
+  PREFIX DiscreteSystem<double> c2d<double>(const MatrixX<double>&, const MatrixX<double>&,      \
                                             const double&);                                      \
   PREFIX DiscreteSystem<double> c2d<double>(const Linearization<double>&, const double&);
 
