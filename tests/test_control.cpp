@@ -83,6 +83,7 @@ TEST_CASE("lqr/dlqr on pendulums: small residual, stable closed loop, discrete �
       const Lqr<double> d = dlqr(s.A, s.B, Eigen::MatrixXd(Q * T), Eigen::MatrixXd(R * T));
       CHECK(d.residual < 1e-12);
       CHECK(d.closed_loop_eigenvalues.cwiseAbs().maxCoeff() < 1);
+      CHECK((d.X - d.X.transpose()).norm() == 0.0);
       // Σ (xᵀQx + uᵀRu) T → ∫, so the discrete gain tends to the continuous one, error O(T).
       IPEND_CHECK_CLOSE(d.K, c.K, 1e-3, 1e-2);
       const Lqr<double> d2 = dlqr(c2d(lin, 0.02).A, c2d(lin, 0.02).B, Q, R);

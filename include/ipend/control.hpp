@@ -66,6 +66,14 @@ void require_square(const char* name, const MatrixX<Scalar>& m) {
   require_matrix(name, m, m.rows(), m.rows());
 }
 
+/// (m + mᵀ)/2, exactly symmetric, into a new matrix: `m = 0.5 * (m + m.transpose())` would
+/// read entries of m that the same assignment has already overwritten (Eigen evaluates it in
+/// place).
+template <typename Scalar>
+MatrixX<Scalar> symmetric_part(const MatrixX<Scalar>& m) {
+  return Scalar(0.5) * (m + m.transpose());
+}
+
 /// Throws unless m is symmetric (to 1e-10 relative) and positive semidefinite (definite when
 /// `definite`); returns the symmetric part.
 template <typename Scalar>
@@ -74,7 +82,7 @@ MatrixX<Scalar> require_symmetric(const char* name, const MatrixX<Scalar>& m, bo
   const Scalar scale = std::max(Scalar(1), Scalar(m.cwiseAbs().maxCoeff()));
   if (Scalar((m - m.transpose()).cwiseAbs().maxCoeff()) > Scalar(1e-10) * scale)
     fail(name, "must be symmetric");
-  const MatrixX<Scalar> s = Scalar(0.5) * (m + m.transpose());
+  const MatrixX<Scalar> s = symmetric_part(m);
   const Eigen::SelfAdjointEigenSolver<MatrixX<Scalar>> es(s, Eigen::EigenvaluesOnly);
   const Scalar lo = es.eigenvalues().minCoeff();
   if (definite ? !(lo > Scalar(0)) : lo < -Scalar(1e-12) * scale)
@@ -147,8 +155,7 @@ MatrixX<Scalar> lyapunov_unchecked(const MatrixX<Scalar>& A, const MatrixArg<Sca
     L.diagonal().array() += T(j, j);
     Y.col(j) = L.template triangularView<Eigen::Lower>().solve(rhs);
   }
-  const MatrixX<Scalar> X = (U * Y * U.adjoint()).real();
-  return Scalar(0.5) * (X + X.transpose());
+  return symmetric_part(MatrixX<Scalar>((U * Y * U.adjoint()).real()));
 }
 
 template <typename Scalar>
@@ -358,8 +365,7 @@ MatrixX<Scalar> care(const MatrixX<Scalar>& A, const MatrixArg<Scalar>& B,
   if (!(lu.rcond() > Scalar(100) * std::numeric_limits<Scalar>::epsilon()))
     detail::fail("Riccati", no_solution);
   const MatrixXc<Scalar> Xc = lu.solve(U.bottomLeftCorner(m, m).transpose()).transpose();
-  MatrixX<Scalar> X = Xc.real();
-  X = Scalar(0.5) * (X + X.transpose());
+  MatrixX<Scalar> X = detail::symmetric_part(MatrixX<Scalar>(Xc.real()));
   Scalar res = care_residual(A, B, Qs, Rs, X);
   for (int it = 0; it < 3 && res > Scalar(0); ++it) {
     const MatrixX<Scalar> Ac = A - G * X;
@@ -399,10 +405,9 @@ MatrixX<Scalar> dare(const MatrixX<Scalar>& A, const MatrixArg<Scalar>& B,
   for (int it = 0; it < 100 && !converged; ++it) {
     const Eigen::PartialPivLU<MatrixX<Scalar>> W(I + Gk * Hk);
     const MatrixX<Scalar> WA = W.solve(Ak), WG = W.solve(Gk);
-    MatrixX<Scalar> Hn = Hk + Ak.transpose() * Hk * WA;
-    Hn = Scalar(0.5) * (Hn + Hn.transpose());
-    MatrixX<Scalar> Gn = Gk + Ak * WG * Ak.transpose();
-    Gk = Scalar(0.5) * (Gn + Gn.transpose());
+    const MatrixX<Scalar> Hn =
+        detail::symmetric_part(MatrixX<Scalar>(Hk + Ak.transpose() * Hk * WA));
+    Gk = detail::symmetric_part(MatrixX<Scalar>(Gk + Ak * WG * Ak.transpose()));
     Ak = Ak * WA;
     if (!Hn.allFinite()) detail::fail("Riccati", no_solution);
     converged = (Hn - Hk).norm() <= Scalar(10) * std::numeric_limits<Scalar>::epsilon() * Hn.norm();
