@@ -3,7 +3,7 @@
 # Installs the Debian packages ipend builds, tests, benchmarks and plots with; only those missing.
 set -euo pipefail
 packages=(build-essential cmake libeigen3-dev libboost-dev doctest-dev libbenchmark-dev
-          nlohmann-json3-dev libcli11-dev gnuplot-nox libmujoco-dev)
+          nlohmann-json3-dev libcli11-dev gnuplot-nox libmujoco-dev clang libclang-rt-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

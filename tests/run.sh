@@ -1,16 +1,18 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
 # The test command: installs what is missing (Debian packages), builds the library's tests, the
-# CLI and the README's quickstart example, and runs every test twice: an optimized build, then a
-# build under AddressSanitizer + UndefinedBehaviorSanitizer. (The other example programs are the
-# main job's, examples/run.sh; their experiment code is tested through examples/paper_experiments.hpp.)
+# CLI and the README's quickstart example, and runs every test twice: an optimized GCC build, then
+# a Clang build under AddressSanitizer + UndefinedBehaviorSanitizer. Two compilers see every line
+# (Clang's run found an in-place aliasing bug that GCC's code happened to hide), and Clang builds
+# the instrumented tests in about half GCC's time. (The other example programs are the main job's,
+# examples/run.sh; their experiment code is tested through examples/paper_experiments.hpp.)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash cmake/install-deps.sh
 jobs=$(nproc)
 
-echo "== optimized build (build-test/) [${SECONDS} s]"
-cmake -S . -B build-test -DCMAKE_BUILD_TYPE=Release -DIPEND_BUILD_EXAMPLES=OFF
+echo "== optimized build (build-test/, GCC) [${SECONDS} s]"
+cmake -S . -B build-test -DCMAKE_CXX_COMPILER=g++ -DCMAKE_BUILD_TYPE=Release -DIPEND_BUILD_EXAMPLES=OFF
 cmake --build build-test -j"$jobs"
 echo "== optimized tests [${SECONDS} s]"
 ctest --test-dir build-test --output-on-failure -j"$jobs"
@@ -18,9 +20,9 @@ ctest --test-dir build-test --output-on-failure -j"$jobs"
 # Debug keeps Eigen's own assertions on (sizes, autodiff coherence); -O0 with line tables only
 # (-g1, enough for the sanitizers' stack traces) halves the instrumented build against -O1 -g (the
 # suite then runs in about 90 s instead of 8 s).
-echo "== sanitizer build (build-sanitize/) [${SECONDS} s]"
-cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O0 -g1" -DIPEND_SANITIZE=ON \
-  -DIPEND_BUILD_EXAMPLES=OFF
+echo "== sanitizer build (build-sanitize/, Clang) [${SECONDS} s]"
+cmake -S . -B build-sanitize -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug \
+  -DCMAKE_CXX_FLAGS_DEBUG="-O0 -g1" -DIPEND_SANITIZE=ON -DIPEND_BUILD_EXAMPLES=OFF
 cmake --build build-sanitize -j"$jobs"
 echo "== sanitizer tests [${SECONDS} s]"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \

@@ -213,9 +213,10 @@ TEST_CASE("experiments: the model files the figures read hold MODEL.md section 9
       {"double_sphere", paper::double_pendulum(Shape::sphere)},
       {"double_cylinder", paper::double_pendulum(Shape::cylinder)},
       {"double_ring", paper::double_pendulum(Shape::ring)}};
-  for (const auto& [name, d] : sets) {
+  for (const std::pair<std::string, Description>& set : sets) {
+    const std::string& name = set.first;  // CAPTURE cannot capture a structured binding in C++17
     CAPTURE(name);
-    const Model<double> file(paper::model_file(name)), spec(d);
+    const Model<double> file(paper::model_file(name)), spec(set.second);
     REQUIRE(file.nv() == spec.nv());
     IPEND_CHECK_CLOSE(file.mass(), spec.mass(), 1e-15, 1e-15);
     IPEND_CHECK_CLOSE(file.first_moment(), spec.first_moment(), 1e-15, 1e-15);
