@@ -19,7 +19,8 @@ ctest --test-dir build-test --output-on-failure -j"$jobs"
 
 # Debug keeps Eigen's own assertions on (sizes, autodiff coherence); -O0 with line tables only
 # (-g1, enough for the sanitizers' stack traces) halves the instrumented build against -O1 -g (the
-# suite then runs in about 90 s instead of 8 s).
+# instrumented suite then runs in ~40 s with ctest -j2, against ~7 s optimized). On the 2-core
+# development VM the whole command took 707 s: GCC build 394 s, Clang build 265 s.
 echo "== sanitizer build (build-sanitize/, Clang) [${SECONDS} s]"
 cmake -S . -B build-sanitize -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug \
   -DCMAKE_CXX_FLAGS_DEBUG="-O0 -g1" -DIPEND_SANITIZE=ON -DIPEND_BUILD_EXAMPLES=OFF
