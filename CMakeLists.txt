@@ -45,10 +45,11 @@ if(IPEND_BUILD_CLI OR IPEND_BUILD_EXAMPLES OR IPEND_BUILD_TESTS OR IPEND_BUILD_B
   find_package(nlohmann_json 3.10 REQUIRED)
 endif()
 
-# ipend/control.hpp's double instantiations, compiled once and linked into our own programs,
-# which declare them extern (a minute of compile time per including file otherwise).
+# ipend/control.hpp's and linearize.hpp's double instantiations, compiled once (two files, built
+# in parallel) and linked into our own programs, which declare them extern (a minute of compile
+# time per including file otherwise).
 if(IPEND_BUILD_CLI OR IPEND_BUILD_EXAMPLES OR IPEND_BUILD_TESTS)
-  add_library(ipend_control_instances OBJECT src/control_instances.cpp)
+  add_library(ipend_control_instances OBJECT src/control_instances.cpp src/linearize_instances.cpp)
   target_link_libraries(ipend_control_instances PUBLIC ipend::ipend PRIVATE ipend_project_options)
   target_compile_definitions(ipend_control_instances INTERFACE IPEND_EXTERN_CONTROL)
 endif()

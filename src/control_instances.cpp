@@ -1,11 +1,10 @@
 // SPDX-License-Identifier: MIT
-// The double instantiations of ipend/control.hpp and ipend/linearize.hpp, compiled once for
-// ipend's own programs (CLI, tests, examples), which declare them extern (IPEND_EXTERN_CONTROL,
-// CMake target ipend_control_instances): up to a minute of compile time per including file
-// otherwise.
+// The double instantiations of ipend/control.hpp, compiled once for ipend's own programs (CLI,
+// tests, examples), which declare them extern (IPEND_EXTERN_CONTROL, CMake target
+// ipend_control_instances): up to a minute of compile time per including file otherwise.
+// linearize_instances.cpp holds those of ipend/linearize.hpp.
 #include <ipend/control.hpp>
 
 namespace ipend {
 IPEND_CONTROL_INSTANCES(template)
-IPEND_LINEARIZE_INSTANCES(template)
 }  // namespace ipend
