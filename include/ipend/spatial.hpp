@@ -116,7 +116,7 @@ IPEND_ALWAYS_INLINE void sin_cos_double_array(const double* a, int count, int k,
     }
     // Lane by lane, not one 16-byte copy: a[i], a[i + 1] are often just stored (or still in
     // registers), and a 16-byte load of two 8-byte stores misses store-to-load forwarding
-    // (a stall of ~15 ns per call measured on the closed form, n = 2).
+    // (a stall of ~17 ns of 42 per call measured on the closed form, n = 2).
     const Double2 x = {a[i], a[i + 1]};
     Double2 sv, cv;
     sin_cos_kernel<Double2, Bits2>(x, static_cast<std::uint64_t>(k), sv, cv);
