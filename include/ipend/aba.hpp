@@ -19,6 +19,27 @@ IPEND_ALWAYS_INLINE void sin_cos_n(const Scalar* a, int count, int k, Scalar* s,
   }
 }
 
+/// sin and cos of every link's absolute angle into data.sin_phi/cos_phi (index i = link i):
+/// φ_i = φ_ref + s θ_i (absolute angles) or φ_ref + s Σ_{k≤i} θ_k (relative), the quarter turn
+/// φ_ref exact. data.work(1..n) holds φ_i − φ_ref.
+template <typename Scalar, int N, typename DQ>
+IPEND_ALWAYS_INLINE void link_directions(const Model<Scalar, N>& model, Data<Scalar, N>& data,
+                                         const Eigen::MatrixBase<DQ>& q) {
+  const int n = N == Eigen::Dynamic ? model.links() : N;
+  const Scalar& sgn = model.sign();
+  Scalar theta_sum(0);
+  for (int i = 1; i <= n; ++i) {
+    if (model.absolute_angles()) {
+      data.work(i) = sgn * q(i);
+    } else {
+      theta_sum += q(i);
+      data.work(i) = sgn * theta_sum;
+    }
+  }
+  sin_cos_n(data.work.data() + 1, n, model.quarter(), data.sin_phi.data() + 1,
+            data.cos_phi.data() + 1);
+}
+
 /// aba without its argument checks: for callers that have checked the sizes and finiteness of q
 /// and v, and u (the simulation's right-hand side checks z and u).
 template <typename Scalar, int N, typename DQ, typename DV>
@@ -27,25 +48,14 @@ const typename Data<Scalar, N>::VectorV& aba_unchecked(const Model<Scalar, N>& m
                                                        const Eigen::MatrixBase<DQ>& q,
                                                        const Eigen::MatrixBase<DV>& v,
                                                        const Scalar& u) {
-  const int n = N == Eigen::Dynamic ? model.links() : N, quarter = model.quarter();
+  const int n = N == Eigen::Dynamic ? model.links() : N;
   const bool absolute = model.absolute_angles();
   const Scalar& sgn = model.sign();
   const typename Data<Scalar, N>::VectorV &mass = model.mass(), &first = model.first_moment(),
                                           &inertia = model.pivot_inertia(), &len = model.length(),
                                           &damping = model.damping();
 
-  // Link directions: sin/cos of φ_i = φ_ref + s θ_i (absolute angles) or φ_ref + s Σ_{k≤i} θ_k.
-  Scalar theta_sum(0);
-  for (int i = 1; i <= n; ++i) {
-    if (absolute) {
-      data.work(i) = sgn * q(i);
-    } else {
-      theta_sum += q(i);
-      data.work(i) = sgn * theta_sum;
-    }
-  }
-  detail::sin_cos_n(data.work.data() + 1, n, quarter, data.sin_phi.data() + 1,
-                    data.cos_phi.data() + 1);
+  link_directions(model, data, q);
 
   // Pass 1 (outward): rates, velocity products c_i (data.a rows 0–1, ω_i in row 2) and
   // pA_i = v ×* I v (data.f). (vx, vy) is the pivot's velocity, e the shift to the next pivot.

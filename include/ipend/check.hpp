@@ -23,7 +23,10 @@ class AutoDiffScalar;
 #define IPEND_ALWAYS_INLINE inline __attribute__((always_inline))
 /// Keeps an error path out of line and out of the hot code.
 #define IPEND_COLD __attribute__((cold, noinline))
+/// A pointer that no other pointer in its scope aliases (lets row loops vectorize unchecked).
+#define IPEND_RESTRICT __restrict__
 #else
+#define IPEND_RESTRICT
 #define IPEND_ALWAYS_INLINE inline
 #define IPEND_COLD
 #endif

@@ -10,7 +10,8 @@
 
 namespace ipend {
 
-/// Forward dynamics by CRBA + RNEA + Cholesky: q̈ = M⁻¹(Q − h), Q = (F, 0, …, 0).
+/// Forward dynamics by the textbook CRBA + RNEA (crba, bias_forces_rnea) + Cholesky:
+/// q̈ = M⁻¹(Q − h), Q = (F, 0, …, 0).
 ///
 /// u is the model's input: the cart force F for `input: force`, the cart acceleration ẍ for
 /// `input: acceleration`. When ẍ is known (acceleration input, or the simplified model's
@@ -24,7 +25,7 @@ const typename Data<Scalar, N>::VectorV& forward_dynamics_crba(const Model<Scala
                                                                const Scalar& u) {
   detail::require_finite("u", u);
   crba(model, data, q);
-  bias_forces(model, data, q, v);
+  bias_forces_rnea(model, data, q, v);
   const int n = model.links();
   if (model.input() == Input::force && !model.simplified()) {
     data.qdd = -data.h;

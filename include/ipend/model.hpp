@@ -198,6 +198,35 @@ struct Data {
                          std::array<Mat3, (N == Eigen::Dynamic ? 1 : N + 1)>>;
   using Points = Eigen::Matrix<Scalar, 2, NV>;
   using LinkPoints = Eigen::Matrix<Scalar, 2, N>;
+  /// [∂q̈/∂q ∂q̈/∂v ∂q̈/∂u] row by row, (n+1) × (2n+3) (derivatives.hpp's workspace).
+  static constexpr int NZU = NV == Eigen::Dynamic ? Eigen::Dynamic : 2 * NV + 1;
+  using DerivativeRows = Eigen::Matrix<Scalar, NV, NZU, Eigen::RowMajor>;
+  /// Planar vectors per body, x in column 0 and y in column 1 (each contiguous).
+  using LinkVectors = Eigen::Matrix<Scalar, NV, 2>;
+  /// Row-major (n+1)², so that row i (the gradient of q̈_i or τ_i) is contiguous.
+  using MatrixVR = Eigen::Matrix<Scalar, NV, NV, Eigen::RowMajor>;
+
+  /// Per-link products of the Lagrangian form (lagrangian_form.hpp), index 0 unused:
+  /// β_j (cos φ_j, sin φ_j) and L_j (cos φ_j, sin φ_j).
+  struct LinkProducts {
+    VectorV beta_cos, beta_sin, length_cos, length_sin;
+  };
+  /// Column terms of the inverse-dynamics derivatives (derivatives.hpp), per link k, with
+  /// P_k = cos φ_k φ̈_k − sin φ_k φ̇_k², R_k = sin φ_k φ̈_k + cos φ_k φ̇_k²:
+  /// L_k (P_k, R_k), β_k (P_k, R_k), L_k (2 cos φ_k φ̇_k, 2 sin φ_k φ̇_k), β_k (the same); for
+  /// relative angles the L terms become their prefix sums Σ_{i<k} and the β terms their suffix
+  /// sums Σ_{i≥k}.
+  struct DerivativeTerms {
+    VectorV length_p, length_r, beta_p, beta_r, length_cw, length_sw, beta_cw, beta_sw;
+  };
+  /// The articulated-body factorization of M_φ (the mass matrix in x and the absolute angles
+  /// φ) at q, per link i (index 0 unused): 1/d_i with d_i = IA_i,00, (IA_i,01, IA_i,02),
+  /// U_i/d_i = (IA_i,01, IA_i,02)/d_i, g_i = (IA_i,01, IA_i,02)·e_i, the shift e_i from the
+  /// parent's pivot; cart_mass = IA_0,11 (the cart's articulated mass).
+  struct ArticulatedFactor {
+    VectorV inv_d, A01, A02, g, w1, w2, ex, ey;
+    Scalar cart_mass{0};
+  };
 
   explicit Data(const Model<Scalar, N>& model) : llt(model.nv()), llt_links(model.links()) {
     const int n = model.links(), nv = n + 1;
@@ -226,6 +255,25 @@ struct Data {
     cogs = LinkPoints::Zero(2, n);
     weights = LinkPoints::Zero(2, n);
     phi = VectorN::Zero(n);
+    phi_rate = VectorV::Zero(nv);
+    phi_acc = VectorV::Zero(nv);
+    for (VectorV* x :
+         {&products.beta_cos, &products.beta_sin, &products.length_cos, &products.length_sin,
+          &terms.length_p,    &terms.length_r,    &terms.beta_p,        &terms.beta_r,
+          &terms.length_cw,   &terms.length_sw,   &terms.beta_cw,       &terms.beta_sw,
+          &factor.inv_d,      &factor.A01,        &factor.A02,          &factor.g,
+          &factor.w1,         &factor.w2,         &factor.ex,           &factor.ey,
+          &subtree_inertia})
+      *x = VectorV::Zero(nv);
+    subtree_first_moment = LinkVectors::Zero(nv, 2);
+    pivot_offsets = LinkVectors::Zero(nv, 2);
+    solve_rows = Eigen::Matrix<Scalar, 4, NZU, Eigen::RowMajor>::Zero(4, 2 * nv + 1);
+    dqdd_dq = MatrixVR::Zero(nv, nv);
+    dqdd_dv = MatrixVR::Zero(nv, nv);
+    dqdd_du = VectorV::Zero(nv);
+    derivative_rows = DerivativeRows::Zero(nv, 2 * nv + 1);
+    dtau_dq = MatrixVR::Zero(nv, nv);
+    dtau_dv = MatrixVR::Zero(nv, nv);
   }
 
   // Canonical chain state (index 0 = cart: cos/sin unused, dpsi(0) = ẋ).
@@ -253,6 +301,23 @@ struct Data {
   Points pivots;
   LinkPoints cogs, weights;
   VectorN phi;
+  // Lagrangian form and derivatives: (ẋ, φ̇_1..φ̇_n) and (ẍ, φ̈_1..φ̈_n), the per-link products,
+  // the subtrees' first moments h̄_j and inertias Ī_j about pivot j, the pivots p_j − p_1.
+  VectorV phi_rate, phi_acc;
+  LinkProducts products;
+  LinkVectors subtree_first_moment;
+  VectorV subtree_inertia;
+  LinkVectors pivot_offsets;
+  // Derivatives (derivatives.hpp): results, row-major; the factor, row terms and solve rows.
+  MatrixVR dqdd_dq;  ///< ∂q̈/∂q of forward_dynamics_derivatives
+  MatrixVR dqdd_dv;  ///< ∂q̈/∂v
+  VectorV dqdd_du;   ///< ∂q̈/∂u
+  MatrixVR dtau_dq;  ///< ∂τ/∂q of rnea_derivatives (∂τ/∂q̈ = M)
+  MatrixVR dtau_dv;  ///< ∂τ/∂v
+  ArticulatedFactor factor;
+  DerivativeRows derivative_rows;
+  DerivativeTerms terms;
+  Eigen::Matrix<Scalar, 4, NZU, Eigen::RowMajor> solve_rows;
 };
 
 /// Xup_i, the transform from body i−1 to body i (i ≥ 1) at the angles of the last joint_angles.

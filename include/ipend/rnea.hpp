@@ -84,13 +84,14 @@ const typename Data<Scalar, N>::VectorV& rnea(const Model<Scalar, N>& model, Dat
   return data.Q;
 }
 
-/// Bias forces h(q, v) = C(q, v) v + g(q) + ∂D/∂v (Coriolis, centrifugal, gravity, friction):
-/// inverse dynamics at q̈ = 0. In the simplified model h_0 = 0 and there is no friction.
+/// Bias forces h(q, v) = C(q, v) v + g(q) + ∂D/∂v (Coriolis, centrifugal, gravity, friction) by
+/// the textbook RNEA: inverse dynamics at q̈ = 0. In the simplified model h_0 = 0 and there is no
+/// friction. The reference for bias_forces (lagrangian_form.hpp), which is faster.
 template <typename Scalar, int N, typename DQ, typename DV>
-const typename Data<Scalar, N>::VectorV& bias_forces(const Model<Scalar, N>& model,
-                                                     Data<Scalar, N>& data,
-                                                     const Eigen::MatrixBase<DQ>& q,
-                                                     const Eigen::MatrixBase<DV>& v) {
+const typename Data<Scalar, N>::VectorV& bias_forces_rnea(const Model<Scalar, N>& model,
+                                                          Data<Scalar, N>& data,
+                                                          const Eigen::MatrixBase<DQ>& q,
+                                                          const Eigen::MatrixBase<DV>& v) {
   joint_angles(model, data, q);
   detail::require_vector("v", v, model.nv());
   to_joint_rates(model, v, data.dpsi);
