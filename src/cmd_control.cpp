@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // `ipend linearize`, `ipend equilibria`, `ipend lqr`: the linearization, the 2^n equilibria and
 // an LQR design of a model file, as JSON (docs/CONTROL.md).
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <iostream>
@@ -142,7 +143,8 @@ Json point_json(const OperatingPoint& op, const ipend::Model<double>& model) {
 struct LinearizeOptions {
   std::string model, measure;
   Point point;
-  CLI::Option* measure_opt = nullptr;
+  CLI::Option *measure_opt = nullptr, *analysis_opt = nullptr;
+  bool no_analysis = false;
 };
 
 std::vector<int> parse_indices(const std::string& name, const std::string& text) {
@@ -163,15 +165,57 @@ std::vector<int> parse_indices(const std::string& name, const std::string& text)
   return idx;
 }
 
+/// A matrix as JSON rows, entry (i, j) from at(i, j) as the shortest text that reads back to it
+/// (no "-0"), written straight to out a row at a time (A of a 1000-link model has 4 million
+/// entries: no JSON tree of them is built).
+template <typename At>
+void write_rows(std::ostream& out, Eigen::Index rows, Eigen::Index cols, const At& at) {
+  std::string line;
+  char number[32];
+  out << '[';
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    line.assign(i ? ",[" : "[");
+    for (Eigen::Index j = 0; j < cols; ++j) {
+      if (j) line += ',';
+      const double x = at(i, j);
+      const std::to_chars_result r =
+          std::to_chars(number, number + sizeof number, x == 0.0 ? 0.0 : x);
+      line.append(number, r.ptr);
+    }
+    line += ']';
+    out.write(line.data(), static_cast<std::streamsize>(line.size()));
+  }
+  out << ']';
+}
+
+/// Links up to which `linearize` adds eigenvalues and the controllability test by default (both
+/// O(n³): 0.05 s at 100 links, a minute and a half at 1000); --analysis forces them.
+constexpr int analysis_max_links = 100;
+
 void run_linearize(const LinearizeOptions& o) {
   const ipend::Model<double> model(ipend::load_model(o.model));
   const OperatingPoint op = operating_point(model, o.point);
-  const ipend::Linearization<double> lin = ipend::linearize(model, op.q, op.v, op.u);
-  require_finite(lin.A, "A");
-  require_finite(lin.B, "B");
-  Eigen::MatrixXd A = lin.A, B = lin.B;
+  const int nv = model.nv(), nz = 2 * nv;
+  ipend::Data<double> data(model);
+  ipend::forward_dynamics_derivatives(model, data, op.q, op.v, op.u);
+  require_finite(data.dqdd_dq, "A");
+  require_finite(data.dqdd_dv, "A");
+  require_finite(data.dqdd_du, "B");
+  const bool discrete = o.point.dt_opt->count() > 0;
+  const bool analysis =
+      o.analysis_opt->count() ? true : (!o.no_analysis && model.links() <= analysis_max_links);
+  if (!analysis && !o.no_analysis)
+    std::cerr << "ipend: linearize: " << model.links() << " links > " << analysis_max_links
+              << ": eigenvalues and controllability skipped (O(n^3); --analysis adds them)\n";
   Json j = point_json(op, model);
-  if (o.point.dt_opt->count()) {
+  // The dense A, B only where something needs them (--dt, the analysis, --measure).
+  Eigen::MatrixXd A, B;
+  if (discrete || analysis || o.measure_opt->count()) {
+    const ipend::Linearization<double> lin = ipend::linearize(model, op.q, op.v, op.u);
+    A = lin.A;
+    B = lin.B;
+  }
+  if (discrete) {
     const double dt = parse_number("--dt", o.point.dt);
     if (!(dt > 0)) throw UsageError("--dt: must be > 0, got " + ipend::format_number(dt));
     const ipend::DiscreteSystem<double> d = ipend::c2d(A, B, dt);
@@ -180,26 +224,55 @@ void run_linearize(const LinearizeOptions& o) {
     require_finite(A, "Ad");
     j["dt"] = dt;
   }
-  if (!(lin.f.cwiseAbs().maxCoeff() <= 1e-9 * std::max(1.0, lin.A.cwiseAbs().maxCoeff())))
-    j["zdot"] = vec(lin.f);  // not an equilibrium: ż(z*, u*) ≠ 0
-  j["A"] = mat(A);
-  j["B"] = mat(B);
-  j["eigenvalues"] = complex_list(ipend::poles(A));
-  const ipend::RankTest<double> c = ipend::controllability(A, B);
-  j["controllable"] = c.full;
-  j["controllability_rank"] = c.rank;
-  j["controllability_singular_values"] = vec(c.singular_values);
+  const double scale =
+      std::max({1.0, data.dqdd_dq.cwiseAbs().maxCoeff(), data.dqdd_dv.cwiseAbs().maxCoeff()});
+  if (!(std::max(op.v.cwiseAbs().maxCoeff(), data.qdd.cwiseAbs().maxCoeff()) <= 1e-9 * scale)) {
+    Eigen::VectorXd f(nz);
+    f << op.v, data.qdd;
+    j["zdot"] = vec(f);  // not an equilibrium: ż(z*, u*) ≠ 0
+  }
+  Json tail;
+  if (analysis) {
+    tail["eigenvalues"] = complex_list(ipend::poles(A));
+    const ipend::RankTest<double> c = ipend::controllability(A, B);
+    tail["controllable"] = c.full;
+    tail["controllability_rank"] = c.rank;
+    tail["controllability_singular_values"] = vec(c.singular_values);
+  }
   if (o.measure_opt->count()) {
     const ipend::OutputMatrices<double> out =
         ipend::output_matrices(model, parse_indices("--measure", o.measure));
-    j["C"] = mat(out.C);
-    j["D"] = mat(out.D);
+    tail["C"] = mat(out.C);
+    tail["D"] = mat(out.D);
     const ipend::RankTest<double> ob = ipend::observability(A, out.C);
-    j["observable"] = ob.full;
-    j["observability_rank"] = ob.rank;
-    j["observability_singular_values"] = vec(ob.singular_values);
+    tail["observable"] = ob.full;
+    tail["observability_rank"] = ob.rank;
+    tail["observability_singular_values"] = vec(ob.singular_values);
   }
-  std::cout << j.dump() << "\n";
+  // {point fields, "A": …, "B": …, analysis fields}: the small parts through the JSON library,
+  // A and B streamed.
+  std::string head = j.dump();
+  head.pop_back();
+  std::cout << head << ",\"A\":";
+  if (discrete) {
+    write_rows(std::cout, nz, nz, [&](Eigen::Index r, Eigen::Index c) { return A(r, c); });
+  } else {
+    write_rows(std::cout, nz, nz, [&](Eigen::Index r, Eigen::Index c) {
+      if (r < nv) return c == nv + r ? 1.0 : 0.0;
+      return c < nv ? data.dqdd_dq(r - nv, c) : data.dqdd_dv(r - nv, c - nv);
+    });
+  }
+  std::cout << ",\"B\":";
+  if (discrete)
+    write_rows(std::cout, nz, 1, [&](Eigen::Index r, Eigen::Index) { return B(r, 0); });
+  else
+    write_rows(std::cout, nz, 1,
+               [&](Eigen::Index r, Eigen::Index) { return r < nv ? 0.0 : data.dqdd_du(r - nv); });
+  if (!tail.empty()) {
+    const std::string rest = tail.dump();
+    std::cout << ',' << rest.substr(1, rest.size() - 2);
+  }
+  std::cout << "}\n";
 }
 
 const ipend::cli::Registration linearize_reg{
@@ -213,8 +286,9 @@ const ipend::cli::Registration linearize_reg{
            "[[...]], \"eigenvalues\": [[re, im], ...], \"controllable\": true|false, "
            "\"controllability_rank\", \"controllability_singular_values\", and with --measure "
            "\"C\", \"D\", \"observable\", ...} on one line. State z = (x, theta_1..theta_n, "
-           "xdot, thetadot_1..), angles in the model's frame; A and B are exact (automatic "
-           "differentiation). Eigenvalues sorted by descending real part.\n"
+           "xdot, thetadot_1..), angles in the model's frame; A and B are exact (analytic "
+           "derivatives). Eigenvalues sorted by descending real part; above 100 links the "
+           "eigenvalues and controllability fields are left out (O(n^3)) unless --analysis.\n"
            "Errors: one line on stderr, exit code 2.\n"
            "Example: ipend linearize examples/models/double.json --at upright --dt 0.01");
        app.add_option("model", o->model, "model file (JSON, see docs/MODEL_FILES.md)")->required();
@@ -223,6 +297,10 @@ const ipend::cli::Registration linearize_reg{
            "--measure", o->measure,
            "measured state indices into z, e.g. 0,1,2 for x, theta_1, theta_2: adds C, D and "
            "observability");
+       o->analysis_opt = app.add_flag(
+           "--analysis", "add eigenvalues and controllability above 100 links too (O(n^3))");
+       app.add_flag("--no-analysis", o->no_analysis, "leave eigenvalues and controllability out")
+           ->excludes(o->analysis_opt);
        return [o]() { run_linearize(*o); };
      }}};
 

@@ -9,13 +9,11 @@
 
 #include <Eigen/Core>
 #include <Eigen/LU>
-#include <unsupported/Eigen/AutoDiff>
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "check.hpp"
-#include "forward_dynamics.hpp"
+#include "derivatives.hpp"
 #include "model.hpp"
-#include "rnea.hpp"
 
 namespace ipend {
 
@@ -39,66 +37,35 @@ struct Linearization {
 namespace detail {
 
 /// The body of linearize at the checked operating point lin.q, lin.v, lin.u: fills lin.f, lin.A
-/// and lin.B. One instantiation per scalar type and N, whatever vector types the caller passes.
+/// and lin.B from forward_dynamics_derivatives. One instantiation per scalar type and N, whatever
+/// vector types the caller passes.
 template <typename Scalar, int N>
 void linearize_at(const Model<Scalar, N>& model, Linearization<Scalar>& lin) {
-  using AD = Eigen::AutoDiffScalar<VectorX<Scalar>>;
-  const int n = model.links(), nv = n + 1, nz = 2 * nv;
-  const Scalar u = lin.u;
+  const int nv = model.nv(), nz = 2 * nv;
   Data<Scalar, N> data(model);
-  const VectorX<Scalar> qdd = forward_dynamics_crba(model, data, lin.q, lin.v, u);
-  const MatrixX<Scalar> M = data.M;  // forward_dynamics_crba ran crba at q
-
-  const Model<AD, N> admodel = model.template cast<AD>();
-  Data<AD, N> addata(admodel);
-  typename Data<AD, N>::VectorV qa(nv), va(nv), aa(nv);
-  for (int i = 0; i < nv; ++i) {
-    qa(i) = AD(lin.q(i), nz, i);
-    va(i) = AD(lin.v(i), nz, nv + i);
-    aa(i) = AD(qdd(i));
-  }
-  const typename Data<AD, N>::VectorV& id = rnea(admodel, addata, qa, va, aa);
-  MatrixX<Scalar> J = MatrixX<Scalar>::Zero(nv, nz);  // ∂ID/∂z at fixed q̈
-  for (int i = 0; i < nv; ++i)
-    if (id(i).derivatives().size() == nz) J.row(i) = id(i).derivatives().transpose();
-
-  MatrixX<Scalar> dqdd_dz(nv, nz);
-  VectorX<Scalar> dqdd_du(nv);
-  if (model.input() == Input::force) {
-    const Eigen::PartialPivLU<MatrixX<Scalar>> lu(M);
-    dqdd_dz = -lu.solve(J);
-    dqdd_du = lu.solve(VectorX<Scalar>::Unit(nv, 0));
-  } else {
-    const Eigen::PartialPivLU<MatrixX<Scalar>> lu(M.bottomRightCorner(n, n));
-    dqdd_dz.row(0).setZero();
-    dqdd_dz.bottomRows(n) = -lu.solve(J.bottomRows(n));
-    dqdd_du(0) = Scalar(1);
-    dqdd_du.tail(n) = -lu.solve(M.col(0).tail(n));
-  }
-
+  forward_dynamics_derivatives(model, data, lin.q, lin.v, lin.u);
   lin.A = MatrixX<Scalar>::Zero(nz, nz);
   lin.A.topRightCorner(nv, nv).setIdentity();
-  lin.A.bottomRows(nv) = dqdd_dz;
+  lin.A.bottomLeftCorner(nv, nv) = data.dqdd_dq;
+  lin.A.bottomRightCorner(nv, nv) = data.dqdd_dv;
   lin.B = MatrixX<Scalar>::Zero(nz, 1);
-  lin.B.bottomRows(nv) = dqdd_du;
+  lin.B.bottomRows(nv) = data.dqdd_du;
   lin.f.resize(nz);
-  lin.f << lin.v, qdd;
+  lin.f << lin.v, data.qdd;
 }
 
 }  // namespace detail
 
-/// The exact Jacobians of the forward dynamics q̈ = f(q, v, u) at (q, v, u).
-///
-/// Method: the inverse dynamics ID(q, v, q̈) = M(q) q̈ + h(q, v) is differentiated by forward-mode
-/// automatic differentiation (Eigen's AutoDiffScalar through the templated RNEA, the model cast
-/// with `model.cast<AD>()`), at q̈ = f(q, v, u) held fixed; the implicit function theorem on
-/// ID(q, v, q̈) = Q(u) then gives, exactly (no finite differences),
+/// The exact Jacobians of the forward dynamics q̈ = f(q, v, u) at (q, v, u), analytic:
+/// forward_dynamics_derivatives (derivatives.hpp, O(n²)), i.e.
 ///   force input:         ∂q̈/∂z = −M⁻¹ ∂ID/∂z,        ∂q̈/∂F = M⁻¹ e_0;
-///   acceleration input:  ẍ = u, ∂θ̈/∂z = −M_θθ⁻¹ ∂ID_θ/∂z, ∂θ̈/∂u = −M_θθ⁻¹ M_θx.
-/// In the simplified model M is its (non-symmetric) simplified form, so this is the
-/// linearization of the simplified equations. Cost O(n²) for the derivatives plus O(n³) for the
-/// solve; it allocates (it is not a hot-path function). Throws InvalidArgument on wrong sizes
-/// or non-finite entries ("q[1]: must be finite, got nan").
+///   acceleration input:  ẍ = u, ∂θ̈/∂z = −M_θθ⁻¹ ∂ID_θ/∂z, ∂θ̈/∂u = −M_θθ⁻¹ M_θx,
+/// with ID(q, v, q̈) = M(q) q̈ + h(q, v) the inverse dynamics at q̈ = f(q, v, u). In the
+/// simplified model this is the linearization of the simplified equations (ẍ = F/m). The tests
+/// check it against automatic differentiation through CRBA + Cholesky and against finite
+/// differences. It allocates the result and one Data (it is not a hot-path function: use
+/// forward_dynamics_derivatives with a preallocated Data there). Throws InvalidArgument on wrong
+/// sizes or non-finite entries ("q[1]: must be finite, got nan").
 template <typename Scalar, int N, typename DQ, typename DV>
 Linearization<Scalar> linearize(const Model<Scalar, N>& model, const Eigen::MatrixBase<DQ>& q,
                                 const Eigen::MatrixBase<DV>& v,
