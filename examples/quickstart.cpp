@@ -12,7 +12,7 @@ int main() {
 
   const Eigen::Vector3d q(0.0, 0.1, -0.05);  // x [m], θ1, θ2 [rad]; 0 = upright
   const Eigen::Vector3d v = Eigen::Vector3d::Zero();
-  const Eigen::MatrixXd& M = ipend::crba(model, data, q);
+  const Eigen::MatrixXd& M = ipend::mass_matrix(model, data, q);
   std::cout << "M =\n" << M << "\n";
   const Eigen::VectorXd& h = ipend::bias_forces(model, data, q, v);
   std::cout << "h = " << h.transpose() << "\n";

@@ -144,7 +144,7 @@ void require_finite(const Eigen::MatrixXd& x, const char* name) {
 
 Json evaluate(const ipend::Model<double>& model, ipend::Data<double>& data, const State& s) {
   Json out;
-  const Eigen::MatrixXd M = ipend::crba(model, data, s.q);
+  const Eigen::MatrixXd M = ipend::mass_matrix(model, data, s.q);
   const Eigen::VectorXd h = ipend::bias_forces(model, data, s.q, s.v);
   const Eigen::VectorXd qdd = ipend::forward_dynamics(model, data, s.q, s.v, s.force);
   const double T = ipend::kinetic_energy(model, data, s.q, s.v);

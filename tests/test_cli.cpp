@@ -113,7 +113,7 @@ TEST_CASE("cli: eval prints M, h, qdd and energies exactly as the library comput
   REQUIRE(v(1) == 0.14285714285714285);
   check_shape(j, 2);
   // Exact equality: the same computation, and the printed text must read back bit for bit.
-  CHECK(matrix_of(j["M"]) == crba(model, data, q));
+  CHECK(matrix_of(j["M"]) == mass_matrix(model, data, q));
   CHECK(vector_of(j["h"]) == bias_forces(model, data, q, v));
   CHECK(vector_of(j["qdd"]) == forward_dynamics(model, data, q, v, F));
   CHECK(j["kinetic"].get<double>() == kinetic_energy(model, data, q, v));
