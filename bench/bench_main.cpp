@@ -2,7 +2,8 @@
 // ipend's benchmark suite (Google Benchmark); bench/run.sh runs it and writes the report.
 //
 // Per n ∈ {1, 2, 3, 5, 10, 20, 50, 100, 200, 500, 1000}, double and float, run-time n (and
-// compile-time n ≤ 5): M(q) by CRBA, h(q, v) by RNEA, inverse dynamics, forward dynamics by
+// compile-time n ≤ 5): M(q) by CRBA and from the Lagrangian, h(q, v) by RNEA and from the
+// Lagrangian, inverse dynamics, forward dynamics by
 // CRBA + Cholesky, by ABA and by the default dispatch, and the linearization A, B when
 // ipend/linearize.hpp exists. Whole jobs: the paper's experiments through ipend/simulate.hpp and
 // one RHS evaluation. With MuJoCo: the same model as MJCF, checked once against ipend, then
@@ -10,12 +11,12 @@
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
+#include <ipend/ipend.hpp>
+#include <ipend/simulate.hpp>
+#include <ipend/step.hpp>
 #include <random>
 #include <string>
 #include <vector>
-
-#include <ipend/ipend.hpp>
-#include <ipend/simulate.hpp>
 #if __has_include(<ipend/linearize.hpp>)
 #include <ipend/linearize.hpp>
 #define IPEND_BENCH_LINEARIZE 1
@@ -79,17 +80,38 @@ struct Fixture {
   }
 };
 
-enum class Quantity { crba, bias, rnea, fd_crba, fd_aba, fd, linearize };
+enum class Quantity {
+  crba,
+  mass_matrix,
+  bias,
+  bias_lagrangian,
+  rnea,
+  fd_crba,
+  fd_aba,
+  fd,
+  linearize
+};
 
 const char* name_of(Quantity k) {
   switch (k) {
-    case Quantity::crba: return "M_crba";
-    case Quantity::bias: return "h_rnea";
-    case Quantity::rnea: return "inverse_dynamics";
-    case Quantity::fd_crba: return "fd_crba_cholesky";
-    case Quantity::fd_aba: return "fd_aba";
-    case Quantity::fd: return "fd_default";
-    case Quantity::linearize: return "linearize_AB";
+    case Quantity::crba:
+      return "M_crba";
+    case Quantity::mass_matrix:
+      return "M_lagrangian";
+    case Quantity::bias:
+      return "h_rnea";
+    case Quantity::bias_lagrangian:
+      return "h_lagrangian";
+    case Quantity::rnea:
+      return "inverse_dynamics";
+    case Quantity::fd_crba:
+      return "fd_crba_cholesky";
+    case Quantity::fd_aba:
+      return "fd_aba";
+    case Quantity::fd:
+      return "fd_default";
+    case Quantity::linearize:
+      return "linearize_AB";
   }
   return "?";
 }
@@ -101,8 +123,16 @@ void run(benchmark::State& state, Quantity k) {
   const Scalar u(0.3);
   for (auto _ : state) {
     switch (k) {
-      case Quantity::crba: benchmark::DoNotOptimize(crba(f.model, f.data, f.q).data()); break;
+      case Quantity::crba:
+        benchmark::DoNotOptimize(crba(f.model, f.data, f.q).data());
+        break;
+      case Quantity::mass_matrix:
+        benchmark::DoNotOptimize(mass_matrix(f.model, f.data, f.q).data());
+        break;
       case Quantity::bias:
+        benchmark::DoNotOptimize(bias_forces_rnea(f.model, f.data, f.q, f.v).data());
+        break;
+      case Quantity::bias_lagrangian:
         benchmark::DoNotOptimize(bias_forces(f.model, f.data, f.q, f.v).data());
         break;
       case Quantity::rnea:
@@ -111,11 +141,14 @@ void run(benchmark::State& state, Quantity k) {
       case Quantity::fd_crba:
         benchmark::DoNotOptimize(forward_dynamics_crba(f.model, f.data, f.q, f.v, u).data());
         break;
-      case Quantity::fd_aba: benchmark::DoNotOptimize(aba(f.model, f.data, f.q, f.v, u).data()); break;
+      case Quantity::fd_aba:
+        benchmark::DoNotOptimize(aba(f.model, f.data, f.q, f.v, u).data());
+        break;
       case Quantity::fd:
         benchmark::DoNotOptimize(forward_dynamics(f.model, f.data, f.q, f.v, u).data());
         break;
-      case Quantity::linearize: break;
+      case Quantity::linearize:
+        break;
     }
     benchmark::ClobberMemory();
   }
@@ -139,10 +172,15 @@ void run_linearize(benchmark::State& state) {
 
 benchmark::BigO fit_of(Quantity k) {
   switch (k) {
-    case Quantity::crba: return benchmark::oNSquared;
-    case Quantity::fd_crba: return benchmark::oNCubed;
-    case Quantity::linearize: return benchmark::oAuto;
-    default: return benchmark::oN;
+    case Quantity::crba:
+    case Quantity::mass_matrix:
+      return benchmark::oNSquared;
+    case Quantity::fd_crba:
+      return benchmark::oNCubed;
+    case Quantity::linearize:
+      return benchmark::oAuto;
+    default:
+      return benchmark::oN;
   }
 }
 
@@ -163,22 +201,105 @@ void register_dynamic(Quantity k, int max_n) {
 
 template <typename Scalar, int N>
 void register_fixed(Quantity k) {
-  benchmark::RegisterBenchmark((std::string(name_of(k)) + "<" + scalar_name<Scalar>() +
-                                ",N=" + std::to_string(N) + ">")
-                                   .c_str(),
-                               [k](benchmark::State& s) { run<Scalar, N>(s, k); })
+  benchmark::RegisterBenchmark(
+      (std::string(name_of(k)) + "<" + scalar_name<Scalar>() + ",N=" + std::to_string(N) + ">")
+          .c_str(),
+      [k](benchmark::State& s) { run<Scalar, N>(s, k); })
       ->Arg(N);
 }
 
 template <typename Scalar>
 void register_all() {
-  for (Quantity k : {Quantity::crba, Quantity::bias, Quantity::rnea, Quantity::fd_crba,
-                     Quantity::fd_aba, Quantity::fd}) {
+  for (Quantity k :
+       {Quantity::crba, Quantity::mass_matrix, Quantity::bias, Quantity::bias_lagrangian,
+        Quantity::rnea, Quantity::fd_crba, Quantity::fd_aba, Quantity::fd}) {
     register_dynamic<Scalar>(k, 1000);
     register_fixed<Scalar, 1>(k);
     register_fixed<Scalar, 2>(k);
     register_fixed<Scalar, 3>(k);
     register_fixed<Scalar, 5>(k);
+  }
+}
+
+// ---- derivatives, M and h (docs/DERIVATIVES.md) ---------------------------------------------
+// d/<what>/<angles>/<n>: every quantity next to forward_dynamics in the same run, for absolute
+// and relative angles (the peers' joints are relative), so that report.py can give ratios.
+
+const std::vector<int> kDerivativeSizes = {1, 2, 5, 10, 20, 50, 100};
+
+template <typename Body>
+void register_derivative(const std::string& what, Angles angles, int max_n, Body body) {
+  benchmark::internal::Benchmark* b = benchmark::RegisterBenchmark(
+      ("d/" + what + "/" + to_string(angles)).c_str(), [angles, body](benchmark::State& state) {
+        const int n = static_cast<int>(state.range(0));
+        Description d = chain(n);
+        d.angles = angles;
+        const Model<double> model(d);
+        Data<double> data(model);
+        StepData<double> step(model);
+        std::mt19937 rng(42);
+        const Eigen::VectorXd q = random_vector(n + 1, 3.0, rng),
+                              v = random_vector(n + 1, 2.0, rng),
+                              a = random_vector(n + 1, 1.0, rng);
+        Eigen::VectorXd z(2 * n + 2);
+        z << q, v;
+        for (auto _ : state) {
+          body(model, data, step, q, v, a, z);
+          benchmark::ClobberMemory();
+        }
+      });
+  for (int n : kDerivativeSizes)
+    if (n <= max_n) b->Arg(n);
+}
+
+void register_derivatives() {
+  using M = Model<double>;
+  using D = Data<double>;
+  using S = StepData<double>;
+  using V = Eigen::VectorXd;
+  for (Angles angles : {Angles::absolute, Angles::relative}) {
+    register_derivative("fd", angles, 100,
+                        [](const M& m, D& d, S&, const V& q, const V& v, const V&, const V&) {
+                          benchmark::DoNotOptimize(forward_dynamics(m, d, q, v, 0.3).data());
+                        });
+    register_derivative("fd_derivatives", angles, 100,
+                        [](const M& m, D& d, S&, const V& q, const V& v, const V&, const V&) {
+                          forward_dynamics_derivatives(m, d, q, v, 0.3);
+                          benchmark::DoNotOptimize(d.dqdd_dq.data());
+                        });
+    register_derivative("rnea_derivatives", angles, 100,
+                        [](const M& m, D& d, S&, const V& q, const V& v, const V& a, const V&) {
+                          rnea_derivatives(m, d, q, v, a);
+                          benchmark::DoNotOptimize(d.dtau_dq.data());
+                        });
+    register_derivative("M_lagrangian", angles, 100,
+                        [](const M& m, D& d, S&, const V& q, const V&, const V&, const V&) {
+                          benchmark::DoNotOptimize(mass_matrix(m, d, q).data());
+                        });
+    register_derivative("M_crba", angles, 100,
+                        [](const M& m, D& d, S&, const V& q, const V&, const V&, const V&) {
+                          benchmark::DoNotOptimize(crba(m, d, q).data());
+                        });
+    register_derivative("h_lagrangian", angles, 100,
+                        [](const M& m, D& d, S&, const V& q, const V& v, const V&, const V&) {
+                          benchmark::DoNotOptimize(bias_forces(m, d, q, v).data());
+                        });
+    register_derivative("h_rnea", angles, 100,
+                        [](const M& m, D& d, S&, const V& q, const V& v, const V&, const V&) {
+                          benchmark::DoNotOptimize(bias_forces_rnea(m, d, q, v).data());
+                        });
+    register_derivative("rk4_step_derivatives", angles, 10,
+                        [](const M& m, D&, S& s, const V&, const V&, const V&, const V& z) {
+                          benchmark::DoNotOptimize(rk4_step_derivatives(m, s, z, 0.3, 1e-3).data());
+                          benchmark::DoNotOptimize(s.A.data());
+                        });
+#ifdef IPEND_BENCH_LINEARIZE
+    register_derivative("linearize", angles, 100,
+                        [](const M& m, D&, S&, const V& q, const V& v, const V&, const V&) {
+                          const Linearization<double> lin = linearize(m, q, v, 0.3);
+                          benchmark::DoNotOptimize(lin.A.data());
+                        });
+#endif
   }
 }
 
@@ -289,24 +410,24 @@ void register_jobs() {
     std::vector<Description> models;
     double horizon;
   };
-  const std::vector<Named> figures = {{"fig5_single_complete_simplified", {single_pendulum(), fig5b}, 20.0},
-                                      {"fig6_double_4_weights", fig6, 30.0},
-                                      {"fig7_single_4_references", fig7, 20.0},
-                                      {"fig8_double_cw_ccw", fig8, 30.0}};
+  const std::vector<Named> figures = {
+      {"fig5_single_complete_simplified", {single_pendulum(), fig5b}, 20.0},
+      {"fig6_double_4_weights", fig6, 30.0},
+      {"fig7_single_4_references", fig7, 20.0},
+      {"fig8_double_cw_ccw", fig8, 30.0}};
   for (const Named& f : figures)
     for (double rtol : {1e-8, 1e-12})
       benchmark::RegisterBenchmark(
-          (std::string("job/") + f.name + "/dopri5_rtol" + (rtol == 1e-8 ? "1e-8" : "1e-12")).c_str(),
+          (std::string("job/") + f.name + "/dopri5_rtol" + (rtol == 1e-8 ? "1e-8" : "1e-12"))
+              .c_str(),
           [job = Job{f.models, f.horizon, Stepper::dopri5, rtol}](benchmark::State& s) {
             run_job(s, job);
           })
           ->Unit(benchmark::kMicrosecond);
   for (const Named& f : figures)
-    benchmark::RegisterBenchmark(
-        (std::string("job/") + f.name + "/rk4_1ms").c_str(),
-        [job = Job{f.models, f.horizon, Stepper::rk4, 0.0}](benchmark::State& s) {
-          run_job(s, job);
-        })
+    benchmark::RegisterBenchmark((std::string("job/") + f.name + "/rk4_1ms").c_str(),
+                                 [job = Job{f.models, f.horizon, Stepper::rk4, 0.0}](
+                                     benchmark::State& s) { run_job(s, job); })
         ->Unit(benchmark::kMicrosecond);
   // The two headline jobs: the 30 s figure-6 run with a weight, and 10 s of double by RK4.
   benchmark::RegisterBenchmark(
@@ -314,39 +435,45 @@ void register_jobs() {
       [job = Job{{double_pendulum(Shape::sphere)}, 30.0, Stepper::dopri5, 1e-8}](
           benchmark::State& s) { run_job(s, job); })
       ->Unit(benchmark::kMicrosecond);
-  benchmark::RegisterBenchmark(
-      "job/double_10s/rk4_1ms",
-      [job = Job{{double_pendulum()}, 10.0, Stepper::rk4, 0.0}](benchmark::State& s) {
-        run_job(s, job);
-      })
-      ->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark("job/double_10s/rk4_1ms", [job = Job{{double_pendulum()},
+                                                                    10.0,
+                                                                    Stepper::rk4,
+                                                                    0.0}](benchmark::State& s) {
+    run_job(s, job);
+  })->Unit(benchmark::kMicrosecond);
   // The same two with the link count fixed at compile time (Model<double, 2>: std::array state).
   benchmark::RegisterBenchmark(
       "job/fig6_double_sphere_30s_N2/dopri5_rtol1e-8",
       [job = Job{{double_pendulum(Shape::sphere)}, 30.0, Stepper::dopri5, 1e-8}](
           benchmark::State& s) { run_job<2>(s, job); })
       ->Unit(benchmark::kMicrosecond);
-  benchmark::RegisterBenchmark(
-      "job/double_10s_N2/rk4_1ms",
-      [job = Job{{double_pendulum()}, 10.0, Stepper::rk4, 0.0}](benchmark::State& s) {
-        run_job<2>(s, job);
-      })
-      ->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark("job/double_10s_N2/rk4_1ms", [job = Job{{double_pendulum()},
+                                                                       10.0,
+                                                                       Stepper::rk4,
+                                                                       0.0}](benchmark::State& s) {
+    run_job<2>(s, job);
+  })->Unit(benchmark::kMicrosecond);
   // One evaluation of the simulation's right-hand side ż = (v, q̈).
-  benchmark::RegisterBenchmark("job/rhs_one_evaluation", [](benchmark::State& state) {
-    const int n = static_cast<int>(state.range(0));
-    const Model<double> model(chain(n));
-    const InputSignal push = InputSignal::pulse(0.2, 0.0, 0.1);
-    OdeSystem<> rhs(model, push);
-    std::mt19937 rng(3);
-    const Eigen::VectorXd z = random_vector(2 * n + 2, 1.0, rng);
-    std::vector<double> zz(z.data(), z.data() + z.size()), dz(zz.size());
-    for (auto _ : state) {
-      rhs(zz, dz, 0.05);
-      benchmark::DoNotOptimize(dz.data());
-      benchmark::ClobberMemory();
-    }
-  })->Arg(1)->Arg(2)->Arg(10)->Arg(100);
+  benchmark::RegisterBenchmark("job/rhs_one_evaluation",
+                               [](benchmark::State& state) {
+                                 const int n = static_cast<int>(state.range(0));
+                                 const Model<double> model(chain(n));
+                                 const InputSignal push = InputSignal::pulse(0.2, 0.0, 0.1);
+                                 OdeSystem<> rhs(model, push);
+                                 std::mt19937 rng(3);
+                                 const Eigen::VectorXd z = random_vector(2 * n + 2, 1.0, rng);
+                                 std::vector<double> zz(z.data(), z.data() + z.size()),
+                                     dz(zz.size());
+                                 for (auto _ : state) {
+                                   rhs(zz, dz, 0.05);
+                                   benchmark::DoNotOptimize(dz.data());
+                                   benchmark::ClobberMemory();
+                                 }
+                               })
+      ->Arg(1)
+      ->Arg(2)
+      ->Arg(10)
+      ->Arg(100);
 }
 
 // ---- MuJoCo -----------------------------------------------------------------------------------
@@ -356,10 +483,14 @@ enum class MjPath { forward, dynamics, mass_matrix, full_m };
 
 const char* name_of(MjPath p) {
   switch (p) {
-    case MjPath::forward: return "mujoco_mj_forward";
-    case MjPath::dynamics: return "mujoco_fd_stages";
-    case MjPath::mass_matrix: return "mujoco_M_crb_fullM";
-    case MjPath::full_m: return "mujoco_mj_fullM";
+    case MjPath::forward:
+      return "mujoco_mj_forward";
+    case MjPath::dynamics:
+      return "mujoco_fd_stages";
+    case MjPath::mass_matrix:
+      return "mujoco_M_crb_fullM";
+    case MjPath::full_m:
+      return "mujoco_mj_fullM";
   }
   return "?";
 }
@@ -374,10 +505,18 @@ void run_mujoco(benchmark::State& state, MjPath p) {
   mj.forward();
   for (auto _ : state) {
     switch (p) {
-      case MjPath::forward: mj.forward(); break;
-      case MjPath::dynamics: mj.dynamics(); break;
-      case MjPath::mass_matrix: benchmark::DoNotOptimize(mj.mass_matrix().data()); break;
-      case MjPath::full_m: benchmark::DoNotOptimize(mj.full_m().data()); break;
+      case MjPath::forward:
+        mj.forward();
+        break;
+      case MjPath::dynamics:
+        mj.dynamics();
+        break;
+      case MjPath::mass_matrix:
+        benchmark::DoNotOptimize(mj.mass_matrix().data());
+        break;
+      case MjPath::full_m:
+        benchmark::DoNotOptimize(mj.full_m().data());
+        break;
     }
     benchmark::DoNotOptimize(mj.data()->qacc);
     benchmark::ClobberMemory();
@@ -401,12 +540,12 @@ bool check_mujoco() {
 
 void register_mujoco() {
   for (MjPath p : {MjPath::forward, MjPath::dynamics, MjPath::mass_matrix, MjPath::full_m}) {
-    benchmark::internal::Benchmark* b = benchmark::RegisterBenchmark(
-        name_of(p), [p](benchmark::State& s) { run_mujoco(s, p); });
+    benchmark::internal::Benchmark* b =
+        benchmark::RegisterBenchmark(name_of(p), [p](benchmark::State& s) { run_mujoco(s, p); });
     for (int n : kSizes)
       if (n <= kMujocoMaxLinks) b->Arg(n);
     b->Complexity(p == MjPath::mass_matrix || p == MjPath::full_m ? benchmark::oNSquared
-                                                                   : benchmark::oN);
+                                                                  : benchmark::oN);
   }
 }
 #endif
@@ -417,11 +556,13 @@ int main(int argc, char** argv) {
   register_all<double>();
   register_all<float>();
 #ifdef IPEND_BENCH_LINEARIZE
-  benchmark::internal::Benchmark* lin = benchmark::RegisterBenchmark("linearize_AB<double>", run_linearize);
+  benchmark::internal::Benchmark* lin =
+      benchmark::RegisterBenchmark("linearize_AB<double>", run_linearize);
   for (int n : kSizes)
     if (n <= 200) lin->Arg(n);
   lin->Complexity(benchmark::oAuto);
 #endif
+  register_derivatives();
   register_jobs();
 #ifdef IPEND_HAVE_MUJOCO
   if (!check_mujoco()) {

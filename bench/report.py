@@ -16,7 +16,9 @@ END = "<!-- END GENERATED -->"
 SIZES = [1, 2, 3, 5, 10, 20, 50, 100, 200, 500, 1000]
 QUANTITIES = [
     ("M_crba", "M(q) CRBA"),
+    ("M_lagrangian", "M(q) Lagrangian"),
     ("h_rnea", "h(q,v) RNEA"),
+    ("h_lagrangian", "h(q,v) Lagrangian"),
     ("inverse_dynamics", "inverse dyn. RNEA"),
     ("fd_crba_cholesky", "FD CRBA+Cholesky"),
     ("fd_aba", "FD ABA"),
@@ -50,7 +52,7 @@ def main():
     path, docs, compile_seconds, flags = sys.argv[1:5]
     data = json.load(open(path))
     ctx = data["context"]
-    runs, fits, jobs, fixed = {}, {}, [], {}
+    runs, fits, jobs, fixed, deriv = {}, {}, [], {}, {}
     for b in data["benchmarks"]:
         name = b["name"]
         if b.get("run_type") == "aggregate":
@@ -61,6 +63,10 @@ def main():
             continue
         if name.startswith("job/"):
             jobs.append(b)
+            continue
+        m = re.match(r"^d/(\w+)/(absolute|relative)/(\d+)$", name)
+        if m:
+            deriv[(m.group(1), m.group(2), int(m.group(3)))] = ns(b)[0]
             continue
         m = re.match(r"^(\w+)<(\w+)(?:,N=(\d+))?>/(\d+)$", name)
         if m:
@@ -129,6 +135,30 @@ def main():
         coef, big_o, unit = v
         rms = fits.get(name + "_rms")
         out.append(f"| {name} | {coef:.3g} {unit} · {big_o} | {rms * 100 if rms is not None else float('nan'):.0f} % |\n")
+    if deriv:
+        out.append("\n### Derivatives, M and h: ns per call and the ratio to forward_dynamics in the same run\n\n")
+        out.append("`d/…` benchmarks, double, run-time n, the varied chain at a random state (angles ±3 rad, rates "
+                   "±2 rad/s), u = 0.3. FD = `forward_dynamics`; ∂FD = `forward_dynamics_derivatives` "
+                   "(∂q̈/∂q, ∂q̈/∂v, ∂q̈/∂u and q̈); ∂ID = `rnea_derivatives`; M = `mass_matrix`, h = "
+                   "`bias_forces` (the Lagrangian form), next to the textbook `crba` and `bias_forces_rnea`; "
+                   "RK4 Φ' = `rk4_step_derivatives` (z⁺, ∂z⁺/∂z, ∂z⁺/∂u); A, B = `linearize`.\n\n")
+        cols = [("fd_derivatives", "∂FD"), ("rnea_derivatives", "∂ID"), ("M_lagrangian", "M"),
+                ("M_crba", "M CRBA"), ("h_lagrangian", "h"), ("h_rnea", "h RNEA"),
+                ("rk4_step_derivatives", "RK4 Φ'"), ("linearize", "A, B")]
+        for angles in ("absolute", "relative"):
+            ns_n = sorted({n for (q, a, n) in deriv if a == angles})
+            if not ns_n:
+                continue
+            out.append(f"{angles} angles:\n\n| n | FD | " + " | ".join(c[1] for c in cols) + " |\n")
+            out.append("|" + "---:|" * (len(cols) + 2) + "\n")
+            for n in ns_n:
+                fd = deriv.get(("fd", angles, n))
+                row = [str(n), fmt(fd)]
+                for key, _ in cols:
+                    t = deriv.get((key, angles, n))
+                    row.append(f"{fmt(t)} ({t / fd:.2f}×)" if t and fd else "–")
+                out.append("| " + " | ".join(row) + " |\n")
+            out.append("\n")
     out.append("\n### Whole jobs (CPU time per job)\n\n")
     out.append("| job | CPU time | RHS evaluations | simulated s per CPU s |\n|---|---:|---:|---:|\n")
     for b in jobs:

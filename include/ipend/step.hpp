@@ -34,7 +34,7 @@ struct StepData {
   MatrixZ A;             ///< ∂Φ/∂z, (2n+2)²
   VectorZ B;             ///< ∂Φ/∂u, 2n+2
   // The stage state z_i, its slope k_i = f(z_i, u) and Σ w_i k_i; ∂k_i/∂z, ∂k_i/∂u, and the
-  // stage's chain factors I + c_i h ∂k_{i−1}/∂z, c_i h ∂k_{i−1}/∂u.
+  // next stage's ∂k/∂z, ∂k/∂u while they are formed (then swapped in).
   VectorZ stage, slope, slope_sum, slope_du, chain_du;
   MatrixZ slope_dz, chain_dz;
 };
@@ -64,14 +64,43 @@ void stage_slope(const Model<Scalar, N>& model, StepData<Scalar, N>& sd, const S
   sd.slope.tail(nv) = sd.data.qdd;
 }
 
+/// One stage of the chain rule, in place: with K = ∂k_{i−1}/∂z (sd.slope_dz), k_u = ∂k_{i−1}/∂u
+/// (sd.slope_du) and J = [0 I; Dq Dv] at the stage, column j of ∂k_i/∂z = J (I + c K) is
+/// (c K_v,j + e_v,j, c (Dq K_q,j + Dv K_v,j) + J_v,j) (q/v the halves of a column), and
+/// ∂k_i/∂u = (c k_u,v, c (Dq k_u,q + Dv k_u,v) + ∂q̈/∂u); then A += w ∂k_i/∂z, B += w ∂k_i/∂u.
+/// Plain loops over contiguous rows of Dq, Dv and columns of K: no temporaries.
+template <typename Scalar, int N>
+void chain_stage(const Model<Scalar, N>& model, StepData<Scalar, N>& sd, const Scalar& c,
+                 const Scalar& w) {
+  const int nv = model.nv(), nz = 2 * nv;
+  const typename Data<Scalar, N>::MatrixVR &Dq = sd.data.dqdd_dq, &Dv = sd.data.dqdd_dv;
+  // Column j = nz is ∂/∂u: K's column from slope_du, the new one into chain_du.
+  for (int j = 0; j <= nz; ++j) {
+    const Scalar* k = j < nz ? &sd.slope_dz(0, j) : sd.slope_du.data();
+    Scalar* out = j < nz ? &sd.chain_dz(0, j) : sd.chain_du.data();
+    for (int r = 0; r < nv; ++r) out[r] = c * k[nv + r] + (j == nv + r ? Scalar(1) : Scalar(0));
+    for (int r = 0; r < nv; ++r) {
+      const Scalar* dq = &Dq(r, 0);
+      const Scalar* dv = &Dv(r, 0);
+      Scalar sum(0);
+      for (int m = 0; m < nv; ++m) sum += dq[m] * k[m] + dv[m] * k[nv + m];
+      const Scalar own = j < nv ? dq[j] : j < nz ? dv[j - nv] : Scalar(sd.data.dqdd_du(r));
+      out[nv + r] = c * sum + own;
+    }
+  }
+  sd.slope_dz.swap(sd.chain_dz);
+  sd.slope_du.swap(sd.chain_du);
+  sd.A += w * sd.slope_dz;
+  sd.B += w * sd.slope_du;
+}
+
 /// RK4's stages: z_i = z + c_i h k_{i−1} (c = 0, ½, ½, 1), Σ w_i k_i (w = 1, 2, 2, 1) into
 /// sd.slope_sum and, with `jacobians`, Σ w_i ∂k_i/∂z into sd.A and Σ w_i ∂k_i/∂u into sd.B, from
 /// ∂k_i/∂z = J_i (I + c_i h ∂k_{i−1}/∂z), ∂k_i/∂u = J_i c_i h ∂k_{i−1}/∂u + (0, ∂q̈/∂u), where
-/// J_i = [0 I; ∂q̈/∂q ∂q̈/∂v] at stage i. Coefficient-wise products: no GEMM blocks on the heap.
+/// J_i = [0 I; ∂q̈/∂q ∂q̈/∂v] at stage i (chain_stage).
 template <typename Scalar, int N, typename DZ>
 void rk4_stages(const Model<Scalar, N>& model, StepData<Scalar, N>& sd,
                 const Eigen::MatrixBase<DZ>& z, const Scalar& u, const Scalar& dt, bool jacobians) {
-  const int nv = model.nv();
   const Scalar half = Scalar(0.5) * dt;
   const Scalar c[4] = {Scalar(0), half, half, dt};
   const Scalar w[4] = {Scalar(1), Scalar(2), Scalar(2), Scalar(1)};
@@ -87,20 +116,7 @@ void rk4_stages(const Model<Scalar, N>& model, StepData<Scalar, N>& sd,
     if (i > 0) sd.stage += c[i] * sd.slope;
     stage_slope(model, sd, u, jacobians);
     sd.slope_sum += w[i] * sd.slope;
-    if (!jacobians) continue;
-    const typename Data<Scalar, N>::MatrixVR &Dq = sd.data.dqdd_dq, &Dv = sd.data.dqdd_dv;
-    sd.chain_dz = c[i] * sd.slope_dz;
-    sd.chain_dz.diagonal().array() += Scalar(1);
-    sd.chain_du = c[i] * sd.slope_du;
-    sd.slope_dz.topRows(nv) = sd.chain_dz.bottomRows(nv);
-    sd.slope_dz.bottomRows(nv) = Dq.lazyProduct(sd.chain_dz.topRows(nv));
-    sd.slope_dz.bottomRows(nv) += Dv.lazyProduct(sd.chain_dz.bottomRows(nv));
-    sd.slope_du.head(nv) = sd.chain_du.tail(nv);
-    sd.slope_du.tail(nv) = sd.data.dqdd_du;
-    sd.slope_du.tail(nv) += Dq.lazyProduct(sd.chain_du.head(nv));
-    sd.slope_du.tail(nv) += Dv.lazyProduct(sd.chain_du.tail(nv));
-    sd.A += w[i] * sd.slope_dz;
-    sd.B += w[i] * sd.slope_du;
+    if (jacobians) chain_stage(model, sd, c[i], w[i]);
   }
 }
 
