@@ -82,9 +82,11 @@ const typename Data<Scalar, N>::MatrixV& mass_matrix(const Model<Scalar, N>& mod
   const int n = model.links();
   const Scalar& s = model.sign();
   typename Data<Scalar, N>::MatrixV& M = data.M;
-  // Column k is filled above and below the diagonal with the same products in the same order
-  // as row k, so M is symmetric to the bit without a mirroring pass.
+  // Column k below the diagonal is computed (contiguous) and stored into row k as well, so M is
+  // symmetric to the bit without a mirroring pass.
   M(0, 0) = model.total_mass();
+  Scalar* IPEND_RESTRICT Mt = M.data();
+  const Eigen::Index ld = M.outerStride();
   if (model.absolute_angles()) {
     detail::link_products(model, data);
     const typename Data<Scalar, N>::LinkProducts& p = data.products;
@@ -93,9 +95,9 @@ const typename Data<Scalar, N>::MatrixV& mass_matrix(const Model<Scalar, N>& mod
     for (int k = 1; k <= n; ++k) {
       Scalar* IPEND_RESTRICT Mk = &M(0, k);
       Mk[0] = M(k, 0) = s * bc[k];
-      for (int j = 1; j < k; ++j) Mk[j] = spatial::ab_plus_cd(lc[j], bc[k], ls[j], bs[k]);
       Mk[k] = model.alpha()(k);
-      for (int j = k + 1; j <= n; ++j) Mk[j] = spatial::ab_plus_cd(lc[k], bc[j], ls[k], bs[j]);
+      for (int j = k + 1; j <= n; ++j)
+        Mk[j] = Mt[j * ld + k] = spatial::ab_plus_cd(lc[k], bc[j], ls[k], bs[j]);
     }
   } else {
     typename Data<Scalar, N>::LinkVectors &hbar = data.subtree_first_moment,
@@ -128,9 +130,8 @@ const typename Data<Scalar, N>::MatrixV& mass_matrix(const Model<Scalar, N>& mod
     for (int k = 1; k <= n; ++k) {
       Scalar* IPEND_RESTRICT Mk = &M(0, k);
       Mk[0] = M(k, 0);
-      for (int j = 1; j < k; ++j) Mk[j] = K[k] - spatial::ab_plus_cd(px[j], hx[k], py[j], hy[k]);
       for (int j = k + 1; j <= n; ++j)
-        Mk[j] = K[j] - spatial::ab_plus_cd(px[k], hx[j], py[k], hy[j]);
+        Mk[j] = Mt[j * ld + k] = K[j] - spatial::ab_plus_cd(px[k], hx[j], py[k], hy[j]);
     }
   }
   if (model.simplified()) M.row(0).tail(n).setZero();
