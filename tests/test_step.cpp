@@ -51,10 +51,13 @@ Description step_options(int n, int option) {
 
 /// z = (q, v) far from the equilibria: x in ±1, angles in ±π, rates in ±2.
 Eigen::VectorXd step_state(int nv, std::mt19937& rng) {
+  // Entry by entry: GCC 12 -O3 misreads segment assignments of small random vectors here as a
+  // buffer overflow (-Wstringop-overflow, a false positive inside Eigen's packet copy).
+  std::uniform_real_distribution<double> position(-1.0, 1.0), angle(-EIGEN_PI, EIGEN_PI),
+      rate(-2.0, 2.0);
   Eigen::VectorXd z(2 * nv);
-  z.head(nv) = random_vector(nv, EIGEN_PI, rng);
-  z(0) = random_vector(1, 1.0, rng)(0);
-  z.tail(nv) = random_vector(nv, 2.0, rng);
+  for (int i = 0; i < nv; ++i) z(i) = i == 0 ? position(rng) : angle(rng);
+  for (int i = 0; i < nv; ++i) z(nv + i) = rate(rng);
   return z;
 }
 
