@@ -56,7 +56,7 @@ double relative_error(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
 
 }  // namespace
 
-TEST_CASE("aba: forward agreement with CRBA + Cholesky to 1e-12 (n <= 20, every option)") {
+TEST_CASE("aba: forward agreement with CRBA + Cholesky to 1e-12 (n <= 20 and every option)") {
   std::mt19937 rng(11);
   for (int n : {1, 2, 3, 5, 10, 20})
     for (int option = 0; option < kOptions; ++option)
@@ -73,7 +73,7 @@ TEST_CASE("aba: forward agreement with CRBA + Cholesky to 1e-12 (n <= 20, every 
       }
 }
 
-TEST_CASE("aba: satisfies M q'' + h = (F, 0, ..., 0) of CRBA/RNEA to 1e-12 at every benchmarked n") {
+TEST_CASE("aba: satisfies M q'' + h = (F 0 ... 0) of CRBA/RNEA to 1e-12 at every benchmarked n") {
   std::mt19937 rng(12);
   for (int n : {1, 2, 3, 5, 10, 20, 50, 100, 200, 500, 1000})
     for (int option = 0; option < kOptions; ++option) {

@@ -99,7 +99,7 @@ void check_error(const std::string& args, const std::string& message) {
 
 }  // namespace
 
-TEST_CASE("cli: eval prints M, h, qdd and energies exactly as the library computes them") {
+TEST_CASE("cli: eval prints M h qdd and energies exactly as the library computes them") {
   const std::string path = model_path("double_sphere.json");
   const Model<double> model(load_model(path));
   Data<double> data(model);
@@ -169,7 +169,7 @@ TEST_CASE("cli: eval --force is the cart acceleration for input: acceleration mo
   std::filesystem::remove(path);
 }
 
-TEST_CASE("cli: eval --states gives one object per state, equal to single evaluations") {
+TEST_CASE("cli: eval --states gives one object per state - equal to single evaluations") {
   const std::string model = quote(model_path("double.json"));
   const std::string states = write_temp("states.json", R"([
     {"q": [0, 0.1, -0.2], "v": [0.5, 0, 1], "force": 0.2},

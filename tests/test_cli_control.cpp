@@ -109,7 +109,7 @@ TEST_CASE("cli: linearize single.json matches the library and the cart-pole clos
   CHECK(l(1).real() < 1e-9);
 }
 
-TEST_CASE("cli: linearize --dt gives Ad whose eigenvalues are e^(λ Ts), and --measure C") {
+TEST_CASE("cli: linearize --dt gives Ad whose eigenvalues are e^(λ Ts) and --measure C") {
   const json c = parse_output(ipend_cli("linearize " + model_path("double.json") + " --at up-down"));
   const json d = parse_output(
       ipend_cli("linearize " + model_path("double.json") + " --at up-down --dt 0.01 --measure 0,1,2"));
@@ -133,7 +133,7 @@ TEST_CASE("cli: linearize --dt gives Ad whose eigenvalues are e^(λ Ts), and --m
   CHECK(!off.contains("equilibrium"));
 }
 
-TEST_CASE("cli: equilibria of double.json: four, unstable modes = links up") {
+TEST_CASE("cli: equilibria of double.json: four - unstable modes = links up") {
   const json j = parse_output(ipend_cli("equilibria " + model_path("double.json")));
   REQUIRE(j.size() == 4);
   const char* names[] = {"upright", "down-up", "up-down", "downward"};

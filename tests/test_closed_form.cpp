@@ -58,8 +58,7 @@ Description variant(int n, int option, const Frame& frame, Shape shape) {
 }  // namespace
 
 TEST_CASE(
-    "closed form: q'' and cart force equal aba and CRBA + Cholesky for every option, frame and "
-    "weight") {
+    "closed form: q'' and cart force equal aba and CRBA + Cholesky for every option frame and weight") {
   std::mt19937 rng(41);
   const Shape shapes[] = {Shape::none, Shape::sphere, Shape::custom};
   double worst_aba = 0.0, worst_crba = 0.0;
@@ -90,7 +89,7 @@ TEST_CASE(
   CHECK(worst_crba <= 1.0);
 }
 
-TEST_CASE("closed form: Lagrangian constants of two uniform rods on a cart, derived by hand") {
+TEST_CASE("closed form: Lagrangian constants of two uniform rods on a cart - derived by hand") {
   // Rods m1 = 0.4, L1 = 0.6 and m2 = 0.3, L2 = 0.5 (CoG at the middle, J = m L² / 12):
   // β1 = m1 L1/2 + L1 m2, β2 = m2 L2/2, α1 = m1 L1²/3 + L1² m2, α2 = m2 L2²/3.
   Description d;
@@ -168,7 +167,7 @@ TEST_CASE("closed form: more than two links and bad input throw naming the argum
 }
 
 TEST_CASE_TEMPLATE(
-    "closed form: a NaN or infinity in any argument is named, for every option and frame", Scalar,
+    "closed form: a NaN or infinity in any argument is named - for every option and frame", Scalar,
     double, float) {
   // Every entry of q, v and u, for every option and frame, with and without damping, at rest
   // (q = 0: aligned links, vanishing sines) and at a random state.

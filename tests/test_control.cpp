@@ -60,7 +60,7 @@ TEST_CASE("dare/dlqr: scalar closed form b²X² − ((a²−1)r + qb²)X − qr 
   }
 }
 
-TEST_CASE("lqr/dlqr on pendulums: small residual, stable closed loop, discrete → continuous") {
+TEST_CASE("lqr/dlqr on pendulums: small residual - stable closed loop - discrete → continuous") {
   for (int n = 1; n <= 4; ++n) {
     const Model<double> model(chain(n, 30 + static_cast<unsigned>(n)));
     for (const std::string at : {"upright", "downward"}) {
@@ -200,7 +200,7 @@ TEST_CASE("poles are the eigenvalues sorted by real part") {
   CHECK(std::abs(p(1) - std::complex<double>(0, -2)) < 1e-14);
 }
 
-TEST_CASE("docs/CONTROL.md example: upright double.json, expressions as arguments") {
+TEST_CASE("docs/CONTROL.md example: upright double.json - expressions as arguments") {
   const Model<double> model(
       load_model(std::string(IPEND_SOURCE_DIR) + "/examples/models/double.json"));
   const Equilibrium<double> up = equilibrium(model, "upright");

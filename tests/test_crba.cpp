@@ -29,7 +29,7 @@ TEST_CASE_TEMPLATE("CRBA equals M rebuilt column by column from RNEA", Scalar, I
   }
 }
 
-TEST_CASE("M is symmetric positive definite at random states, n = 1 … 100") {
+TEST_CASE("M is symmetric positive definite at random states - n = 1 … 100") {
   std::mt19937 rng(32);
   for (int n : {1, 2, 5, 20, 100}) {
     const Model<double> model(chain(n, 100 + n));
@@ -43,7 +43,7 @@ TEST_CASE("M is symmetric positive definite at random states, n = 1 … 100") {
   }
 }
 
-TEST_CASE("forward then inverse dynamics returns the applied force, n = 1 … 100") {
+TEST_CASE("forward then inverse dynamics returns the applied force - n = 1 … 100") {
   std::mt19937 rng(33);
   double worst_seen = 0;
   for (int n : {1, 2, 3, 10, 50, 100}) {

@@ -11,7 +11,7 @@
 using namespace ipend;
 using namespace ipend::test;
 
-TEST_CASE("equilibria: 2^n of them, named, upright first and downward last") {
+TEST_CASE("equilibria: 2^n of them - named - upright first and downward last") {
   const Model<double> one(chain(1)), two(chain(2)), three(chain(3));
   const std::vector<Equilibrium<double>> e1 = equilibria(one), e2 = equilibria(two),
                                          e3 = equilibria(three);
@@ -52,7 +52,7 @@ TEST_CASE("equilibria: angles in the model's frame (MODEL.md §2 and §6 example
   CHECK(q(2) == doctest::Approx(EIGEN_PI));
 }
 
-TEST_CASE("equilibria: rest points with links straight up/down, unstable modes = links up") {
+TEST_CASE("equilibria: rest points with links straight up/down - unstable modes = links up") {
   for (const Frame& f : all_frames())
     for (const bool relative : {false, true})
       for (const bool frictionless : {false, true}) {
@@ -88,7 +88,7 @@ TEST_CASE("equilibria: rest points with links straight up/down, unstable modes =
 }
 
 TEST_CASE(
-    "equilibria: single pendulum eigenvalues, frictionless: ±sqrt(Mt·mgc/Δ) up, ±i·that down") {
+    "equilibria: single pendulum eigenvalues frictionless: ±sqrt(Mt·mgc/Δ) up and ±i·that down") {
   // Frictionless single cart-pole (see test_linearize's closed form): eliminating ẍ,
   // (Io − (mc)²/Mt) θ̈ = k·mgc θ, so λ² = k·mgc·Mt/Δ with Δ = Mt·Io − (mc)².
   const double m0 = 1.0, m = 0.1, L = 1.0, g = 9.8, c = L / 2;

@@ -122,8 +122,7 @@ TEST_CASE(
 }
 
 TEST_CASE(
-    "figure 6: every weight variant settles down; weights differ from each other less than from "
-    "none") {
+    "figure 6: every weight variant settles down - weights differ from each other less than from none") {
   const paper::Figure f = paper::figure6();
   std::vector<Trajectory> runs;
   for (const paper::Variant& v : f.variants) {
@@ -144,7 +143,7 @@ TEST_CASE(
   CHECK(between_weights < to_none);
 }
 
-TEST_CASE("figure 7: the reference position changes the angles by phi_ref only, never x") {
+TEST_CASE("figure 7: the reference position changes the angles by phi_ref only - never x") {
   const paper::Figure f = paper::figure7();
   // φ_ref per reference, MODEL.md §2 table; direction cw (s = +1): φ = φ_ref + θ.
   const std::vector<std::pair<std::string, double>> phi_ref = {
@@ -169,7 +168,7 @@ TEST_CASE("figure 7: the reference position changes the angles by phi_ref only, 
   }
 }
 
-TEST_CASE("figure 8: counting angles ccw mirrors them, x stays the same") {
+TEST_CASE("figure 8: counting angles ccw mirrors them - x stays the same") {
   const paper::Figure f = paper::figure8();
   REQUIRE(f.variants.size() == 2);
   const Trajectory cw = paper::run(f, f.variants[0]), ccw = paper::run(f, f.variants[1]);
@@ -186,7 +185,7 @@ TEST_CASE("figure 8: counting angles ccw mirrors them, x stays the same") {
 }
 
 TEST_CASE(
-    "experiments: the figure programs' CSV files, one per variant, with header and every sample") {
+    "experiments: the figure programs' CSV files - one per variant - with header and every sample") {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() /
                                     ("ipend_test_experiments_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);

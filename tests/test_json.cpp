@@ -213,7 +213,7 @@ TEST_CASE("json: the error message names the field") {
   CHECK(error_of(json::array()) == "model: expected an object, got array");
 }
 
-TEST_CASE("json: weights of every shape, and the fields each shape uses") {
+TEST_CASE("json: weights of every shape and the fields each shape uses") {
   const auto weight = [](json w) {
     json j = base();
     j["links"][1]["weight"] = std::move(w);

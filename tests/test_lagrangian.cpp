@@ -79,7 +79,7 @@ TEST_CASE("M(q) equals the Hessian of the kinetic energy in v") {
   MESSAGE("largest |M − ∂²T/∂v²| / max|M|: " << worst_seen);
 }
 
-TEST_CASE("h(q, v) equals the Euler–Lagrange terms of the Lagrangian and Rayleigh function") {
+TEST_CASE("h(q v) equals the Euler–Lagrange terms of the Lagrangian and Rayleigh function") {
   std::mt19937 rng(22);
   double worst_seen = 0;
   const double eps = 1e-5;

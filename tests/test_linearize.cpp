@@ -117,7 +117,7 @@ TEST_CASE("linearize: equals autodiff straight through CRBA + Cholesky forward d
   }
 }
 
-TEST_CASE("linearize: single cart-pole with friction matches the closed form, up and down") {
+TEST_CASE("linearize: single cart-pole with friction matches the closed form - up and down") {
   // Cart m0, δ0; rod m, L, c = L/2, J = mL²/12, joint friction δ1; top/cw, θ from up, cw.
   // T = ½(m0+m)ẋ² + m c cosθ ẋθ̇ + ½(J + mc²)θ̇², V = m g c cosθ, so
   //   (m0+m)ẍ + mc cosθ θ̈ − mc sinθ θ̇² + δ0ẋ = F,   mc cosθ ẍ + (J+mc²)θ̈ − mgc sinθ + δ1θ̇ = 0.
@@ -176,7 +176,7 @@ TEST_CASE("linearize: single cart-pole with friction matches the closed form, up
   }
 }
 
-TEST_CASE("linearize: Bogdanov's upright double pendulum, eigenvalues from his matrices by hand") {
+TEST_CASE("linearize: Bogdanov's upright double pendulum - eigenvalues from his matrices by hand") {
   // M(0) q̈ = −∂G/∂q q with G = (0, −a1 sinθ1, −a2 sinθ2): K = diag(0, a1, a2). Eliminating ẍ
   // with the cart row (d1ẍ + d2θ̈1 + d3θ̈2 = 0) leaves Mr θ̈ = diag(a1, a2) θ, Mr = [d4 − d2²/d1,
   // d5 − d2d3/d1; ·, d6 − d3²/d1]; λ² = μ solves det(Mr) μ² − (a1 Mr22 + a2 Mr11) μ + a1a2 = 0.
@@ -202,7 +202,7 @@ TEST_CASE("linearize: Bogdanov's upright double pendulum, eigenvalues from his m
   CHECK(std::abs(up.eigenvalues(3)) < 1e-6);
 }
 
-TEST_CASE("linearize: eigenvalues are frame-independent and A, B map by the frame transform") {
+TEST_CASE("linearize: eigenvalues are frame-independent and A and B map by the frame transform") {
   // θ' = s's θ + const for absolute angles (MODEL.md §2): z' = P z + c, P = diag(1, s's·I, 1,
   // s's·I), so A' = P A P⁻¹ and B' = P B. Relative angles: θ_rel = S θ_abs with S the
   // differencing matrix (θ_1, θ_2 − θ_1, …) times s.

@@ -28,7 +28,7 @@ std::size_t count(const std::string& text, const std::string& what) {
 
 }  // namespace
 
-TEST_CASE("mjcf: one slide joint, n hinges, nested bodies, the model's gravity") {
+TEST_CASE("mjcf: one slide joint - n hinges - nested bodies - the model's gravity") {
   Description d = chain(3);
   d.gravity = 9.8;
   const std::string xml = to_mjcf(d);
@@ -66,7 +66,7 @@ TEST_CASE("mjcf: a link and its weight become one body with the combined inertia
   CHECK(b.inertia == doctest::Approx(J).epsilon(1e-14));
 }
 
-TEST_CASE("mjcf: models without an MJCF equivalent are refused, naming the field") {
+TEST_CASE("mjcf: models without an MJCF equivalent are refused - naming the field") {
   Description d = chain(2);
   d.simplified = true;
   CHECK_THROWS_WITH_AS(to_mjcf(d), doctest::Contains("simplified:"), InvalidArgument);
@@ -81,7 +81,7 @@ TEST_CASE("mjcf: models without an MJCF equivalent are refused, naming the field
 }
 
 #ifdef IPEND_CLI
-TEST_CASE("mjcf: ipend export-mjcf writes to_mjcf of the model file, and exits 2 on bad input") {
+TEST_CASE("mjcf: ipend export-mjcf writes to_mjcf of the model file and exits 2 on bad input") {
   const std::string model = std::string(IPEND_SOURCE_DIR) + "/examples/models/double_sphere.json";
   const std::filesystem::path out =
       std::filesystem::temp_directory_path() / "ipend_test_export_mjcf.xml";
@@ -100,7 +100,7 @@ TEST_CASE("mjcf: ipend export-mjcf writes to_mjcf of the model file, and exits 2
 #endif
 
 #ifdef IPEND_HAVE_MUJOCO
-TEST_CASE("mjcf: MuJoCo's qM, qfrc_bias and qacc agree with ipend to 1e-10 (n <= 50)") {
+TEST_CASE("mjcf: MuJoCo's qM qfrc_bias and qacc agree with ipend to 1e-10 (n <= 50)") {
   std::mt19937 rng(21);
   int k = 0;
   for (int n : {1, 2, 3, 5, 10, 20, 50})

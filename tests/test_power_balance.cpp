@@ -38,7 +38,7 @@ std::vector<WeightSpec> all_weights() {
 
 }  // namespace
 
-TEST_CASE("power balance d(T+V)/dt = F xdot - 2D for every frame, weight, friction, angles, input") {
+TEST_CASE("power balance d(T+V)/dt = F xdot - 2D for every frame weight friction angles and input") {
   std::mt19937 rng(41);
   double worst_seen = 0;
   int models = 0;
@@ -83,7 +83,7 @@ TEST_CASE("power balance d(T+V)/dt = F xdot - 2D for every frame, weight, fricti
   MESSAGE(models << " models; largest |dE/dt − (F ẋ − 2D)| / Σ|terms|: " << worst_seen);
 }
 
-TEST_CASE("the simplified model is not energy-consistent, the complete one is") {
+TEST_CASE("the simplified model is not energy-consistent - the complete one is") {
   // A guard that the power-balance test can fail: with the cart row decoupled (MODEL.md §5) the
   // balance breaks at a generic state.
   Description d = chain(2, 3);

@@ -15,7 +15,7 @@ std::string slurp(const std::string& path) {
 }
 }  // namespace
 
-TEST_CASE("the README's usage example is examples/quickstart.cpp, verbatim") {
+TEST_CASE("the README's usage example is examples/quickstart.cpp - verbatim") {
   const std::string readme = slurp(IPEND_SOURCE_DIR "/README.md");
   std::string code = slurp(IPEND_SOURCE_DIR "/examples/quickstart.cpp");
   code = code.substr(code.find('\n') + 1);  // the SPDX line is not shown in the README

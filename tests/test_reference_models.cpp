@@ -48,7 +48,7 @@ TEST_CASE_TEMPLATE("Gymnasium CartPole: accelerations equal Gymnasium's equation
   }
 }
 
-TEST_CASE_TEMPLATE("single cart-pole with friction, derived by hand", Scalar, IPEND_SCALARS) {
+TEST_CASE_TEMPLATE("single cart-pole with friction - derived by hand", Scalar, IPEND_SCALARS) {
   // CoG (x + c sinθ, c cosθ): T = ½(m0+m)ẋ² + m c ẋ θ̇ cosθ + ½(J + m c²)θ̇², V = m g c cosθ,
   // D = ½δ0ẋ² + ½δ1θ̇². Euler–Lagrange:
   //   (m0+m)ẍ + m c cosθ θ̈ − m c sinθ θ̇² + δ0 ẋ = F

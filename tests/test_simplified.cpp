@@ -5,7 +5,7 @@
 using namespace ipend;
 using namespace ipend::test;
 
-TEST_CASE_TEMPLATE("simplified model: the cart ignores the links, the link rows are unchanged", Scalar,
+TEST_CASE_TEMPLATE("simplified model: the cart ignores the links - the link rows are unchanged", Scalar,
                    IPEND_SCALARS) {
   Description complete = chain(3, 71);
   for (LinkSpec& l : complete.links) l.damping = 0.0;
@@ -41,7 +41,7 @@ TEST_CASE_TEMPLATE("simplified model: the cart ignores the links, the link rows 
   }
 }
 
-TEST_CASE("acceleration input: ẍ = u, link rows solved, and the implied force drives the force model") {
+TEST_CASE("acceleration input: ẍ = u - link rows solved and the implied force drives the force model") {
   Description force = chain(3, 72), accel = force;
   accel.input = Input::acceleration;
   const Model<double> a(force), b(accel);

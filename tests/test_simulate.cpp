@@ -45,7 +45,7 @@ Description single_rod() {
 
 }  // namespace
 
-TEST_CASE("simulate: samples at t0 + k dt and at t_end, state z = (q, v)") {
+TEST_CASE("simulate: samples at t0 + k dt and at t_end - state z = (q v)") {
   const Model<double> model(single_rod());
   for (Stepper s : all_steppers) {
     CAPTURE(std::string(to_string(s)));
@@ -63,7 +63,7 @@ TEST_CASE("simulate: samples at t0 + k dt and at t_end, state z = (q, v)") {
   }
 }
 
-TEST_CASE("simulate: a cart coasting under a hanging link moves uniformly, x = x0 + v0 t") {
+TEST_CASE("simulate: a cart coasting under a hanging link moves uniformly - x = x0 + v0 t") {
   // At the downward equilibrium with no friction, ẋ = v0 exerts no force on the link.
   Description d = single_rod();
   d.frame.reference = Reference::bottom;
@@ -81,7 +81,7 @@ TEST_CASE("simulate: a cart coasting under a hanging link moves uniformly, x = x
   }
 }
 
-TEST_CASE("simulate: simplified model under a pulse, x is the double integral of F / total mass") {
+TEST_CASE("simulate: simplified model under a pulse - x is the double integral of F / total mass") {
   Description d = test::bogdanov();
   d.simplified = true;
   const Model<double> model(d);
@@ -165,7 +165,7 @@ TEST_CASE("simulate: acceleration input x_ddot = A sin(ωt) gives x = A/ω (t - 
   }
 }
 
-TEST_CASE("inputs: pulse, step, sine, table, function of time; values and breakpoints") {
+TEST_CASE("inputs: pulse step sine table and function of time - values and breakpoints") {
   const Eigen::VectorXd z = Eigen::VectorXd::Zero(4);
   const InputSignal pulse = InputSignal::pulse(0.2, 0.0, 0.1);
   CHECK(pulse(-1e-9, z) == 0.0);
@@ -202,7 +202,7 @@ TEST_CASE("inputs: pulse, step, sine, table, function of time; values and breakp
                        InvalidArgument);
 }
 
-TEST_CASE("simulate: a piecewise-linear force table on the simplified model, x by hand") {
+TEST_CASE("simulate: a piecewise-linear force table on the simplified model - x by hand") {
   // F ramps 0 → 1 N over [0, 1] s, then holds: v = t²/(2M), x = t³/(6M) on [0, 1].
   Description d = single_rod();
   d.simplified = true;
@@ -236,7 +236,7 @@ TEST_CASE("simulate: a stop predicate ends the run at the first sample beyond th
   CHECK(tr.z[tr.size() - 2](0) <= 0.5);
 }
 
-TEST_CASE("simulate: bad arguments name the option, a run that cannot go on throws, not hangs") {
+TEST_CASE("simulate: bad arguments name the option - a run that cannot go on throws - not hangs") {
   const Model<double> model(single_rod());
   const Eigen::VectorXd z0 = Eigen::VectorXd::Zero(4);
   auto run = [&](const SimulationOptions& o, const InputSignal& u = InputSignal()) {
@@ -287,7 +287,7 @@ TEST_CASE("simulate: bad arguments name the option, a run that cannot go on thro
   }
 }
 
-TEST_CASE("csv: header row, one row per sample, numbers read back exactly") {
+TEST_CASE("csv: header row - one row per sample - numbers read back exactly") {
   const Model<double> model(test::bogdanov());
   CHECK(csv_columns(2) == std::vector<std::string>{"t", "x", "theta1", "theta2", "x_dot",
                                                    "theta1_dot", "theta2_dot", "force", "kinetic",
@@ -321,7 +321,7 @@ TEST_CASE("csv: header row, one row per sample, numbers read back exactly") {
   CHECK(k == 6);
 }
 
-TEST_CASE("simulate: energy and power balance of the complete model, any stepper") {
+TEST_CASE("simulate: energy and power balance of the complete model - any stepper") {
   // d(T + V)/dt = F ẋ − 2D: with cart friction only, E(t) − E(0) = ∫F ẋ dt − ∫δ0 ẋ² dt; the
   // integrals are accumulated with the trapezoid rule on a fine sample grid.
   Description d = test::bogdanov();
@@ -345,7 +345,7 @@ TEST_CASE("simulate: energy and power balance of the complete model, any stepper
   }
 }
 
-TEST_CASE("simulate: energy drift of the frictionless, unforced double pendulum over 30 s") {
+TEST_CASE("simulate: energy drift of the frictionless and unforced double pendulum over 30 s") {
   // Bogdanov's double pendulum from (0, 0.3, -0.2) at rest: E = T + V is conserved exactly.
   const Model<double> model(test::bogdanov());
   Eigen::VectorXd z0 = Eigen::VectorXd::Zero(6);
@@ -405,7 +405,7 @@ int run_cli(const std::string& args, std::string& out, std::string& err) {
 }
 }  // namespace
 
-TEST_CASE("cli: ipend simulate writes the CSV to stdout; bad arguments give one line and exit 2") {
+TEST_CASE("cli: ipend simulate writes the CSV to stdout - bad arguments give one line and exit 2") {
   const std::filesystem::path model =
       std::filesystem::temp_directory_path() / "ipend_cli_single.json";
   {

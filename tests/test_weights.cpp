@@ -47,7 +47,7 @@ TEST_CASE("a custom weight with the sphere's inertia equals the sphere") {
   }
 }
 
-TEST_CASE("a weight is the link with mass, CoG and inertia combined by hand") {
+TEST_CASE("a weight is the link with mass CoG and inertia combined by hand") {
   // Link m, L, c, J plus a ring of mass mw at position p: combined mass m + mw, CoG
   // (m c + mw p)/(m + mw), inertia about that CoG J + Jw + m (c − cg)² + mw (p − cg)² (Steiner).
   const double m = 0.75, L = 0.75, c = 0.375, J = m * L * L / 12, mw = 0.25, p = 0.6, r1 = 0.04, r2 = 0.06;
