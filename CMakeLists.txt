@@ -15,6 +15,8 @@ option(IPEND_BUILD_EXAMPLES "Build the ipend example programs" ${IPEND_TOP_LEVEL
 option(IPEND_BUILD_BENCHMARKS "Build the ipend benchmarks (needs Google Benchmark)" OFF)
 option(IPEND_SANITIZE "Build our own targets with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(IPEND_INSTALL "Generate the install target" ${IPEND_TOP_LEVEL})
+option(IPEND_REQUIRE_ALL_TESTS
+       "A test dependency that is missing (the CLI, MuJoCo) is a configure error, not a skipped test" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES AND IPEND_TOP_LEVEL)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)

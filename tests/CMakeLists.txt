@@ -2,6 +2,23 @@
 find_package(doctest REQUIRED)
 include(doctest)
 
+# MuJoCo (optional) is the independent peer of tests/test_mjcf.cpp; Debian's CMake config for it
+# is broken (missing qhull include folder), so find the header and library directly. Without it,
+# or without the CLI, those tests are reported as skipped (SKIP_RETURN_CODE), never as passed;
+# IPEND_REQUIRE_ALL_TESTS (the test command) makes either a configure error.
+find_path(IPEND_MUJOCO_INCLUDE_DIR mujoco/mujoco.h)
+find_library(IPEND_MUJOCO_LIBRARY mujoco)
+if(IPEND_REQUIRE_ALL_TESTS)
+  if(NOT (IPEND_MUJOCO_INCLUDE_DIR AND IPEND_MUJOCO_LIBRARY))
+    message(FATAL_ERROR "IPEND_REQUIRE_ALL_TESTS: MuJoCo not found (header ${IPEND_MUJOCO_INCLUDE_DIR}, "
+                        "library ${IPEND_MUJOCO_LIBRARY}); install libmujoco-dev")
+  endif()
+  if(NOT TARGET ipend_cli)
+    message(FATAL_ERROR "IPEND_REQUIRE_ALL_TESTS: the CLI tests need IPEND_BUILD_CLI=ON")
+  endif()
+endif()
+set(IPEND_SKIP_RETURN_CODE 77)  # tests/main.cpp: skip_test()
+
 # One executable, one source file per algorithm or feature; every TEST_CASE is a CTest test.
 file(GLOB IPEND_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(ipend_tests main.cpp ${IPEND_TEST_SOURCES})
@@ -17,13 +34,30 @@ target_precompile_headers(ipend_tests PRIVATE <Eigen/Dense> <unsupported/Eigen/A
                                               <nlohmann/json.hpp>)
 # main.cpp defines DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN before doctest.h: it must not see the PCH.
 set_source_files_properties(main.cpp TARGET_DIRECTORY ipend_tests PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
-doctest_discover_tests(ipend_tests)
+doctest_discover_tests(ipend_tests PROPERTIES SKIP_RETURN_CODE ${IPEND_SKIP_RETURN_CODE})
+
+# tests/main.cpp's guards, each shown to act: a filter that matches nothing fails; a test case
+# name with a CTest list separator fails the run (fixture in test_guards.cpp, run only here);
+# skip_test() exits with the skip code.
+set(IPEND_EXPECT ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+add_test(NAME "doctest guard: a filter that matches no test case fails"
+         COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:ipend_tests> -DARGS=-tc=no-such-case -DCODE=1
+                 "-DOUTPUT=no test case matched the filters" -P ${IPEND_EXPECT})
+add_test(NAME "doctest guard: a test case name with a semicolon fails the run"
+         COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:ipend_tests>
+                 "-DARGS=--no-skip|-tc=doctest guard: a name with a CTest list separator*" -DCODE=1
+                 "-DOUTPUT=test case name contains one of" -P ${IPEND_EXPECT})
+add_test(NAME "doctest guard: skip_test exits with the CTest skip code"
+         COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:ipend_tests>
+                 "-DARGS=--no-skip|-tc=doctest guard: skip_test exits with the skip code"
+                 -DCODE=${IPEND_SKIP_RETURN_CODE} "-DOUTPUT=skipped: the guard's own fixture" -P ${IPEND_EXPECT})
 
 # Allocation checks need EIGEN_RUNTIME_NO_MALLOC before Eigen is included: a separate executable.
 add_executable(ipend_no_malloc_tests main.cpp no_malloc.cpp)
 target_link_libraries(ipend_no_malloc_tests PRIVATE ipend::ipend Boost::headers doctest::doctest
                                                     ipend_project_options)
-doctest_discover_tests(ipend_no_malloc_tests TEST_PREFIX "no_malloc: ")
+doctest_discover_tests(ipend_no_malloc_tests TEST_PREFIX "no_malloc: "
+                       PROPERTIES SKIP_RETURN_CODE ${IPEND_SKIP_RETURN_CODE})
 
 # The installed package works for a consumer: find_package(ipend CONFIG) in a separate project.
 if(IPEND_INSTALL)
@@ -31,19 +65,16 @@ if(IPEND_INSTALL)
            COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/downstream
                    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/downstream -P ${CMAKE_CURRENT_SOURCE_DIR}/downstream/run.cmake)
 endif()
-# The README's usage example is examples/quickstart.cpp (test_readme.cpp checks they agree): it
-# runs. Without the examples (the test command leaves the other, slower-to-build ones out) the
-# tests build it themselves.
+# The README's usage example is examples/quickstart.cpp (test_readme.cpp checks they agree and
+# runs it: its printed M against the closed form). Without the examples (the test command leaves
+# the other, slower-to-build ones out) the tests build it themselves.
 if(NOT TARGET quickstart)
   add_executable(quickstart ${PROJECT_SOURCE_DIR}/examples/quickstart.cpp)
   target_link_libraries(quickstart PRIVATE ipend::ipend ipend_project_options)
 endif()
-add_test(NAME example_quickstart COMMAND quickstart)
+target_compile_definitions(ipend_tests PRIVATE IPEND_QUICKSTART="$<TARGET_FILE:quickstart>")
+add_dependencies(ipend_tests quickstart)
 
-# MuJoCo (optional) is the independent peer of tests/test_mjcf.cpp; Debian's CMake config for it
-# is broken (missing qhull include folder), so find the header and library directly.
-find_path(IPEND_MUJOCO_INCLUDE_DIR mujoco/mujoco.h)
-find_library(IPEND_MUJOCO_LIBRARY mujoco)
 if(IPEND_MUJOCO_INCLUDE_DIR AND IPEND_MUJOCO_LIBRARY)
   target_include_directories(ipend_tests SYSTEM PRIVATE ${IPEND_MUJOCO_INCLUDE_DIR})
   target_link_libraries(ipend_tests PRIVATE ${IPEND_MUJOCO_LIBRARY})

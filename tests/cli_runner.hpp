@@ -13,6 +13,8 @@
 #include <iterator>
 #include <string>
 
+#include "support.hpp"
+
 namespace ipend::test {
 
 /// Exit code and captured output of one run.
@@ -20,14 +22,6 @@ struct Result {
   int code = -1;
   std::string out, err;
 };
-
-/// A fresh path in the temporary folder, unique to this process and call.
-inline std::string temp_path(const std::string& name) {
-  static int counter = 0;
-  return (std::filesystem::temp_directory_path() /
-          ("ipend_test_cli_" + std::to_string(getpid()) + "_" + std::to_string(++counter) + "_" + name))
-      .string();
-}
 
 inline std::string slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -39,7 +33,8 @@ inline std::string quote(const std::string& s) { return "'" + s + "'"; }
 /// Runs `ipend <args>` with stdout and stderr captured; stdin is empty unless args redirect it.
 inline Result ipend_cli(const std::string& args) {
   const std::string out = temp_path("out"), err = temp_path("err");
-  const std::string command = quote(IPEND_CLI) + " " + args + " >" + quote(out) + " 2>" + quote(err) +
+  const std::string command = quote(IPEND_CLI) + " " + args + " >" + quote(out) + " 2>" +
+                              quote(err) +
                               (args.find('<') == std::string::npos ? " </dev/null" : "");
   const int status = std::system(command.c_str());
   Result r;

@@ -2,17 +2,33 @@
 #pragma once
 // Shared test support: scalar types, a tolerance comparator, reference models, random states.
 
+#include <doctest/doctest.h>
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
+#include <ipend/ipend.hpp>
 #include <random>
 #include <sstream>
 #include <string>
 #include <type_traits>
 
-#include <doctest/doctest.h>
-#include <ipend/ipend.hpp>
 #include <unsupported/Eigen/AutoDiff>
 
 namespace ipend::test {
+
+/// Ends the current test case as skipped (tests/main.cpp): CTest reports it as not run. For a
+/// dependency that was not found at configure time; IPEND_REQUIRE_ALL_TESTS makes that an error.
+void skip_test(const std::string& why);
+
+/// A fresh path in the temporary folder, unique to this process and call: concurrent test runs
+/// (ctest -j, two builds) never share a file.
+inline std::string temp_path(const std::string& name) {
+  static int counter = 0;
+  return (std::filesystem::temp_directory_path() /
+          ("ipend_test_" + std::to_string(getpid()) + "_" + std::to_string(++counter) + "_" + name))
+      .string();
+}
 
 using AD = Eigen::AutoDiffScalar<Eigen::VectorXd>;
 
@@ -22,8 +38,10 @@ using AD = Eigen::AutoDiffScalar<Eigen::VectorXd>;
 /// Per-type tolerance: a few hundred ulps of the type, but autodiff computes in double.
 template <typename Scalar>
 double tolerance() {
-  if constexpr (std::is_same_v<Scalar, float>) return 2e-4;
-  else return 1e-10;
+  if constexpr (std::is_same_v<Scalar, float>)
+    return 2e-4;
+  else
+    return 1e-10;
 }
 
 /// |a − b| ≤ atol + rtol·max(|a|, |b|).
@@ -33,7 +51,8 @@ inline bool close(double a, double b, double atol, double rtol) {
 
 /// Largest |a − b| / (atol/rtol + max(|a|,|b|)) over all entries, to report and compare with 1.
 template <typename A, typename B>
-double worst(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b, double atol, double rtol) {
+double worst(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b, double atol,
+             double rtol) {
   REQUIRE(a.rows() == b.rows());
   REQUIRE(a.cols() == b.cols());
   double w = 0;
@@ -47,11 +66,11 @@ double worst(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b, doubl
 }
 
 /// Checks every entry of a against b with an absolute + relative tolerance.
-#define IPEND_CHECK_CLOSE(a, b, atol, rtol)                                            \
-  do {                                                                                 \
-    const double ipend_w_ = ::ipend::test::worst((a), (b), (atol), (rtol));            \
-    INFO("worst scaled error " << ipend_w_ << " of " #a " vs " #b);                    \
-    CHECK(ipend_w_ <= 1.0);                                                            \
+#define IPEND_CHECK_CLOSE(a, b, atol, rtol)                                 \
+  do {                                                                      \
+    const double ipend_w_ = ::ipend::test::worst((a), (b), (atol), (rtol)); \
+    INFO("worst scaled error " << ipend_w_ << " of " #a " vs " #b);         \
+    CHECK(ipend_w_ <= 1.0);                                                 \
   } while (0)
 
 using ipend::rod;
@@ -105,6 +124,12 @@ inline std::vector<Frame> all_frames() {
   return frames;
 }
 
-inline std::string name(const Frame& f) { return std::string(to_string(f.reference)) + "/" + to_string(f.direction); }
+inline std::string name(const Frame& f) {
+  return std::string(to_string(f.reference)) + "/" + to_string(f.direction);
+}
 
 }  // namespace ipend::test
+
+// Template test case names end in <type>: the autodiff type's full name has commas, which
+// tests/main.cpp refuses in names (CTest and doctest's filters split on them).
+DOCTEST_TYPE_TO_STRING_AS("autodiff", ::ipend::test::AD);

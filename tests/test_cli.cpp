@@ -7,9 +7,7 @@
 
 #ifndef IPEND_CLI
 
-TEST_CASE("cli: skipped") {
-  MESSAGE("IPEND_CLI is not defined (CLI not built): CLI tests skipped");
-}
+TEST_CASE("cli: not built") { ipend::test::skip_test("IPEND_BUILD_CLI is off: no CLI to test"); }
 
 #else
 

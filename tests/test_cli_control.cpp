@@ -7,8 +7,8 @@
 
 #ifndef IPEND_CLI
 
-TEST_CASE("cli control: skipped") {
-  MESSAGE("IPEND_CLI is not defined (CLI not built): CLI tests skipped");
+TEST_CASE("cli control: not built") {
+  ipend::test::skip_test("IPEND_BUILD_CLI is off: no CLI to test");
 }
 
 #else
@@ -110,9 +110,10 @@ TEST_CASE("cli: linearize single.json matches the library and the cart-pole clos
 }
 
 TEST_CASE("cli: linearize --dt gives Ad whose eigenvalues are e^(λ Ts) and --measure C") {
-  const json c = parse_output(ipend_cli("linearize " + model_path("double.json") + " --at up-down"));
-  const json d = parse_output(
-      ipend_cli("linearize " + model_path("double.json") + " --at up-down --dt 0.01 --measure 0,1,2"));
+  const json c =
+      parse_output(ipend_cli("linearize " + model_path("double.json") + " --at up-down"));
+  const json d = parse_output(ipend_cli("linearize " + model_path("double.json") +
+                                        " --at up-down --dt 0.01 --measure 0,1,2"));
   CHECK(d["dt"] == 0.01);
   const Eigen::VectorXcd lc = complex_of(c["eigenvalues"]), ld = complex_of(d["eigenvalues"]);
   REQUIRE(lc.size() == 6);
@@ -127,8 +128,8 @@ TEST_CASE("cli: linearize --dt gives Ad whose eigenvalues are e^(λ Ts) and --me
   CHECK(matrix_of(d["C"]) == C);
   CHECK(d["observable"] == true);
   // Off equilibrium the drift ż(z*, u*) is printed.
-  const json off =
-      parse_output(ipend_cli("linearize " + model_path("single.json") + " --at 0,0.1 --v 0,0.2 --u 0.5"));
+  const json off = parse_output(
+      ipend_cli("linearize " + model_path("single.json") + " --at 0,0.1 --v 0,0.2 --u 0.5"));
   CHECK(off.contains("zdot"));
   CHECK(!off.contains("equilibrium"));
 }

@@ -427,7 +427,7 @@ TEST_CASE("json: round trip parse_model(to_json(d)) == d") {
 
 TEST_CASE("json: load_model names the file") {
   const std::filesystem::path dir = std::filesystem::temp_directory_path();
-  const std::string path = (dir / "ipend_test_json_model.json").string();
+  const std::string path = ipend::test::temp_path("model.json");
   const auto write = [&](const std::string& text) { std::ofstream(path) << text; };
   const auto error = [&](const std::string& p) {
     try {

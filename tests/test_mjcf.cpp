@@ -1,14 +1,14 @@
 // SPDX-License-Identifier: MIT
 // The MJCF writer: structure of the text, refusals, and (when MuJoCo is installed) agreement of
 // MuJoCo's M, bias forces and accelerations with ipend's to 1e-10 relative.
+#include <sys/wait.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <ipend/json.hpp>
 #include <ipend/mjcf.hpp>
 #include <sstream>
-
-#include <sys/wait.h>
 
 #include "support.hpp"
 #ifdef IPEND_HAVE_MUJOCO
@@ -59,8 +59,8 @@ TEST_CASE("mjcf: a link and its weight become one body with the combined inertia
   l.weight.mass = 0.25;
   const MjcfBody b = mjcf_body(l);
   const double com = 0.46875;
-  const double J = 0.75 * 0.75 * 0.75 / 12 + 0.75 * std::pow(0.375 - com, 2) +
-                   0.25 * std::pow(0.75 - com, 2);
+  const double J =
+      0.75 * 0.75 * 0.75 / 12 + 0.75 * std::pow(0.375 - com, 2) + 0.25 * std::pow(0.75 - com, 2);
   CHECK(b.mass == doctest::Approx(1.0).epsilon(1e-15));
   CHECK(b.com == doctest::Approx(com).epsilon(1e-15));
   CHECK(b.inertia == doctest::Approx(J).epsilon(1e-14));
@@ -80,12 +80,11 @@ TEST_CASE("mjcf: models without an MJCF equivalent are refused - naming the fiel
   CHECK_THROWS_WITH_AS(to_mjcf(d), "links[0].mass: must be > 0, got -0.2", InvalidArgument);
 }
 
-#ifdef IPEND_CLI
 TEST_CASE("mjcf: ipend export-mjcf writes to_mjcf of the model file and exits 2 on bad input") {
+#ifdef IPEND_CLI
   const std::string model = std::string(IPEND_SOURCE_DIR) + "/examples/models/double_sphere.json";
-  const std::filesystem::path out =
-      std::filesystem::temp_directory_path() / "ipend_test_export_mjcf.xml";
-  const std::string cmd = std::string(IPEND_CLI) + " export-mjcf " + model + " -o " + out.string();
+  const std::string out = temp_path("export_mjcf.xml");
+  const std::string cmd = std::string(IPEND_CLI) + " export-mjcf " + model + " -o " + out;
   REQUIRE(std::system(cmd.c_str()) == 0);
   std::ifstream in(out);
   std::ostringstream text;
@@ -96,11 +95,13 @@ TEST_CASE("mjcf: ipend export-mjcf writes to_mjcf of the model file and exits 2 
   const int status = std::system(bad.c_str());
   CHECK(WIFEXITED(status));
   CHECK(WEXITSTATUS(status) == 2);
-}
+#else
+  skip_test("IPEND_BUILD_CLI is off: no CLI to test");
 #endif
+}
 
-#ifdef IPEND_HAVE_MUJOCO
 TEST_CASE("mjcf: MuJoCo's qM qfrc_bias and qacc agree with ipend to 1e-10 (n <= 50)") {
+#ifdef IPEND_HAVE_MUJOCO
   std::mt19937 rng(21);
   int k = 0;
   for (int n : {1, 2, 3, 5, 10, 20, 50})
@@ -122,5 +123,7 @@ TEST_CASE("mjcf: MuJoCo's qM qfrc_bias and qacc agree with ipend to 1e-10 (n <= 
       INFO("n = " << n << ", frame " << name(f) << ", " << to_string(d.angles) << " angles");
       CHECK(err <= 1e-10);
     }
-}
+#else
+  skip_test("MuJoCo not found at configure time: the writer's only numeric check");
 #endif
+}

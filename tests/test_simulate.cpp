@@ -3,11 +3,9 @@
 // simplified model, linear feedback, small oscillations, acceleration input, energy
 // conservation; plus sampling, stop conditions, errors and the CSV format.
 #include <doctest/doctest.h>
-#include <sys/wait.h>
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -17,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_runner.hpp"
 #include "support.hpp"
 
 using namespace ipend;
@@ -382,32 +381,16 @@ TEST_CASE("simulate: a compile-time link count gives the run-time model's trajec
   for (std::size_t k = 0; k < a.size(); ++k) IPEND_CHECK_CLOSE(a.z[k], b.z[k], 1e-12, 1e-10);
 }
 
-#ifdef IPEND_CLI
-namespace {
-/// Runs the CLI through the shell; returns its exit code, stdout in out, stderr in err.
-int run_cli(const std::string& args, std::string& out, std::string& err) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path();
-  const std::string tag = std::to_string(reinterpret_cast<std::uintptr_t>(&out));
-  const std::filesystem::path o = dir / ("ipend_cli_out_" + tag),
-                              e = dir / ("ipend_cli_err_" + tag);
-  const std::string cmd =
-      std::string("'") + IPEND_CLI + "' " + args + " >'" + o.string() + "' 2>'" + e.string() + "'";
-  const int status = std::system(cmd.c_str());
-  auto slurp = [](const std::filesystem::path& p) {
-    std::ifstream in(p);
-    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  };
-  out = slurp(o);
-  err = slurp(e);
-  std::filesystem::remove(o);
-  std::filesystem::remove(e);
-  return WEXITSTATUS(status);
-}
-}  // namespace
-
 TEST_CASE("cli: ipend simulate writes the CSV to stdout - bad arguments give one line and exit 2") {
-  const std::filesystem::path model =
-      std::filesystem::temp_directory_path() / "ipend_cli_single.json";
+#ifdef IPEND_CLI
+  // test::ipend_cli: the exit code, or -1 when the CLI did not exit normally (WIFEXITED).
+  const auto run_cli = [](const std::string& args, std::string& out, std::string& err) {
+    const test::Result r = test::ipend_cli(args);
+    out = r.out;
+    err = r.err;
+    return r.code;
+  };
+  const std::filesystem::path model = test::temp_path("single.json");
   {
     std::ofstream f(model);
     f << R"({"simplified": true, "cart": {"mass": 0.5}, "links": [{"mass": 0.2, "length": 0.5}]})";
@@ -439,5 +422,7 @@ TEST_CASE("cli: ipend simulate writes the CSV to stdout - bad arguments give one
   CHECK(run_cli("simulate /nonexistent.json --t-end 1", out, err) == 2);
   CHECK(err.find("/nonexistent.json: cannot open") != std::string::npos);
   std::filesystem::remove(model);
-}
+#else
+  test::skip_test("IPEND_BUILD_CLI is off: no CLI to test");
 #endif
+}
