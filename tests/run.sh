@@ -11,11 +11,28 @@ cd "$(dirname "$0")/.."
 bash cmake/install-deps.sh
 jobs=$(nproc)
 
+# Every doctest process records the cases it executed (tests/main.cpp, IPEND_TEST_RECORD_DIR);
+# at the end each build's executed cases must be exactly its defined ones, each once.
+fresh_record() { rm -rf "$1/executed-cases" && mkdir -p "$1/executed-cases"; }
+case_counts() {  # build folder, label: prints the counts, fails on a mismatch
+  local defined=0 executed distinct n exe
+  for exe in "$1/tests/ipend_tests" "$1/tests/ipend_no_malloc_tests"; do
+    n=$("$exe" --count | sed -n 's/.*test cases passing the current filters: \([0-9]*\).*/\1/p')
+    defined=$((defined + n))
+  done
+  executed=$(cat "$1"/executed-cases/*.cases | wc -l)
+  distinct=$(cat "$1"/executed-cases/*.cases | LC_ALL=C sort -u | wc -l)
+  echo "== $2: $executed doctest cases executed ($distinct distinct) of $defined defined"
+  [ "$defined" -gt 0 ] && [ "$executed" -eq "$defined" ] && [ "$distinct" -eq "$defined" ]
+}
+
 echo "== optimized build (build-test/, GCC) [${SECONDS} s]"
-cmake -S . -B build-test -DCMAKE_CXX_COMPILER=g++ -DCMAKE_BUILD_TYPE=Release -DIPEND_BUILD_EXAMPLES=OFF
+cmake -S . -B build-test -DCMAKE_CXX_COMPILER=g++ -DCMAKE_BUILD_TYPE=Release -DIPEND_BUILD_EXAMPLES=OFF \
+  -DIPEND_REQUIRE_ALL_TESTS=ON
 cmake --build build-test -j"$jobs"
 echo "== optimized tests [${SECONDS} s]"
-ctest --test-dir build-test --output-on-failure -j"$jobs"
+fresh_record build-test
+IPEND_TEST_RECORD_DIR="$PWD/build-test/executed-cases" ctest --test-dir build-test --output-on-failure -j"$jobs"
 
 # Debug keeps Eigen's own assertions on (sizes, autodiff coherence); -O0 with line tables only
 # (-g1, enough for the sanitizers' stack traces) halves the instrumented build against -O1 -g (the
@@ -23,9 +40,19 @@ ctest --test-dir build-test --output-on-failure -j"$jobs"
 # development VM the whole command took 707 s: GCC build 394 s, Clang build 265 s.
 echo "== sanitizer build (build-sanitize/, Clang) [${SECONDS} s]"
 cmake -S . -B build-sanitize -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug \
-  -DCMAKE_CXX_FLAGS_DEBUG="-O0 -g1" -DIPEND_SANITIZE=ON -DIPEND_BUILD_EXAMPLES=OFF
+  -DCMAKE_CXX_FLAGS_DEBUG="-O0 -g1" -DIPEND_SANITIZE=ON -DIPEND_BUILD_EXAMPLES=OFF \
+  -DIPEND_REQUIRE_ALL_TESTS=ON
 cmake --build build-sanitize -j"$jobs"
 echo "== sanitizer tests [${SECONDS} s]"
-ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --test-dir build-sanitize --output-on-failure -j"$jobs"
+fresh_record build-sanitize
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+IPEND_TEST_RECORD_DIR="$PWD/build-sanitize/executed-cases" ctest --test-dir build-sanitize --output-on-failure -j"$jobs"
+
+status=0
+case_counts build-test "optimized build" || status=1
+case_counts build-sanitize "sanitizer build" || status=1
+if [ "$status" -ne 0 ]; then
+  echo "== FAILED: executed doctest cases differ from the defined ones [${SECONDS} s]"
+  exit 1
+fi
 echo "== all tests passed [${SECONDS} s]"
