@@ -1,32 +1,153 @@
 // SPDX-License-Identifier: MIT
-// After Data is built, the algorithms must not touch the heap: Eigen aborts on any allocation
-// while set_is_malloc_allowed(false) is in force.
+// After Data is built, the algorithms must not touch the heap. Two independent counters see every
+// allocation inside a guarded region, in every build (the optimized one included):
+//  1. the C allocator: malloc, calloc, realloc, free, aligned_alloc, posix_memalign, memalign,
+//     valloc, pvalloc are interposed here (glibc), forwarding to __libc_*; every operator new
+//     reaches them. Under AddressSanitizer, which owns malloc, its allocation hooks count instead.
+//     (Eigen allocates with std::malloc, which a replaced operator new alone never sees.)
+//  2. Eigen's own EIGEN_RUNTIME_NO_MALLOC check: it is an eigen_assert, which NDEBUG compiles out,
+//     so eigen_assert is defined here to count that check's failures in every build (any other
+//     failed Eigen assertion still aborts).
+// The last test case allocates on purpose inside a region and requires each counter to see it.
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+namespace no_malloc {
+inline std::atomic<long> heap_calls{0};      // allocations and non-null frees
+inline std::atomic<long> eigen_refusals{0};  // EIGEN_RUNTIME_NO_MALLOC checks that failed
+inline void eigen_assertion_failed(const char* what, const char* file, int line) {
+  if (std::strstr(what, "heap allocation is forbidden")) {
+    ++eigen_refusals;
+    return;
+  }
+  std::fprintf(stderr, "%s:%d: Eigen assertion failed: %s\n", file, line, what);
+  std::abort();
+}
+}  // namespace no_malloc
+#define eigen_assert(x) \
+  ((x) ? static_cast<void>(0) : ::no_malloc::eigen_assertion_failed(#x, __FILE__, __LINE__))
 #define EIGEN_RUNTIME_NO_MALLOC
+#include <algorithm>
+#include <new>
+#include <vector>
+
+// With Eigen's assertions on in the optimized build, GCC 12 inlines differently and warns that
+// Model's closed-form constants (sb[3], filled for j <= n only when n <= 2) may be written at
+// j = 3: a false positive (-Warray-bounds), silenced for these headers in this file only.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Warray-bounds"
+#endif
 #include <Eigen/Core>
 #include <doctest/doctest.h>
 #include <ipend/ipend.hpp>
 #include <ipend/simulate.hpp>
 
-#include <algorithm>
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
 #include "support.hpp"
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 
-using namespace ipend;
+#if defined(__SANITIZE_ADDRESS__)
+#define IPEND_NO_MALLOC_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define IPEND_NO_MALLOC_ASAN 1
+#endif
+#endif
 
-// Every heap allocation of this executable is counted, not only Eigen's.
+#if defined(IPEND_NO_MALLOC_ASAN)
+#include <sanitizer/allocator_interface.h>
 namespace {
-std::atomic<long> allocations{0};
+void count_malloc(const volatile void*, std::size_t) { ++no_malloc::heap_calls; }
+void count_free(const volatile void* p) {
+  if (p) ++no_malloc::heap_calls;
 }
+[[maybe_unused]] const int hooks_installed = __sanitizer_install_malloc_and_free_hooks(count_malloc, count_free);
+}  // namespace
+#elif defined(__GLIBC__)
+#include <cerrno>
+// glibc's documented way to replace malloc: define the whole family; glibc's own calls come here
+// too. Forwarding to __libc_* keeps glibc's allocator underneath.
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void __libc_free(void*);
+void* __libc_memalign(std::size_t, std::size_t);
+void* __libc_valloc(std::size_t);
+void* __libc_pvalloc(std::size_t);
+
+void* malloc(std::size_t size) noexcept {
+  ++no_malloc::heap_calls;
+  return __libc_malloc(size);
+}
+void* calloc(std::size_t n, std::size_t size) noexcept {
+  ++no_malloc::heap_calls;
+  return __libc_calloc(n, size);
+}
+void* realloc(void* p, std::size_t size) noexcept {
+  ++no_malloc::heap_calls;
+  return __libc_realloc(p, size);
+}
+void free(void* p) noexcept {
+  if (p) ++no_malloc::heap_calls;
+  __libc_free(p);
+}
+void* aligned_alloc(std::size_t alignment, std::size_t size) noexcept {
+  ++no_malloc::heap_calls;
+  return __libc_memalign(alignment, size);
+}
+void* memalign(std::size_t alignment, std::size_t size) noexcept {
+  ++no_malloc::heap_calls;
+  return __libc_memalign(alignment, size);
+}
+int posix_memalign(void** out, std::size_t alignment, std::size_t size) noexcept {
+  ++no_malloc::heap_calls;
+  if (alignment % sizeof(void*) != 0 || (alignment & (alignment - 1)) != 0) return EINVAL;
+  void* p = __libc_memalign(alignment, size);
+  if (!p) return ENOMEM;
+  *out = p;
+  return 0;
+}
+void* valloc(std::size_t size) noexcept {
+  ++no_malloc::heap_calls;
+  return __libc_valloc(size);
+}
+void* pvalloc(std::size_t size) noexcept {
+  ++no_malloc::heap_calls;
+  return __libc_pvalloc(size);
+}
+}
+#else
+// Elsewhere only operator new is seen, besides Eigen's own check.
 void* operator new(std::size_t size) {
-  ++allocations;
+  ++no_malloc::heap_calls;
   if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
   throw std::bad_alloc();
 }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#endif
+
+using namespace ipend;
+
+namespace {
+/// Heap calls and refused Eigen allocations while f runs with Eigen's allocations forbidden.
+struct Counts {
+  long heap = 0, eigen = 0;
+};
+template <typename F>
+Counts during(F&& f) {
+  const long heap = no_malloc::heap_calls.load(), eigen = no_malloc::eigen_refusals.load();
+  Eigen::internal::set_is_malloc_allowed(false);
+  f();
+  Eigen::internal::set_is_malloc_allowed(true);
+  return {no_malloc::heap_calls.load() - heap, no_malloc::eigen_refusals.load() - eigen};
+}
+}  // namespace
 
 template <typename Scalar, int N>
 void run_without_malloc(const Description& d) {
@@ -35,21 +156,22 @@ void run_without_malloc(const Description& d) {
   using V = typename Data<Scalar, N>::VectorV;
   V q = V::Constant(model.nv(), Scalar(0.3)), v = V::Constant(model.nv(), Scalar(-0.2));
   V qdd = V::Constant(model.nv(), Scalar(0.1));
-  const long before = allocations.load();
-  Eigen::internal::set_is_malloc_allowed(false);
-  crba(model, data, q);
-  bias_forces(model, data, q, v);
-  gravity_forces(model, data, q);
-  rnea(model, data, q, v, qdd);
-  forward_dynamics(model, data, q, v, Scalar(0.5));
-  aba(model, data, q, v, Scalar(0.5));
-  if (model.links() <= closed_form_max_links) closed_form_dynamics(model, data, q, v, Scalar(0.5));
-  forward_dynamics_crba(model, data, q, v, Scalar(0.5));
-  kinetic_energy(model, data, q, v);
-  potential_energy(model, data, q);
-  positions(model, data, q);
-  Eigen::internal::set_is_malloc_allowed(true);
-  CHECK(allocations.load() == before);
+  const Counts c = during([&] {
+    crba(model, data, q);
+    bias_forces(model, data, q, v);
+    gravity_forces(model, data, q);
+    rnea(model, data, q, v, qdd);
+    forward_dynamics(model, data, q, v, Scalar(0.5));
+    aba(model, data, q, v, Scalar(0.5));
+    if (model.links() <= closed_form_max_links)
+      closed_form_dynamics(model, data, q, v, Scalar(0.5));
+    forward_dynamics_crba(model, data, q, v, Scalar(0.5));
+    kinetic_energy(model, data, q, v);
+    potential_energy(model, data, q);
+    positions(model, data, q);
+  });
+  CHECK(c.heap == 0);
+  CHECK(c.eigen == 0);
   CHECK(data.qdd.allFinite());
 }
 
@@ -83,15 +205,45 @@ void rhs_without_malloc(const Description& d) {
   OdeSystem<N> sys(model, input);
   typename OdeSystem<N>::State z = detail::make_state<N>(2 * model.nv()), dz = z;
   std::fill(z.begin(), z.end(), 0.1);
-  const long before = allocations.load();
-  Eigen::internal::set_is_malloc_allowed(false);
-  for (double t : {0.0, 0.3}) sys(z, dz, t);
-  Eigen::internal::set_is_malloc_allowed(true);
-  CHECK(allocations.load() == before);
+  const Counts c = during([&] {
+    for (double t : {0.0, 0.3}) sys(z, dz, t);
+  });
+  CHECK(c.heap == 0);
+  CHECK(c.eigen == 0);
   CHECK(std::isfinite(dz.back()));
 }
 
 TEST_CASE("no heap allocation per call: the simulation right-hand side") {
   rhs_without_malloc<2>(test::chain(2));
   for (int n : {1, 2, 10, 100}) rhs_without_malloc<Eigen::Dynamic>(test::chain(n));
+}
+
+TEST_CASE("no heap allocation per call: the guard sees an allocation made on purpose") {
+  // Each counter on its own must catch it: the C allocator (an Eigen temporary, a std::vector,
+  // an over-aligned new) and Eigen's own check (the Eigen temporary only).
+  const Model<double> model(test::chain(3));
+  Data<double> data(model);
+  const Eigen::VectorXd q = Eigen::VectorXd::Constant(model.nv(), 0.3);
+  volatile double sink = 0;
+  const Counts eigen_temporary = during([&] {
+    const Eigen::MatrixXd& M = crba(model, data, q);
+    const Eigen::VectorXd tmp = M * q;  // a heap temporary: the planted fault
+    sink = tmp.sum();
+  });
+  CHECK(eigen_temporary.heap > 0);
+  CHECK(eigen_temporary.eigen > 0);
+  const Counts vector = during([&] {
+    std::vector<double> v(static_cast<std::size_t>(model.nv()), 1.0);
+    sink = v.back();
+  });
+  CHECK(vector.heap > 0);
+  CHECK(vector.eigen == 0);
+  const Counts aligned = during([&] {
+    double* p = new (std::align_val_t(64)) double[4];
+    p[0] = 1.0;
+    sink = p[0];
+    ::operator delete[](p, std::align_val_t(64));
+  });
+  CHECK(aligned.heap > 0);
+  CHECK(sink == 1.0);
 }
