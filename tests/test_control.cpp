@@ -20,6 +20,31 @@ Eigen::MatrixXd mat(int r, int c, std::initializer_list<double> v) {
   return m;
 }
 Eigen::MatrixXd scalar(double x) { return Eigen::MatrixXd::Constant(1, 1, x); }
+
+// The Riccati equations, recomputed here from their definitions (not the library's
+// care_residual/dare_residual): ‖residual‖_F over the sum of its terms' norms. The DARE's terms
+// nearly cancel (AᵀXA ≈ X for a short sample time): 1e-10 there, 1e-12 for the CARE.
+double care_residual_here(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                          const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
+                          const Eigen::MatrixXd& X) {
+  const Eigen::MatrixXd AtX = A.transpose() * X, XGX = X * B * R.inverse() * B.transpose() * X;
+  return (AtX + AtX.transpose() - XGX + Q).norm() / (2 * AtX.norm() + XGX.norm() + Q.norm());
+}
+double dare_residual_here(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                          const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
+                          const Eigen::MatrixXd& X) {
+  const Eigen::MatrixXd AtXA = A.transpose() * X * A, AtXB = A.transpose() * X * B;
+  const Eigen::MatrixXd S = R + B.transpose() * X * B;
+  const Eigen::MatrixXd cross = AtXB * S.inverse() * AtXB.transpose();
+  return (AtXA - X - cross + Q).norm() / (AtXA.norm() + X.norm() + cross.norm() + Q.norm());
+}
+// Largest real part and largest modulus of the eigenvalues of A − B K, by Eigen directly.
+double max_real_eigenvalue(const Eigen::MatrixXd& Acl) {
+  return Eigen::EigenSolver<Eigen::MatrixXd>(Acl, false).eigenvalues().real().maxCoeff();
+}
+double spectral_radius(const Eigen::MatrixXd& Acl) {
+  return Eigen::EigenSolver<Eigen::MatrixXd>(Acl, false).eigenvalues().cwiseAbs().maxCoeff();
+}
 }  // namespace
 
 TEST_CASE("care/lqr: scalar closed form 2aX − b²X²/r + q = 0") {
@@ -72,7 +97,10 @@ TEST_CASE("lqr/dlqr on pendulums: small residual - stable closed loop - discrete
       const Eigen::MatrixXd R = scalar(0.1);
       const Lqr<double> c = lqr(lin.A, lin.B, Q, R);
       CHECK(c.residual < 1e-12);
+      CHECK(care_residual_here(lin.A, lin.B, Q, R, c.X) < 1e-12);
+      IPEND_CHECK_CLOSE(c.K, Eigen::MatrixXd(R.inverse() * lin.B.transpose() * c.X), 1e-12, 1e-10);
       CHECK(c.closed_loop_eigenvalues(0).real() < 0);
+      CHECK(max_real_eigenvalue(lin.A - lin.B * c.K) < 0);
       // A's column 0 is zero (nothing depends on x), so the CARE's (0,0) entry reads
       // Q00 − (BᵀX)_0²/R = 0: |K_x| = sqrt(Q00/R) = 10.
       CHECK(std::abs(c.K(0, 0)) == doctest::Approx(10.0).epsilon(1e-10));
@@ -80,15 +108,24 @@ TEST_CASE("lqr/dlqr on pendulums: small residual - stable closed loop - discrete
       CHECK(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(c.X).eigenvalues().minCoeff() > 0);
       const double T = 1e-4;
       const DiscreteSystem<double> s = c2d(lin, T);
-      const Lqr<double> d = dlqr(s.A, s.B, Eigen::MatrixXd(Q * T), Eigen::MatrixXd(R * T));
+      const Eigen::MatrixXd QT = Q * T, RT = R * T;
+      const Lqr<double> d = dlqr(s.A, s.B, QT, RT);
       CHECK(d.residual < 1e-12);
+      CHECK(dare_residual_here(s.A, s.B, QT, RT, d.X) < 1e-10);
+      const Eigen::MatrixXd S = RT + s.B.transpose() * d.X * s.B;
+      IPEND_CHECK_CLOSE(d.K, Eigen::MatrixXd(S.inverse() * s.B.transpose() * d.X * s.A), 1e-12,
+                        1e-9);
       CHECK(d.closed_loop_eigenvalues.cwiseAbs().maxCoeff() < 1);
+      CHECK(spectral_radius(s.A - s.B * d.K) < 1);
       CHECK((d.X - d.X.transpose()).norm() == 0.0);
       // Σ (xᵀQx + uᵀRu) T → ∫, so the discrete gain tends to the continuous one, error O(T).
       IPEND_CHECK_CLOSE(d.K, c.K, 1e-3, 1e-2);
-      const Lqr<double> d2 = dlqr(c2d(lin, 0.02).A, c2d(lin, 0.02).B, Q, R);
+      const DiscreteSystem<double> s2 = c2d(lin, 0.02);
+      const Lqr<double> d2 = dlqr(s2.A, s2.B, Q, R);
       CHECK(d2.residual < 1e-12);
+      CHECK(dare_residual_here(s2.A, s2.B, Q, R, d2.X) < 1e-10);
       CHECK(d2.closed_loop_eigenvalues.cwiseAbs().maxCoeff() < 1);
+      CHECK(spectral_radius(s2.A - s2.B * d2.K) < 1);
     }
   }
 }
@@ -194,10 +231,30 @@ TEST_CASE("riccati: no stabilizing solution and bad input are errors naming the 
                        InvalidArgument);
 }
 
-TEST_CASE("poles are the eigenvalues sorted by real part") {
+TEST_CASE("poles are the eigenvalues sorted by real part then imaginary part - descending") {
+  // ±2i: equal real parts, sorted by imaginary part.
   const VectorXc<double> p = poles(mat(2, 2, {0, 1, -4, 0}));
   CHECK(std::abs(p(0) - std::complex<double>(0, 2)) < 1e-14);
   CHECK(std::abs(p(1) - std::complex<double>(0, -2)) < 1e-14);
+  // Block upper triangular, eigenvalues in the order −1, −2 ± 5i, 3, 0.5 down the diagonal, then
+  // mixed by a similarity transform: sorted, 3, 0.5, −1, −2 + 5i, −2 − 5i.
+  const Eigen::MatrixXd D = mat(5, 5, {-1, 1,  0,  2, 1,  //
+                                       0,  -2, 5,  1, 0,  //
+                                       0,  -5, -2, 0, 1,  //
+                                       0,  0,  0,  3, 1,  //
+                                       0,  0,  0,  0, 0.5});
+  const Eigen::MatrixXd S = mat(5, 5, {2, 1, 0, 0, 1,  //
+                                       0, 1, 1, 0, 0,  //
+                                       1, 0, 3, 1, 0,  //
+                                       0, 1, 0, 2, 1,  //
+                                       0, 0, 1, 0, 1});
+  const VectorXc<double> q = poles(Eigen::MatrixXd(S * D * S.inverse()));
+  const std::complex<double> expected[] = {{3, 0}, {0.5, 0}, {-1, 0}, {-2, 5}, {-2, -5}};
+  REQUIRE(q.size() == 5);
+  for (int i = 0; i < 5; ++i) {
+    CAPTURE(i);
+    CHECK(std::abs(q(i) - expected[i]) < 1e-12);
+  }
 }
 
 TEST_CASE("docs/CONTROL.md example: upright double.json - expressions as arguments") {
