@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Power balance d(T + V)/dt = F ẋ − 2D (MODEL.md §4) at random states, with T, V and D from the
-// independent Lagrangian and q̈ from the library's forward dynamics, for every frame, weight
-// shape, friction and angle option, and both input kinds.
+// independent Lagrangian and q̈ from the library's forward dynamics (the closed form for n ≤ 2,
+// aba), for n = 1, 2, 3, 8, every frame, weight shape, friction and angle option, both inputs.
 #include "lagrangian.hpp"
 #include "support.hpp"
 
@@ -38,48 +38,63 @@ std::vector<WeightSpec> all_weights() {
 
 }  // namespace
 
-TEST_CASE("power balance d(T+V)/dt = F xdot - 2D for every frame weight friction angles and input") {
+TEST_CASE(
+    "power balance d(T+V)/dt = F xdot - 2D for every n frame weight friction angles and input") {
+  // n = 1 and 2 run the closed form (forward_dynamics' default there, and called directly) and
+  // aba; n = 3 and 8 run forward_dynamics (aba).
   std::mt19937 rng(41);
   double worst_seen = 0;
   int models = 0;
-  for (const Frame& frame : all_frames())
-    for (Angles angles : {Angles::absolute, Angles::relative})
-      for (Friction friction : {Friction::relative, Friction::absolute})
-        for (const WeightSpec& w : all_weights())
-          for (Input input : {Input::force, Input::acceleration}) {
-            Description d = chain(3, 7);
-            d.frame = frame;
-            d.angles = angles;
-            d.friction = friction;
-            d.input = input;
-            d.links[1].weight = w;
-            const Model<double> model(d);
-            Data<double> data(model);
-            const Lagrangian<AD> lag{d};
-            const int nv = model.nv();
-            ++models;
-            for (int k = 0; k < 2; ++k) {
-              const Eigen::VectorXd q = random_vector(nv, 3.0, rng), v = random_vector(nv, 2.0, rng);
-              const double u = 2.0 * (k - 0.5);
-              const Eigen::VectorXd qdd = forward_dynamics(model, data, q, v, u);
-              Eigen::Matrix<AD, Eigen::Dynamic, 1> qs(nv), vs(nv);
-              for (int i = 0; i < nv; ++i) {
-                qs(i) = AD(q(i), 2 * nv, i);
-                vs(i) = AD(v(i), 2 * nv, nv + i);
+  for (int n : {1, 2, 3, 8})
+    for (const Frame& frame : all_frames())
+      for (Angles angles : {Angles::absolute, Angles::relative})
+        for (Friction friction : {Friction::relative, Friction::absolute})
+          for (const WeightSpec& w : all_weights())
+            for (Input input : {Input::force, Input::acceleration}) {
+              Description d = chain(n, 7);
+              d.frame = frame;
+              d.angles = angles;
+              d.friction = friction;
+              d.input = input;
+              d.links[std::min(1, n - 1)].weight = w;
+              const Model<double> model(d);
+              Data<double> data(model);
+              const Lagrangian<AD> lag{d};
+              const int nv = model.nv();
+              ++models;
+              for (int k = 0; k < 2; ++k) {
+                const Eigen::VectorXd q = random_vector(nv, 3.0, rng),
+                                      v = random_vector(nv, 2.0, rng);
+                const double u = 2.0 * (k - 0.5);
+                Eigen::Matrix<AD, Eigen::Dynamic, 1> qs(nv), vs(nv);
+                for (int i = 0; i < nv; ++i) {
+                  qs(i) = AD(q(i), 2 * nv, i);
+                  vs(i) = AD(v(i), 2 * nv, nv + i);
+                }
+                AD T, V;
+                lag.energies(qs, vs, T, V);
+                const Eigen::VectorXd grad = (T + V).derivatives();
+                const double D = Lagrangian<double>{d}.dissipation(q, v);
+                const auto check = [&](const char* algorithm, const Eigen::VectorXd& qdd) {
+                  const double dEdt = grad.head(nv).dot(v) + grad.tail(nv).dot(qdd);
+                  const double expected = data.force * v(0) - 2 * D;
+                  const double scale = grad.cwiseAbs().dot(
+                      (Eigen::VectorXd(2 * nv) << v, qdd).finished().cwiseAbs());
+                  worst_seen = std::max(worst_seen, std::abs(dEdt - expected) / scale);
+                  INFO(algorithm << ", n = " << n << ", frame " << name(frame) << ", "
+                                 << to_string(angles) << " angles, " << to_string(friction)
+                                 << " friction, weight " << to_string(w.shape) << ", input "
+                                 << to_string(input));
+                  CHECK(std::abs(dEdt - expected) <= 1e-12 * scale);
+                };
+                check("forward_dynamics", forward_dynamics(model, data, q, v, u));
+                if (n <= closed_form_max_links) {
+                  check("closed_form_dynamics", closed_form_dynamics(model, data, q, v, u));
+                  check("aba", aba(model, data, q, v, u));
+                }
               }
-              AD T, V;
-              lag.energies(qs, vs, T, V);
-              const Eigen::VectorXd grad = (T + V).derivatives();
-              const double dEdt = grad.head(nv).dot(v) + grad.tail(nv).dot(qdd);
-              const double D = Lagrangian<double>{d}.dissipation(q, v);
-              const double F = data.force;
-              const double expected = F * v(0) - 2 * D;
-              const double scale = grad.cwiseAbs().dot((Eigen::VectorXd(2 * nv) << v, qdd).finished().cwiseAbs());
-              worst_seen = std::max(worst_seen, std::abs(dEdt - expected) / scale);
-              INFO("frame " << name(frame) << ", weight " << to_string(w.shape) << ", input " << to_string(input));
-              CHECK(std::abs(dEdt - expected) <= 1e-12 * scale);
             }
-          }
+  CHECK(models == 4 * 8 * 2 * 2 * 7 * 2);
   MESSAGE(models << " models; largest |dE/dt − (F ẋ − 2D)| / Σ|terms|: " << worst_seen);
 }
 
