@@ -81,10 +81,11 @@ TEST_CASE(
                   const double scale = grad.cwiseAbs().dot(
                       (Eigen::VectorXd(2 * nv) << v, qdd).finished().cwiseAbs());
                   worst_seen = std::max(worst_seen, std::abs(dEdt - expected) / scale);
-                  INFO(algorithm << ", n = " << n << ", frame " << name(frame) << ", "
-                                 << to_string(angles) << " angles, " << to_string(friction)
-                                 << " friction, weight " << to_string(w.shape) << ", input "
-                                 << to_string(input));
+                  const std::string where =
+                      std::string(algorithm) + ", n = " + std::to_string(n) + ", frame " +
+                      name(frame) + ", " + to_string(angles) + " angles, " + to_string(friction) +
+                      " friction, weight " + to_string(w.shape) + ", input " + to_string(input);
+                  INFO(where);
                   CHECK(std::abs(dEdt - expected) <= 1e-12 * scale);
                 };
                 check("forward_dynamics", forward_dynamics(model, data, q, v, u));
