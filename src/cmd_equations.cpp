@@ -1,0 +1,91 @@
+// SPDX-License-Identifier: MIT
+// `ipend equations`: the motion equations of a model file as text, LaTeX, Octave, C or Python.
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+#include <ipend/equations.hpp>
+#include <ipend/json.hpp>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+
+namespace {
+
+struct Options {
+  std::string model, output, format = "text", name = "ipend_dynamics";
+  bool symbolic = false, standalone = false;
+};
+
+/// Writes text to path through a temporary file in the same folder and a rename: on failure the
+/// temporary file is removed and path is left as it was.
+void write_atomically(const std::string& path, const std::string& text) {
+  const std::filesystem::path target(path);
+  const std::filesystem::path folder =
+      target.has_parent_path() ? target.parent_path() : std::filesystem::path(".");
+  std::string pattern = (folder / ("." + target.filename().string() + ".XXXXXX")).string();
+  std::vector<char> buf(pattern.begin(), pattern.end());
+  buf.push_back('\0');
+  const int fd = mkstemp(buf.data());
+  if (fd < 0) throw ipend::cli::UsageError(path + ": cannot write (" + std::strerror(errno) + ")");
+  const std::string tmp(buf.data());
+  // mkstemp makes the file private (0600); give it the mode a plain open would (0666 & ~umask).
+  const mode_t mask = umask(0);
+  umask(mask);
+  bool ok = fchmod(fd, 0666 & ~mask) == 0;
+  std::size_t done = 0;
+  while (ok && done < text.size()) {
+    const ssize_t w = ::write(fd, text.data() + done, text.size() - done);
+    ok = w > 0;
+    if (ok) done += static_cast<std::size_t>(w);
+  }
+  ok = ::close(fd) == 0 && ok;
+  if (ok) ok = std::rename(tmp.c_str(), path.c_str()) == 0;
+  if (!ok) {
+    const std::string why = std::strerror(errno);
+    std::remove(tmp.c_str());
+    throw ipend::cli::UsageError(path + ": cannot write (" + why + ")");
+  }
+}
+
+const ipend::cli::Registration reg{
+    {"equations", "Print the motion equations as text, LaTeX, MATLAB/Octave, C or Python",
+     [](CLI::App& app) {
+       auto o = std::make_shared<Options>();
+       app.footer(
+           "Writes one Euler-Lagrange equation per coordinate q = (x, theta_1..theta_n) and the "
+           "matrix form M(q) qdd + h(q, qdot) = Q with every entry (text, latex), or code that "
+           "computes (M, h, qdd) at (q, qdot, u): an Octave/MATLAB function file, a C99 header, "
+           "a Python module (standard library only). Numbers are the model's, printed to round "
+           "trip; --symbolic writes the parameters as symbols (docs/EQUATIONS.md).\n"
+           "Example: ipend equations examples/models/double.json --format latex --standalone "
+           "-o double.tex");
+       app.add_option("model", o->model, "model file (JSON)")->required();
+       app.add_option("--format", o->format, "text, latex, octave, c or python (default: text)");
+       app.add_flag("--symbolic", o->symbolic, "parameters as symbols, lumped constants defined");
+       app.add_option("--name", o->name, "function name of the code (default: ipend_dynamics)");
+       app.add_flag("--standalone", o->standalone, "latex: a complete document");
+       app.add_option("-o,--output", o->output, "output file (default: standard output)");
+       return [o]() {
+         ipend::EquationOptions opt;
+         opt.format = ipend::parse_equation_format(o->format, "--format");
+         opt.symbolic = o->symbolic;
+         opt.standalone = o->standalone;
+         opt.name = o->name;
+         const ipend::Model<double> model(ipend::load_model(o->model));
+         const std::string text = ipend::equations(model, opt);
+         if (o->output.empty())
+           std::cout << text;
+         else
+           write_atomically(o->output, text);
+       };
+     }}};
+
+}  // namespace

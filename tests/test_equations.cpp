@@ -1,0 +1,413 @@
+// SPDX-License-Identifier: MIT
+// ipend::equations (issue 12): the textbook forms literally, the generated C and Python executed at
+// random states against mass_matrix, bias_forces and forward_dynamics, the zero-mass weight.
+#include <doctest/doctest.h>
+#include <stdlib.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <ipend/equations.hpp>
+#include <ipend/forward_dynamics.hpp>
+#include <ipend/lagrangian_form.hpp>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cli_runner.hpp"
+
+namespace {
+
+using namespace ipend;
+
+/// A fresh folder (mkdtemp), removed with its files when the Folder goes.
+struct Folder {
+  std::filesystem::path path;
+  Folder() {
+    std::string t = (std::filesystem::temp_directory_path() / "ipend_equations_XXXXXX").string();
+    REQUIRE(mkdtemp(t.data()) != nullptr);
+    path = t;
+  }
+  ~Folder() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+  std::string file(const std::string& name, const std::string& text) const {
+    const std::string p = (path / name).string();
+    std::ofstream(p, std::ios::binary) << text;
+    return p;
+  }
+};
+
+int run(const std::string& command) {
+  const int status = std::system(command.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string slurp_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// The single pendulum of the textbook: rod on a cart, every parameter non-zero.
+Description single_pendulum(Reference r, Direction d) {
+  Description m;
+  m.cart.mass = 1.5;
+  m.cart.damping = 0.5;
+  m.links.push_back(rod(0.5, 0.5, 0.05));
+  m.frame = {r, d};
+  return m;
+}
+
+/// A weight of the given shape with every dimension set.
+WeightSpec weight(Shape shape, double mass, std::mt19937& rng) {
+  std::uniform_real_distribution<double> U(0.02, 0.1);
+  WeightSpec w;
+  w.shape = shape;
+  w.mass = mass;
+  w.radius = U(rng);
+  w.height = U(rng);
+  w.axis = rng() % 2 ? Axis::normal : Axis::along;
+  w.inner_radius = U(rng);
+  w.outer_radius = w.inner_radius + U(rng);
+  w.inertia = shape == Shape::custom ? U(rng) * 1e-2 : 0.0;
+  if (rng() % 2) w.position = 0.3 + U(rng);
+  return w;
+}
+
+/// Case k of a sample of the option space: all 8 frames × angles × friction are walked in turn,
+/// n = 1..5, a weight of a random shape on a random link, every third simplified, every fourth
+/// with acceleration input, random masses, lengths, CoGs, inertias and damping.
+Description sample_model(int k, std::mt19937& rng) {
+  std::uniform_real_distribution<double> U(0.2, 1.5);
+  Description d;
+  const Reference refs[] = {Reference::top, Reference::right, Reference::bottom, Reference::left};
+  d.frame.reference = refs[k % 4];
+  d.frame.direction = (k / 4) % 2 ? Direction::ccw : Direction::cw;
+  d.angles = (k / 8) % 2 ? Angles::relative : Angles::absolute;
+  d.friction = (k / 16) % 2 ? Friction::absolute : Friction::relative;
+  d.simplified = k % 3 == 2;
+  d.input = k % 4 == 3 ? Input::acceleration : Input::force;
+  d.gravity = 9.81;
+  d.cart.mass = U(rng);
+  d.cart.damping = 0.3 * U(rng);
+  const int n = 1 + k % 5;
+  for (int i = 0; i < n; ++i) {
+    LinkSpec l = rod(0.5 * U(rng), U(rng), 0.05 * U(rng));
+    if (rng() % 2) l.com = 0.5 * U(rng);
+    if (rng() % 2) l.inertia = 0.01 * U(rng);
+    d.links.push_back(l);
+  }
+  const Shape shapes[] = {Shape::point, Shape::sphere, Shape::cylinder, Shape::ring, Shape::custom};
+  d.links[rng() % n].weight = weight(shapes[k % 5 == 0 ? (k / 5) % 5 : rng() % 5], 0.3, rng);
+  return d;
+}
+
+/// One model and the random states it is evaluated at.
+struct Case {
+  Description d;
+  bool symbolic;
+  std::vector<Eigen::VectorXd> q, v;
+  std::vector<double> u;
+};
+
+std::vector<Case> sample_cases(int count, int states) {
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> A(-3.0, 3.0);
+  std::vector<Case> cases;
+  for (int k = 0; k < count; ++k) {
+    Case c{sample_model(k, rng), k % 2 == 1, {}, {}, {}};
+    const int nv = static_cast<int>(c.d.links.size()) + 1;
+    for (int s = 0; s < states; ++s) {
+      Eigen::VectorXd q(nv), v(nv);
+      for (int i = 0; i < nv; ++i) q(i) = A(rng), v(i) = A(rng);
+      c.q.push_back(q);
+      c.v.push_back(v);
+      c.u.push_back(A(rng));
+    }
+    cases.push_back(c);
+  }
+  return cases;
+}
+
+std::string list(const Eigen::VectorXd& x, const char* open, const char* close) {
+  std::string r = open;
+  for (Eigen::Index i = 0; i < x.size(); ++i) r += (i ? ", " : "") + format_number(x(i));
+  return r + close;
+}
+
+/// Worst normwise relative error of the numbers `got` (M row-major, h, qdd per state, in the
+/// order of the cases) against the library.
+double compare(const std::vector<Case>& cases, const std::vector<double>& got, int& compared) {
+  double worst = 0.0;
+  std::size_t at = 0;
+  compared = 0;
+  for (const Case& c : cases) {
+    const Model<double> model(c.d);
+    Data<double> data(model);
+    const int nv = model.nv();
+    for (std::size_t s = 0; s < c.q.size(); ++s) {
+      const Eigen::MatrixXd M = mass_matrix(model, data, c.q[s]);
+      const Eigen::VectorXd h = bias_forces(model, data, c.q[s], c.v[s]);
+      const Eigen::VectorXd qdd = forward_dynamics(model, data, c.q[s], c.v[s], c.u[s]);
+      REQUIRE(got.size() >= at + static_cast<std::size_t>(nv * nv + 2 * nv));
+      auto block = [&](const double* ref, int count) {
+        double scale = 0.0, err = 0.0;
+        for (int i = 0; i < count; ++i) scale = std::max(scale, std::abs(ref[i]));
+        for (int i = 0; i < count; ++i) err = std::max(err, std::abs(got[at + i] - ref[i]));
+        at += static_cast<std::size_t>(count);
+        const double e = err / std::max(scale, 1e-300);
+        worst = std::max(worst, std::isnan(e) ? 1e300 : e);
+      };
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Mr = M;
+      block(Mr.data(), nv * nv);
+      block(h.data(), nv);
+      block(qdd.data(), nv);
+      ++compared;
+    }
+  }
+  CHECK(at == got.size());
+  return worst;
+}
+
+std::vector<double> numbers(const std::string& text) {
+  std::vector<double> r;
+  std::istringstream in(text);
+  for (std::string w; in >> w;) r.push_back(std::strtod(w.c_str(), nullptr));
+  return r;
+}
+
+const std::vector<Case>& cases() {
+  static const std::vector<Case> all = sample_cases(96, 3);
+  return all;
+}
+
+bool have(const char* tool) {
+  return run(std::string("command -v ") + tool + " >/dev/null 2>&1") == 0;
+}
+
+}  // namespace
+
+TEST_CASE("equations: the single pendulum in the top/cw frame reads like the textbook") {
+  EquationOptions o;
+  o.symbolic = true;
+  const std::string t = equations(Model<double>(single_pendulum(Reference::top, Direction::cw)), o);
+  INFO(t);
+  CHECK(t.find("\n  (m₀ + m₁) ẍ + m₁ l₁ cos θ₁ θ̈₁ − m₁ l₁ θ̇₁² sin θ₁ + δ₀ ẋ = F\n") !=
+        std::string::npos);
+  CHECK(t.find("\n  m₁ l₁ cos θ₁ ẍ + (J₁ + m₁ l₁²) θ̈₁ − g m₁ l₁ sin θ₁ + δ₁ θ̇₁ = 0\n") !=
+        std::string::npos);
+  CHECK(t.find("\n  M₁₁ = J₁ + m₁ l₁²\n") != std::string::npos);
+}
+
+TEST_CASE("equations: the single pendulum in the bottom/ccw frame is the hanging pendulum") {
+  EquationOptions o;
+  o.symbolic = true;
+  const std::string t =
+      equations(Model<double>(single_pendulum(Reference::bottom, Direction::ccw)), o);
+  INFO(t);
+  CHECK(t.find("\n  (m₀ + m₁) ẍ + m₁ l₁ cos θ₁ θ̈₁ − m₁ l₁ θ̇₁² sin θ₁ + δ₀ ẋ = F\n") !=
+        std::string::npos);
+  CHECK(t.find("\n  m₁ l₁ cos θ₁ ẍ + (J₁ + m₁ l₁²) θ̈₁ + g m₁ l₁ sin θ₁ + δ₁ θ̇₁ = 0\n") !=
+        std::string::npos);
+}
+
+TEST_CASE("equations: the acceleration input and the simplified model have their own forms") {
+  EquationOptions o;
+  o.symbolic = true;
+  Description d = single_pendulum(Reference::top, Direction::cw);
+  d.input = Input::acceleration;
+  std::string t = equations(Model<double>(d), o);
+  INFO(t);
+  CHECK(t.find("\n  ẍ = u\n  m₁ l₁ cos θ₁ u + (J₁ + m₁ l₁²) θ̈₁ − g m₁ l₁ sin θ₁ + δ₁ θ̇₁ = 0\n") !=
+        std::string::npos);
+  d.input = Input::force;
+  d.simplified = true;
+  t = equations(Model<double>(d), o);
+  CHECK(t.find("\n  (m₀ + m₁) ẍ = F\n  m₁ l₁ cos θ₁ ẍ + (J₁ + m₁ l₁²) θ̈₁ − g m₁ l₁ sin θ₁ = 0\n") !=
+        std::string::npos);
+}
+
+TEST_CASE("equations: a weight of mass 0 gives the equations of the model without it") {
+  std::mt19937 rng(3);
+  for (EquationFormat f : {EquationFormat::text, EquationFormat::latex, EquationFormat::octave,
+                           EquationFormat::c, EquationFormat::python})
+    for (bool symbolic : {false, true})
+      for (Shape shape : {Shape::point, Shape::sphere, Shape::cylinder, Shape::ring}) {
+        CAPTURE(to_string(f));
+        CAPTURE(symbolic);
+        CAPTURE(to_string(shape));
+        Description bare = sample_model(1, rng);  // two links
+        bare.links[0].weight = bare.links[1].weight = WeightSpec{};
+        Description zero = bare, heavy = bare;
+        zero.links[1].weight = weight(shape, 0.0, rng);
+        heavy.links[1].weight = weight(shape, 0.2, rng);
+        EquationOptions o;
+        o.format = f;
+        o.symbolic = symbolic;
+        const std::string e = equations(Model<double>(bare), o);
+        CHECK(equations(Model<double>(zero), o) == e);
+        CHECK(equations(Model<double>(heavy), o) != e);
+      }
+}
+
+TEST_CASE("equations: bad options throw InvalidArgument naming the field") {
+  const Model<double> m(single_pendulum(Reference::top, Direction::cw));
+  EquationOptions o;
+  o.name = "2fast";
+  CHECK_THROWS_WITH_AS(equations(m, o), doctest::Contains("name:"), InvalidArgument);
+  CHECK_THROWS_WITH_AS(parse_equation_format("fortran"), doctest::Contains("format:"),
+                       InvalidArgument);
+}
+
+TEST_CASE("equations: the generated C runs and agrees with the library to 1e-12") {
+  if (!have("cc")) {
+    MESSAGE("no C compiler (cc): skipped");
+    return;
+  }
+  const auto start = std::chrono::steady_clock::now();
+  Folder dir;
+  std::ostringstream prog;
+  prog << "#include <stdio.h>\n";
+  for (std::size_t k = 0; k < cases().size(); ++k) {
+    EquationOptions o;
+    o.format = EquationFormat::c;
+    o.symbolic = cases()[k].symbolic;
+    o.name = "f" + std::to_string(k);
+    dir.file(o.name + ".h", equations(Model<double>(cases()[k].d), o));
+    prog << "#include \"" << o.name << ".h\"\n";
+  }
+  prog << "static void put(const double* x, int n) {\n  int i;\n"
+          "  for (i = 0; i < n; ++i) printf(\"%.17g\\n\", x[i]);\n}\n"
+          "int main(void) {\n  double M[36], h[6], qdd[6];\n";
+  for (std::size_t k = 0; k < cases().size(); ++k) {
+    const Case& c = cases()[k];
+    const int nv = static_cast<int>(c.d.links.size()) + 1;
+    prog << "  {\n";
+    if (c.symbolic) prog << "    const f" << k << "_params p = f" << k << "_default_params();\n";
+    for (std::size_t s = 0; s < c.q.size(); ++s) {
+      prog << "    {\n      const double q[] = " << list(c.q[s], "{", "}")
+           << ", v[] = " << list(c.v[s], "{", "}") << ";\n      f" << k << "(q, v, "
+           << format_number(c.u[s]) << (c.symbolic ? ", &p" : "") << ", M, h, qdd);\n"
+           << "      put(M, " << nv * nv << ");\n      put(h, " << nv << ");\n      put(qdd, " << nv
+           << ");\n    }\n";
+    }
+    prog << "  }\n";
+  }
+  prog << "  return 0;\n}\n";
+  const std::string src = dir.file("main.c", prog.str());
+  const std::string exe = (dir.path / "main").string(), out = (dir.path / "out.txt").string();
+  REQUIRE(run("cc -std=c99 -Wall -Wextra -pedantic -Werror -O1 -o '" + exe + "' '" + src +
+              "' -lm") == 0);
+  REQUIRE(run("'" + exe + "' > '" + out + "'") == 0);
+  int compared = 0;
+  const double worst = compare(cases(), numbers(slurp_file(out)), compared);
+  MESSAGE("C: " << cases().size() << " models, " << compared << " states, worst relative error "
+                << worst << ", "
+                << std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()
+                << " s");
+  CHECK(compared == 3 * static_cast<int>(cases().size()));
+  CHECK(worst <= 1e-12);
+}
+
+TEST_CASE("equations: the generated Python runs and agrees with the library to 1e-12") {
+  if (!have("python3")) {
+    MESSAGE("no python3: skipped");
+    return;
+  }
+  const auto start = std::chrono::steady_clock::now();
+  Folder dir;
+  std::ostringstream script;
+  script << "import sys\nsys.path.insert(0, "
+         << "'" << dir.path.string() << "')\n";
+  for (std::size_t k = 0; k < cases().size(); ++k) {
+    EquationOptions o;
+    o.format = EquationFormat::python;
+    o.symbolic = cases()[k].symbolic;
+    dir.file("m" + std::to_string(k) + ".py", equations(Model<double>(cases()[k].d), o));
+    script << "import m" << k << "\n";
+  }
+  script << "def put(M, h, qdd):\n"
+            "    for x in [y for row in M for y in row] + h + qdd:\n"
+            "        print(repr(float(x)))\n";
+  for (std::size_t k = 0; k < cases().size(); ++k) {
+    const Case& c = cases()[k];
+    for (std::size_t s = 0; s < c.q.size(); ++s)
+      script << "put(*m" << k << ".dynamics(" << list(c.q[s], "[", "]") << ", "
+             << list(c.v[s], "[", "]") << ", " << format_number(c.u[s])
+             << (c.symbolic ? ", m" + std::to_string(k) + ".PARAMS" : "") << "))\n";
+  }
+  const std::string py = dir.file("run.py", script.str());
+  const std::string out = (dir.path / "out.txt").string();
+  REQUIRE(run("python3 '" + py + "' > '" + out + "'") == 0);
+  int compared = 0;
+  const double worst = compare(cases(), numbers(slurp_file(out)), compared);
+  MESSAGE(
+      "Python: " << cases().size() << " models, " << compared << " states, worst relative error "
+                 << worst << ", "
+                 << std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()
+                 << " s");
+  CHECK(compared == 3 * static_cast<int>(cases().size()));
+  CHECK(worst <= 1e-12);
+}
+
+TEST_CASE("equations: n = 20 prints in well under a second") {
+  Description d;
+  d.cart.mass = 1.0;
+  d.angles = Angles::relative;
+  for (int i = 0; i < 20; ++i) d.links.push_back(rod(0.1, 0.2, 0.01));
+  const Model<double> m(d);
+  for (EquationFormat f : {EquationFormat::text, EquationFormat::c}) {
+    EquationOptions o;
+    o.format = f;
+    o.symbolic = true;
+    const auto start = std::chrono::steady_clock::now();
+    const std::string t = equations(m, o);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    MESSAGE(std::string(to_string(f))
+            << " n = 20: " << t.size() << " bytes in " << seconds << " s");
+    CHECK(seconds < 1.0);
+    // Above equations_written_out_max_links the text holds only the matrix form.
+    if (f == EquationFormat::text) CHECK(t.find("Euler–Lagrange") == std::string::npos);
+  }
+}
+
+#ifdef IPEND_CLI
+TEST_CASE("cli: equations writes the library's text, -o atomically, bad input exits 2") {
+  using ipend::test::ipend_cli;
+  using ipend::test::quote;
+  const std::string model = std::string(IPEND_SOURCE_DIR) + "/examples/models/double.json";
+  ipend::EquationOptions o;
+  o.format = EquationFormat::python;
+  o.symbolic = true;
+  const std::string expected = equations(Model<double>(load_model(model)), o);
+  ipend::test::Result r = ipend_cli("equations " + quote(model) + " --format python --symbolic");
+  CHECK(r.code == 0);
+  CHECK(r.out == expected);
+  Folder dir;
+  const std::string file = (dir.path / "eq.py").string();
+  r = ipend_cli("equations " + quote(model) + " --format python --symbolic -o " + quote(file));
+  CHECK(r.code == 0);
+  CHECK(slurp_file(file) == expected);
+  CHECK(std::distance(std::filesystem::directory_iterator(dir.path),
+                      std::filesystem::directory_iterator()) == 1);
+  r = ipend_cli("equations " + quote(model) + " --format fortran");
+  CHECK(r.code == 2);
+  CHECK(r.err.find("--format: unknown value 'fortran'") != std::string::npos);
+  CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+  r = ipend_cli("equations " + quote(model) + " --format c --name 'a-b'");
+  CHECK(r.code == 2);
+  CHECK(r.err.find("name:") != std::string::npos);
+  // A folder that does not exist: exit 2, nothing written.
+  const std::string missing = (dir.path / "no" / "eq.c").string();
+  r = ipend_cli("equations " + quote(model) + " --format c -o " + quote(missing));
+  CHECK(r.code == 2);
+  CHECK(!std::filesystem::exists(missing));
+}
+#endif
