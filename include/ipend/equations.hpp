@@ -64,6 +64,10 @@ struct EquationOptions {
 /// Links up to which text and LaTeX print the Euler–Lagrange equations written out next to the
 /// matrix form; above, only the matrix form's entries (the same terms, printed once).
 inline constexpr int equations_written_out_max_links = 6;
+/// Relative angles: up to this n the entries are written out in θ (M_q = Eᵀ M_φ E expanded has
+/// O(n⁴) terms: 3.4 MB at n = 20); above, the output gives the O(n²) entries P = M_φ and
+/// G = h_φ in the absolute link angles and the map M = Eᵀ P E, h = Eᵀ G (code applies it).
+inline constexpr int equations_relative_expanded_max_links = 4;
 
 namespace detail::eq {
 
@@ -172,8 +176,9 @@ class Generator {
   std::vector<std::pair<Sym, double>> primitives_;  // symbolic parameters and their values
   std::map<Sym, Formula> formulas_;                 // lumped constants (symbolic)
   std::vector<Sym> lumped_order_;
-  std::vector<std::vector<Sum>> M_;
-  std::vector<Sum> h_;
+  std::vector<std::vector<Sum>> M_, P_;
+  std::vector<Sum> h_, G_;
+  bool factored_ = false;  // relative angles above equations_relative_expanded_max_links
 
   bool known_xdd() const { return model_.simplified() || model_.input() == Input::acceleration; }
   bool friction() const { return !model_.simplified(); }
@@ -361,6 +366,15 @@ class Generator {
       for (int a = j; a <= (model_.absolute_angles() ? j : n); ++a) r.push_back(a);
       return r;
     };
+    factored_ = !model_.absolute_angles() && n > equations_relative_expanded_max_links;
+    if (factored_) {
+      P_ = Mp;
+      G_ = hp;
+      for (auto& r : P_)
+        for (Sum& e : r) prune(e);
+      for (Sum& e : G_) prune(e);
+      return;
+    }
     M_.assign(nv, std::vector<Sum>(nv));
     h_.assign(nv, Sum{});
     for (int j = 0; j <= n; ++j) {
@@ -687,6 +701,29 @@ class Generator {
       }
     }
     const bool ddx_known = known_xdd();
+    if (factored_) {
+      o << (tex ? "With the absolute link angles $\\varphi_j$ and\n"
+                  "$E = \\mathrm{diag}(1, s L)$, $L$ the lower triangle of ones, $s = "
+                : "With the absolute link angles φ_j and E = diag(1, s L), L the lower triangle "
+                  "of ones, s = ")
+        << (model_.sign() > 0 ? "1" : "-1")
+        << (tex ? "$: $M = E^{T} P E$, $h = E^{T} G$" : ": M = Eᵀ P E, h = Eᵀ G")
+        << (model_.simplified() ? (tex ? ", then $M_{0k} = 0$ ($k \\ge 1$), $h_{0} = 0$"
+                                       : ", then M₀ₖ = 0 (k ≥ 1), h₀ = 0")
+                                : "")
+        << ".\n";
+      if (tex) o << "\\begin{align*}\n";
+      for (int i = 0; i <= n_; ++i)
+        for (int k = 0; k <= n_; ++k)
+          o << "  P" << (tex ? "_{" + std::to_string(i) + std::to_string(k) + "}" : sub(i) + sub(k))
+            << (tex ? " &= " : " = ") << sum(P_[i][k].terms) << (tex ? nl : "\n");
+      for (int i = 0; i <= n_; ++i)
+        o << "  G" << (tex ? "_{" + std::to_string(i) + "}" : sub(i)) << (tex ? " &= " : " = ")
+          << sum(G_[i].terms) << (tex ? nl : "\n");
+      if (tex) o << "\\end{align*}\n";
+      if (tex && opt_.standalone) o << "\\end{document}\n";
+      return o.str();
+    }
     if (n_ <= equations_written_out_max_links) {
       header("Euler–Lagrange equations");
       if (tex) o << "\\begin{align*}\n";
@@ -786,10 +823,28 @@ class Generator {
     o << "  double A[" << nv << "][" << nv + 1 << "];\n  int i, j, k, K, o;\n";
     o << "  (void)q;\n  (void)qdot;\n";
     for (const std::string& l : locals()) o << "  const double " << l << ";\n";
-    for (int i = 0; i <= n_; ++i)
-      for (int k = 0; k <= n_; ++k)
-        o << "  M[" << i * nv + k << "] = " << sum(M_[i][k].terms) << ";\n";
-    for (int i = 0; i <= n_; ++i) o << "  h[" << i << "] = " << sum(h_[i].terms) << ";\n";
+    if (factored_) {
+      for (int i = 0; i <= n_; ++i)
+        for (int k = 0; k <= n_; ++k)
+          o << "  M[" << i * nv + k << "] = " << sum(P_[i][k].terms) << ";\n";
+      for (int i = 0; i <= n_; ++i) o << "  h[" << i << "] = " << sum(G_[i].terms) << ";\n";
+      const std::string N = std::to_string(nv), s = model_.sign() > 0 ? "1.0" : "-1.0";
+      o << "  /* M = E^T P E, h = E^T G (E = diag(1, s L), L the lower triangle of ones). */\n"
+        << "  for (j = 0; j < " << N << "; ++j)\n    for (k = " << N << " - 2; k >= 1; --k) M[j * "
+        << N << " + k] += M[j * " << N << " + k + 1];\n"
+        << "  for (k = 0; k < " << N << "; ++k)\n    for (j = " << N << " - 2; j >= 1; --j) M[j * "
+        << N << " + k] += M[(j + 1) * " << N << " + k];\n"
+        << "  for (j = " << N << " - 2; j >= 1; --j) h[j] += h[j + 1];\n"
+        << "  for (k = 1; k < " << N << "; ++k) {\n    M[k] *= " << s << ";\n    M[k * " << N
+        << "] *= " << s << ";\n    h[k] *= " << s << ";\n  }\n";
+      if (model_.simplified())
+        o << "  for (k = 1; k < " << N << "; ++k) M[k] = 0.0;\n  h[0] = 0.0;\n";
+    } else {
+      for (int i = 0; i <= n_; ++i)
+        for (int k = 0; k <= n_; ++k)
+          o << "  M[" << i * nv + k << "] = " << sum(M_[i][k].terms) << ";\n";
+      for (int i = 0; i <= n_; ++i) o << "  h[" << i << "] = " << sum(h_[i].terms) << ";\n";
+    }
     if (!known_xdd()) {
       o << "  K = " << nv << ";\n  o = 0;\n";
       o << "  for (i = 0; i < K; ++i) {\n    for (j = 0; j < K; ++j) A[i][j] = M[i * " << nv
@@ -851,11 +906,26 @@ class Generator {
     o << "    \"\"\"(M, h, qdd) at q, qdot for the input u; M a list of rows.\"\"\"\n";
     for (const std::string& l : locals()) o << "    " << l << "\n";
     o << "    M = [[0.0] * " << nv << " for _ in range(" << nv << ")]\n";
+    const auto& Me = factored_ ? P_ : M_;
+    const auto& he = factored_ ? G_ : h_;
     for (int i = 0; i <= n_; ++i)
       for (int k = 0; k <= n_; ++k)
-        o << "    M[" << i << "][" << k << "] = " << sum(M_[i][k].terms) << "\n";
+        o << "    M[" << i << "][" << k << "] = " << sum(Me[i][k].terms) << "\n";
     o << "    h = [0.0] * " << nv << "\n";
-    for (int i = 0; i <= n_; ++i) o << "    h[" << i << "] = " << sum(h_[i].terms) << "\n";
+    for (int i = 0; i <= n_; ++i) o << "    h[" << i << "] = " << sum(he[i].terms) << "\n";
+    if (factored_) {
+      const std::string N = std::to_string(nv), s = model_.sign() > 0 ? "1.0" : "-1.0";
+      o << "    # M = E^T P E, h = E^T G (E = diag(1, s L), L the lower triangle of ones).\n"
+        << "    for j in range(" << N << "):\n        for k in range(" << N
+        << " - 2, 0, -1):\n            M[j][k] += M[j][k + 1]\n"
+        << "    for k in range(" << N << "):\n        for j in range(" << N
+        << " - 2, 0, -1):\n            M[j][k] += M[j + 1][k]\n"
+        << "    for j in range(" << N << " - 2, 0, -1):\n        h[j] += h[j + 1]\n"
+        << "    for k in range(1, " << N << "):\n        M[0][k] *= " << s
+        << "\n        M[k][0] *= " << s << "\n        h[k] *= " << s << "\n";
+      if (model_.simplified())
+        o << "    for k in range(1, " << N << "):\n        M[0][k] = 0.0\n    h[0] = 0.0\n";
+    }
     if (!known_xdd()) {
       o << "    qdd = _solve(M, [(u if i == 0 else 0.0) - h[i] for i in range(" << nv << ")])\n";
     } else {
@@ -878,11 +948,19 @@ class Generator {
     if (opt_.symbolic) o << "  if nargin < 4\n    p = " << f << "_params();\n  end\n";
     for (const std::string& l : locals()) o << "  " << l << ";\n";
     o << "  M = zeros(" << nv << ", " << nv << ");\n";
+    const auto& Me = factored_ ? P_ : M_;
+    const auto& he = factored_ ? G_ : h_;
     for (int i = 0; i <= n_; ++i)
       for (int k = 0; k <= n_; ++k)
-        o << "  M(" << i + 1 << ", " << k + 1 << ") = " << sum(M_[i][k].terms) << ";\n";
+        o << "  M(" << i + 1 << ", " << k + 1 << ") = " << sum(Me[i][k].terms) << ";\n";
     o << "  h = zeros(" << nv << ", 1);\n";
-    for (int i = 0; i <= n_; ++i) o << "  h(" << i + 1 << ") = " << sum(h_[i].terms) << ";\n";
+    for (int i = 0; i <= n_; ++i) o << "  h(" << i + 1 << ") = " << sum(he[i].terms) << ";\n";
+    if (factored_) {
+      o << "  % M = E' P E, h = E' G (E = diag(1, s L), L the lower triangle of ones).\n"
+        << "  E = blkdiag(1, " << (model_.sign() > 0 ? "" : "-") << "tril(ones(" << n_ << ")));\n"
+        << "  M = E' * M * E;\n  h = E' * h;\n";
+      if (model_.simplified()) o << "  M(1, 2:end) = 0;\n  h(1) = 0;\n";
+    }
     if (!known_xdd()) {
       o << "  qdd = M \\ ([u; zeros(" << n_ << ", 1)] - h);\n";
     } else {
