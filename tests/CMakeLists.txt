@@ -49,3 +49,16 @@ if(IPEND_MUJOCO_INCLUDE_DIR AND IPEND_MUJOCO_LIBRARY)
   target_link_libraries(ipend_tests PRIVATE ${IPEND_MUJOCO_LIBRARY})
   target_compile_definitions(ipend_tests PRIVATE IPEND_HAVE_MUJOCO=1)
 endif()
+
+# `ipend equations` through the external tools: the LaTeX compiles with pdflatex (texlive, from
+# cmake/install-deps.sh), the Octave function runs in Octave and agrees with `ipend eval`. Octave is
+# not installed by install-deps.sh (its ~130 packages cost minutes of CI): without it the test
+# reports "skipped" (exit 77), never a silent pass.
+if(TARGET ipend_cli)
+  foreach(tool latex octave)
+    add_test(NAME equations_${tool}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/equations_tools.sh $<TARGET_FILE:ipend_cli>
+                     ${PROJECT_SOURCE_DIR} ${tool})
+    set_tests_properties(equations_${tool} PROPERTIES SKIP_RETURN_CODE 77)
+  endforeach()
+endif()
