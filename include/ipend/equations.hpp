@@ -637,11 +637,15 @@ class Generator {
     if (r.empty()) r = "1";
     return r;
   }
-  std::string sum(const std::vector<Term>& terms) const {
+  /// The terms' sum; LaTeX breaks the line (inside align*) after every `per_line` terms.
+  std::string sum(const std::vector<Term>& terms, int per_line = 0) const {
     std::string r;
+    int count = 0;
     for (const Term& t : terms) {
       bool neg = false;
       const std::string x = term(t, neg);
+      if (per_line > 0 && count > 0 && count % per_line == 0) r += " \\\\\n  &\\qquad";
+      ++count;
       if (r.empty())
         r = neg ? minus() + x : x;
       else
@@ -675,7 +679,8 @@ class Generator {
         o << title << ":\n";
     };
     if (tex && opt_.standalone)
-      o << "\\documentclass{article}\n\\usepackage{amsmath}\n\\allowdisplaybreaks\n"
+      o << "\\documentclass{article}\n\\usepackage{amsmath}\n\\usepackage[margin=2cm]{geometry}"
+           "\n\\allowdisplaybreaks\n"
            "\\begin{document}\n";
     const std::string what = "n = " + std::to_string(n_) + ", frame " +
                              to_string(d.frame.reference) + "/" + to_string(d.frame.direction) +
@@ -716,10 +721,10 @@ class Generator {
       for (int i = 0; i <= n_; ++i)
         for (int k = 0; k <= n_; ++k)
           o << "  P" << (tex ? "_{" + std::to_string(i) + std::to_string(k) + "}" : sub(i) + sub(k))
-            << (tex ? " &= " : " = ") << sum(P_[i][k].terms) << (tex ? nl : "\n");
+            << (tex ? " &= " : " = ") << sum(P_[i][k].terms, tex ? 4 : 0) << (tex ? nl : "\n");
       for (int i = 0; i <= n_; ++i)
         o << "  G" << (tex ? "_{" + std::to_string(i) + "}" : sub(i)) << (tex ? " &= " : " = ")
-          << sum(G_[i].terms) << (tex ? nl : "\n");
+          << sum(G_[i].terms, tex ? 4 : 0) << (tex ? nl : "\n");
       if (tex) o << "\\end{align*}\n";
       if (tex && opt_.standalone) o << "\\end{document}\n";
       return o.str();
@@ -733,10 +738,10 @@ class Generator {
           lhs = var(0, 2);
           rhs = "u";
         } else {
-          lhs = sum(row(i));
+          lhs = sum(row(i), tex ? 4 : 0);
           rhs = i == 0 ? "F" : "0";
         }
-        o << "  " << lhs << (tex ? " &= " : " = ") << rhs << (tex ? nl : "\n");
+        o << (tex ? "  & " : "  ") << lhs << " = " << rhs << (tex ? nl : "\n");
       }
       if (tex) o << "\\end{align*}\n";
     }
@@ -747,11 +752,11 @@ class Generator {
     };
     for (int i = 0; i <= n_; ++i)
       for (int k = 0; k <= n_; ++k)
-        o << "  M" << idx(i, k) << (tex ? " &= " : " = ") << sum(M_[i][k].terms)
+        o << "  M" << idx(i, k) << (tex ? " &= " : " = ") << sum(M_[i][k].terms, tex ? 4 : 0)
           << (tex ? nl : "\n");
     for (int i = 0; i <= n_; ++i)
       o << "  h" << (tex ? "_{" + std::to_string(i) + "}" : sub(i)) << (tex ? " &= " : " = ")
-        << sum(h_[i].terms) << (tex ? nl : "\n");
+        << sum(h_[i].terms, tex ? 4 : 0) << (tex ? nl : "\n");
     o << "  Q" << (tex ? " &= " : " = ") << "("
       << (model_.input() == Input::acceleration ? "F" : F);
     for (int i = 1; i <= n_; ++i) o << ", 0";
