@@ -11,6 +11,7 @@
 #include <fstream>
 #include <ipend/equations.hpp>
 #include <ipend/forward_dynamics.hpp>
+#include <ipend/json.hpp>
 #include <ipend/lagrangian_form.hpp>
 #include <random>
 #include <sstream>
