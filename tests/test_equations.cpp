@@ -303,7 +303,7 @@ TEST_CASE("equations: the generated C runs and agrees with the library to 1e-12"
   prog << "  return 0;\n}\n";
   const std::string src = dir.file("main.c", prog.str());
   const std::string exe = (dir.path / "main").string(), out = (dir.path / "out.txt").string();
-  REQUIRE(run("cc -std=c99 -Wall -Wextra -pedantic -Werror -O1 -o '" + exe + "' '" + src +
+  REQUIRE(run("cc -std=c99 -Wall -Wextra -pedantic -Werror -O0 -o '" + exe + "' '" + src +
               "' -lm") == 0);
   REQUIRE(run("'" + exe + "' > '" + out + "'") == 0);
   int compared = 0;
