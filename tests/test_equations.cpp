@@ -358,29 +358,31 @@ TEST_CASE("equations: the generated Python runs and agrees with the library to 1
 }
 
 TEST_CASE("equations: n = 20 prints in well under a second") {
-  Description d;
-  d.cart.mass = 1.0;
-  d.angles = Angles::relative;
-  for (int i = 0; i < 20; ++i) d.links.push_back(rod(0.1, 0.2, 0.01));
-  const Model<double> m(d);
-  for (EquationFormat f : {EquationFormat::text, EquationFormat::c}) {
-    EquationOptions o;
-    o.format = f;
-    o.symbolic = true;
-    const auto start = std::chrono::steady_clock::now();
-    const std::string t = equations(m, o);
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    MESSAGE(std::string(to_string(f))
-            << " n = 20: " << t.size() << " bytes in " << seconds << " s");
-    CHECK(seconds < 1.0);
-    // Above equations_written_out_max_links the text holds only the matrix form.
-    if (f == EquationFormat::text) CHECK(t.find("Euler–Lagrange") == std::string::npos);
-  }
+  for (Angles angles : {Angles::absolute, Angles::relative})
+    for (EquationFormat f : {EquationFormat::text, EquationFormat::c}) {
+      Description d;
+      d.cart.mass = 1.0;
+      d.angles = angles;
+      for (int i = 0; i < 20; ++i) d.links.push_back(rod(0.1, 0.2, 0.01));
+      const Model<double> m(d);
+      EquationOptions o;
+      o.format = f;
+      o.symbolic = true;
+      const auto start = std::chrono::steady_clock::now();
+      const std::string t = equations(m, o);
+      const double seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      MESSAGE(std::string(to_string(f))
+              << " n = 20: " << t.size() << " bytes in " << seconds << " s");
+      CHECK(seconds < 1.0);
+      // Above equations_written_out_max_links the text holds only the matrix form.
+      if (f == EquationFormat::text) CHECK(t.find("Euler–Lagrange") == std::string::npos);
+    }
 }
 
 #ifdef IPEND_CLI
-TEST_CASE("cli: equations writes the library's text, -o atomically, bad input exits 2") {
+TEST_CASE(
+    "cli: equations prints the library's text and writes -o atomically and bad input exits 2") {
   using ipend::test::ipend_cli;
   using ipend::test::quote;
   const std::string model = std::string(IPEND_SOURCE_DIR) + "/examples/models/double.json";
