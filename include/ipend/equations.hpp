@@ -283,10 +283,9 @@ class Generator {
     for (int k = model_.absolute_angles() ? j : 1; k <= j; ++k) a[k] = 1;
     return a;
   }
-  /// cos φ_j (which = 1) or sin φ_j (which = 2) as sign · trig(a_j).
-  std::pair<int, int> link_trig(int j, int which) const {
+  /// cos φ_j (which = 1) or sin φ_j (which = 2) as sign · trig(a_j), the same for every link.
+  std::pair<int, int> link_trig(int which) const {
     const int s = model_.sign() > 0 ? 1 : -1;
-    (void)j;
     switch (model_.description().frame.reference) {
       case Reference::top:
         return which == 1 ? std::make_pair(1, 1) : std::make_pair(s, 2);
@@ -325,8 +324,8 @@ class Generator {
     std::vector<Sum> hp(nv);
     Mp[0][0].add(Term{1, {{"mtot", -1}}, 0, {}, 0, {}, -1});
     for (int j = 1; j <= n; ++j) {
-      const auto [cs, cf] = link_trig(j, 1);
-      const auto [ss, sf] = link_trig(j, 2);
+      const auto [cs, cf] = link_trig(1);
+      const auto [ss, sf] = link_trig(2);
       Term b{cs, {{"beta", j}}, cf, angle(j), 0, {}, -1};
       Mp[0][j].add(b);
       Mp[j][0].add(b);
@@ -344,7 +343,7 @@ class Generator {
       hp[0].add(Term{-ss, {{"beta", j}}, sf, angle(j), 2, angle(j), -1});
     }
     for (int j = 1; j <= n; ++j) {
-      const auto [ss, sf] = link_trig(j, 2);
+      const auto [ss, sf] = link_trig(2);
       hp[j].add(Term{-ss, {{"g", -1}, {"beta", j}}, sf, angle(j), 0, {}, -1});
     }
     if (friction()) {
@@ -632,7 +631,7 @@ class Generator {
     } else {
       r = join(join(r, v), tr);
     }
-    if (t.acc == -2) r = join(r, code() ? "u" : lang() == Lang::text ? "u" : "u");
+    if (t.acc == -2) r = join(r, "u");
     if (t.acc >= 0) r = join(r, var(t.acc, 2));
     if (r.empty()) r = "1";
     return r;
