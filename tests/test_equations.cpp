@@ -372,8 +372,8 @@ TEST_CASE("equations: n = 20 prints in well under a second") {
       const std::string t = equations(m, o);
       const double seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      MESSAGE(std::string(to_string(f)) << " " << to_string(angles) << " n = 20: " << t.size()
-                                        << " bytes in " << seconds << " s");
+      MESSAGE(std::string(to_string(f)) << " " << std::string(to_string(angles)) << " n = 20: "
+                                        << t.size() << " bytes in " << seconds << " s");
       CHECK(seconds < 1.0);
       // Above equations_written_out_max_links the text holds only the matrix form.
       if (f == EquationFormat::text) CHECK(t.find("Euler–Lagrange") == std::string::npos);
