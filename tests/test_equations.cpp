@@ -357,6 +357,45 @@ TEST_CASE("equations: the generated Python runs and agrees with the library to 1
   CHECK(worst <= 1e-12);
 }
 
+// Octave is not in cmake/install-deps.sh (162 s to install): without it this case only says so;
+// the CTest test equations_octave (tests/equations_tools.sh) then reports "skipped".
+TEST_CASE("equations: the generated Octave runs and agrees with the library to 1e-12") {
+  if (!have("octave-cli")) {
+    MESSAGE("no octave-cli: skipped (see the CTest test equations_octave)");
+    return;
+  }
+  const auto start = std::chrono::steady_clock::now();
+  Folder dir;
+  std::ostringstream script;
+  script << "addpath('" << dir.path.string() << "');\n";
+  for (std::size_t k = 0; k < cases().size(); ++k) {
+    const Case& c = cases()[k];
+    EquationOptions o;
+    o.format = EquationFormat::octave;
+    o.symbolic = c.symbolic;
+    o.name = "f" + std::to_string(k);
+    dir.file(o.name + ".m", equations(Model<double>(c.d), o));
+    for (std::size_t s = 0; s < c.q.size(); ++s)
+      script << "[M, h, qdd] = " << o.name << "(" << list(c.q[s], "[", "]'") << ", "
+             << list(c.v[s], "[", "]'") << ", " << format_number(c.u[s])
+             << ");\nprintf('%.17g\\n', [reshape(M', [], 1); h; qdd]);\n";
+  }
+  const std::string m = dir.file("run_all.m", script.str());
+  const std::string out = (dir.path / "out.txt").string();
+  REQUIRE(run("cd '" + dir.path.string() +
+              "' && octave-cli --no-window-system --quiet run_all.m > '" + out + "' 2>/dev/null") ==
+          0);
+  int compared = 0;
+  const double worst = compare(cases(), numbers(slurp_file(out)), compared);
+  MESSAGE(
+      "Octave: " << cases().size() << " models, " << compared << " states, worst relative error "
+                 << worst << ", "
+                 << std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()
+                 << " s");
+  CHECK(compared == 3 * static_cast<int>(cases().size()));
+  CHECK(worst <= 1e-12);
+}
+
 TEST_CASE("equations: n = 20 prints in well under a second") {
   for (Angles angles : {Angles::absolute, Angles::relative})
     for (EquationFormat f : {EquationFormat::text, EquationFormat::c}) {
