@@ -40,10 +40,13 @@ inline void eigen_assertion_failed(const char* what, const char* file, int line)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Warray-bounds"
 #endif
-#include <Eigen/Core>
 #include <doctest/doctest.h>
+
 #include <ipend/ipend.hpp>
 #include <ipend/simulate.hpp>
+#include <ipend/step.hpp>
+
+#include <Eigen/Core>
 
 #include "support.hpp"
 #if defined(__GNUC__) && !defined(__clang__)
@@ -65,7 +68,8 @@ void count_malloc(const volatile void*, std::size_t) { ++no_malloc::heap_calls; 
 void count_free(const volatile void* p) {
   if (p) ++no_malloc::heap_calls;
 }
-[[maybe_unused]] const int hooks_installed = __sanitizer_install_malloc_and_free_hooks(count_malloc, count_free);
+[[maybe_unused]] const int hooks_installed =
+    __sanitizer_install_malloc_and_free_hooks(count_malloc, count_free);
 }  // namespace
 #elif defined(__GLIBC__)
 #include <cerrno>
@@ -156,9 +160,20 @@ void run_without_malloc(const Description& d) {
   using V = typename Data<Scalar, N>::VectorV;
   V q = V::Constant(model.nv(), Scalar(0.3)), v = V::Constant(model.nv(), Scalar(-0.2));
   V qdd = V::Constant(model.nv(), Scalar(0.1));
+  StepData<Scalar, N> step(model);
+  typename StepData<Scalar, N>::VectorZ z(2 * model.nv());
+  z << q, v;
   const Counts c = during([&] {
     crba(model, data, q);
+    mass_matrix(model, data, q);
     bias_forces(model, data, q, v);
+    bias_forces_rnea(model, data, q, v);
+    rnea_derivatives(model, data, q, v, qdd);
+    forward_dynamics_derivatives(model, data, q, v, Scalar(0.5));
+    rk4_step(model, step, z, Scalar(0.5), Scalar(0.01));
+    rk4_step_derivatives(model, step, z, Scalar(0.5), Scalar(0.01));
+    semi_implicit_euler_step(model, step, z, Scalar(0.5), Scalar(0.01));
+    semi_implicit_euler_step_derivatives(model, step, z, Scalar(0.5), Scalar(0.01));
     gravity_forces(model, data, q);
     rnea(model, data, q, v, qdd);
     forward_dynamics(model, data, q, v, Scalar(0.5));
@@ -173,6 +188,8 @@ void run_without_malloc(const Description& d) {
   CHECK(c.heap == 0);
   CHECK(c.eigen == 0);
   CHECK(data.qdd.allFinite());
+  CHECK(data.dqdd_dq.allFinite());
+  CHECK(step.A.allFinite());
 }
 
 TEST_CASE("no heap allocation per call: compile-time link count") {

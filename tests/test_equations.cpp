@@ -357,11 +357,11 @@ TEST_CASE("equations: the generated Python runs and agrees with the library to 1
   CHECK(worst <= 1e-12);
 }
 
-// Octave is not in cmake/install-deps.sh (162 s to install): without it this case only says so;
-// the CTest test equations_octave (tests/equations_tools.sh) then reports "skipped".
+// Octave is not in cmake/install-deps.sh (162 s to install): without it this case is reported
+// as skipped in CTest's terms (skip_test), as is the CTest test equations_octave.
 TEST_CASE("equations: the generated Octave runs and agrees with the library to 1e-12") {
   if (!have("octave-cli")) {
-    MESSAGE("no octave-cli: skipped (see the CTest test equations_octave)");
+    test::skip_test("no octave-cli: install Debian's octave to run this case");
     return;
   }
   const auto start = std::chrono::steady_clock::now();
