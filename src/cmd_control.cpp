@@ -9,6 +9,7 @@
 #include <ipend/equilibria.hpp>
 #include <ipend/json.hpp>
 #include <ipend/linearize.hpp>
+#include <ipend/step.hpp>
 #include <memory>
 #include <string>
 #include <system_error>
@@ -141,9 +142,9 @@ Json point_json(const OperatingPoint& op, const ipend::Model<double>& model) {
 // ---- linearize -------------------------------------------------------------------------------
 
 struct LinearizeOptions {
-  std::string model, measure;
+  std::string model, measure, discretization = "zoh";
   Point point;
-  CLI::Option *measure_opt = nullptr, *analysis_opt = nullptr;
+  CLI::Option *measure_opt = nullptr, *analysis_opt = nullptr, *discretization_opt = nullptr;
   bool no_analysis = false;
 };
 
@@ -215,14 +216,30 @@ void run_linearize(const LinearizeOptions& o) {
     A = lin.A;
     B = lin.B;
   }
+  if (o.discretization_opt->count() && !discrete)
+    throw UsageError("--discretization: needs --dt (the sample time)");
   if (discrete) {
     const double dt = parse_number("--dt", o.point.dt);
     if (!(dt > 0)) throw UsageError("--dt: must be > 0, got " + ipend::format_number(dt));
-    const ipend::DiscreteSystem<double> d = ipend::c2d(A, B, dt);
-    A = d.A;
-    B = d.B;
+    if (o.discretization == "zoh") {
+      const ipend::DiscreteSystem<double> d = ipend::c2d(A, B, dt);
+      A = d.A;
+      B = d.B;
+    } else {
+      // One step of the integrator from z* with u* held: z⁺ ≈ Φ(z*, u*) + A δz + B δu.
+      ipend::StepData<double> step(model);
+      Eigen::VectorXd z(nz);
+      z << op.q, op.v;
+      if (o.discretization == "rk4")
+        ipend::rk4_step_derivatives(model, step, z, op.u, dt);
+      else
+        ipend::semi_implicit_euler_step_derivatives(model, step, z, op.u, dt);
+      A = step.A;
+      B = step.B;
+    }
     require_finite(A, "Ad");
     j["dt"] = dt;
+    j["discretization"] = o.discretization;
   }
   const double scale =
       std::max({1.0, data.dqdd_dq.cwiseAbs().maxCoeff(), data.dqdd_dv.cwiseAbs().maxCoeff()});
@@ -282,7 +299,7 @@ const ipend::cli::Registration linearize_reg{
        auto o = std::make_shared<LinearizeOptions>();
        app.footer(
            "Prints one JSON object {\"equilibrium\": name (when --at names one), \"q\", \"v\", "
-           "\"u\", \"input\", [\"dt\"], [\"zdot\" when not at rest], \"A\": [[...]], \"B\": "
+           "\"u\", \"input\", [\"dt\", \"discretization\"], [\"zdot\" when not at rest], \"A\": [[...]], \"B\": "
            "[[...]], \"eigenvalues\": [[re, im], ...], \"controllable\": true|false, "
            "\"controllability_rank\", \"controllability_singular_values\", and with --measure "
            "\"C\", \"D\", \"observable\", ...} on one line. State z = (x, theta_1..theta_n, "
@@ -299,6 +316,12 @@ const ipend::cli::Registration linearize_reg{
            "observability");
        o->analysis_opt = app.add_flag(
            "--analysis", "add eigenvalues and controllability above 100 links too (O(n^3))");
+       o->discretization_opt =
+           app.add_option("--discretization", o->discretization,
+                          "with --dt: zoh (default, exact zero-order hold Ad = e^(A Ts)), rk4 or "
+                          "euler (the Jacobians of one RK4 or semi-implicit Euler step of the "
+                          "nonlinear model, as MPC and DDP use)")
+               ->check(CLI::IsMember({"zoh", "rk4", "euler"}));
        app.add_flag("--no-analysis", o->no_analysis, "leave eigenvalues and controllability out")
            ->excludes(o->analysis_opt);
        return [o]() { run_linearize(*o); };

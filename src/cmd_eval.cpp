@@ -25,6 +25,7 @@ using Json = nlohmann::ordered_json;
 struct Options {
   std::string model, q, v, force, states;
   CLI::Option *q_opt = nullptr, *v_opt = nullptr, *force_opt = nullptr, *states_opt = nullptr;
+  bool derivatives = false;
   bool has_q() const { return q_opt->count() > 0; }
   bool has_v() const { return v_opt->count() > 0; }
   bool has_force() const { return force_opt->count() > 0; }
@@ -142,7 +143,16 @@ void require_finite(const Eigen::MatrixXd& x, const char* name) {
                      " is not finite: the state or force is too large for double precision");
 }
 
-Json evaluate(const ipend::Model<double>& model, ipend::Data<double>& data, const State& s) {
+/// The rows of a derivative matrix as JSON.
+template <typename Matrix>
+Json matrix_json(const Matrix& m) {
+  Json rows = Json::array();
+  for (Eigen::Index i = 0; i < m.rows(); ++i) rows.push_back(to_json(m.row(i).transpose()));
+  return rows;
+}
+
+Json evaluate(const ipend::Model<double>& model, ipend::Data<double>& data, const State& s,
+              bool derivatives) {
   Json out;
   const Eigen::MatrixXd M = ipend::mass_matrix(model, data, s.q);
   const Eigen::VectorXd h = ipend::bias_forces(model, data, s.q, s.v);
@@ -153,13 +163,20 @@ Json evaluate(const ipend::Model<double>& model, ipend::Data<double>& data, cons
   require_finite(h, "h");
   require_finite(qdd, "qdd");
   require_finite(Eigen::Vector2d(T, V), "energy");
-  Json rows = Json::array();
-  for (Eigen::Index i = 0; i < M.rows(); ++i) rows.push_back(to_json(M.row(i).transpose()));
-  out["M"] = rows;
+  out["M"] = matrix_json(M);
   out["h"] = to_json(h);
   out["qdd"] = to_json(qdd);
   out["kinetic"] = T;
   out["potential"] = V;
+  if (derivatives) {
+    ipend::forward_dynamics_derivatives(model, data, s.q, s.v, s.force);
+    require_finite(data.dqdd_dq, "dqdd_dq");
+    require_finite(data.dqdd_dv, "dqdd_dv");
+    require_finite(data.dqdd_du, "dqdd_du");
+    out["dqdd_dq"] = matrix_json(data.dqdd_dq);
+    out["dqdd_dv"] = matrix_json(data.dqdd_dv);
+    out["dqdd_du"] = to_json(data.dqdd_du);
+  }
   return out;
 }
 
@@ -179,7 +196,7 @@ void run(const Options& o) {
     Json all = Json::array();
     for (std::size_t k = 0; k < states.size(); ++k) {
       try {
-        all.push_back(evaluate(model, data, states[k]));
+        all.push_back(evaluate(model, data, states[k], o.derivatives));
       } catch (const std::exception& e) {
         throw UsageError(o.states + ": states[" + std::to_string(k) + "]: " + e.what());
       }
@@ -191,7 +208,7 @@ void run(const Options& o) {
   s.q = parse_list("--q", o.q, n, false);
   s.v = o.has_v() ? parse_list("--v", o.v, n, true) : Eigen::VectorXd::Zero(n + 1);
   if (o.has_force()) s.force = parse_number("--force", o.force);
-  std::cout << evaluate(model, data, s).dump() << "\n";
+  std::cout << evaluate(model, data, s, o.derivatives).dump() << "\n";
 }
 
 const ipend::cli::Registration reg{
@@ -207,7 +224,9 @@ const ipend::cli::Registration reg{
            "Coriolis, centrifugal, gravity and friction forces, qdd the forward dynamics (with "
            "\"input\": \"acceleration\", qdd[0] = u). SI units, angles in radians in the "
            "model's frame.\n"
-           "With --states, prints a JSON array with one such object per state.\n"
+           "With --states, prints a JSON array with one such object per state. With "
+           "--derivatives, each object also holds \"dqdd_dq\", \"dqdd_dv\" (rows: the gradient "
+           "of each qdd entry) and \"dqdd_du\", analytic (docs/DERIVATIVES.md).\n"
            "Errors: one line on stderr, exit code 2.\n"
            "Example: ipend eval examples/models/double.json --q 0,0.1,-0.2 --v 0,0,0.5");
        app.add_option("model", o->model, "model file (JSON, see docs/MODEL_FILES.md)")->required();
@@ -224,6 +243,8 @@ const ipend::cli::Registration reg{
                           "JSON file (or - for stdin) holding an array of states "
                           "[{\"q\": [...], \"v\": [...], \"force\": u}, ...]; v and force default "
                           "to 0; not with --q, --v, --force");
+       app.add_flag("--derivatives", o->derivatives,
+                    "add the derivatives of qdd with respect to q, v and u");
        return [o]() { run(*o); };
      }}};
 

@@ -56,6 +56,12 @@ add_test(NAME "doctest guard: skip_test exits with the CTest skip code"
 add_executable(ipend_no_malloc_tests main.cpp no_malloc.cpp)
 target_link_libraries(ipend_no_malloc_tests PRIVATE ipend::ipend Boost::headers doctest::doctest
                                                     ipend_project_options)
+# Whether a call allocates does not depend on the optimization level (Eigen chooses heap or stack
+# by sizes known at compile time), and this file instantiates every entry point for six model
+# variants: -O1 in the optimized build cuts its compile time by more than half.
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  target_compile_options(ipend_no_malloc_tests PRIVATE -O1)
+endif()
 doctest_discover_tests(ipend_no_malloc_tests TEST_PREFIX "no_malloc: "
                        PROPERTIES SKIP_RETURN_CODE ${IPEND_SKIP_RETURN_CODE})
 

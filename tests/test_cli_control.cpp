@@ -170,6 +170,61 @@ TEST_CASE("cli: lqr prints a stabilizing gain whose closed loop matches A − BK
   }
 }
 
+TEST_CASE("cli: linearize --discretization rk4 and euler give the one-step maps of A by hand") {
+  // At an equilibrium every RK4 stage sits at z* with the same Jacobian A, so the step's Jacobian
+  // is the Taylor polynomial I + hA + (hA)²/2 + (hA)³/6 + (hA)⁴/24, and the semi-implicit Euler
+  // step's is [I + h² Dq, h (I + h Dv); h Dq, I + h Dv] (A = [0 I; Dq Dv]); B likewise.
+  const std::string doubles = model_path("double.json");
+  const double h = 0.02;
+  const json c = parse_output(ipend_cli("linearize " + doubles + " --at up-down"));
+  const Eigen::MatrixXd A = matrix_of(c["A"]), B = matrix_of(c["B"]);
+  const Eigen::Index nz = A.rows(), nv = nz / 2;
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(nz, nz), hA = h * A;
+  const Eigen::MatrixXd rk4_A = I + hA + hA * hA / 2 + hA * hA * hA / 6 + hA * hA * hA * hA / 24;
+  const Eigen::MatrixXd rk4_B = (h * I + h * hA / 2 + h * hA * hA / 6 + h * hA * hA * hA / 24) * B;
+  const json r = parse_output(
+      ipend_cli("linearize " + doubles + " --at up-down --dt 0.02 --discretization rk4"));
+  CHECK(r["discretization"] == "rk4");
+  IPEND_CHECK_CLOSE(matrix_of(r["A"]), rk4_A, 1e-12, 1e-12);
+  IPEND_CHECK_CLOSE(matrix_of(r["B"]), rk4_B, 1e-12, 1e-12);
+  const Eigen::MatrixXd Dq = A.bottomLeftCorner(nv, nv), Dv = A.bottomRightCorner(nv, nv);
+  const Eigen::MatrixXd Iv = Eigen::MatrixXd::Identity(nv, nv);
+  Eigen::MatrixXd euler_A(nz, nz), euler_B(nz, 1);
+  euler_A << Iv + h * h * Dq, h * (Iv + h * Dv), h * Dq, Iv + h * Dv;
+  euler_B << h * h * B.bottomRows(nv), h * B.bottomRows(nv);
+  const json e = parse_output(
+      ipend_cli("linearize " + doubles + " --at up-down --dt 0.02 --discretization euler"));
+  IPEND_CHECK_CLOSE(matrix_of(e["A"]), euler_A, 1e-13, 1e-13);
+  IPEND_CHECK_CLOSE(matrix_of(e["B"]), euler_B, 1e-13, 1e-13);
+  // Both approach the exact zero-order hold: RK4 to O(h⁵), Euler only to O(h²).
+  const json z = parse_output(ipend_cli("linearize " + doubles + " --at up-down --dt 0.02"));
+  CHECK(z["discretization"] == "zoh");
+  const double rk4_gap = (matrix_of(r["A"]) - matrix_of(z["A"])).cwiseAbs().maxCoeff();
+  const double euler_gap = (matrix_of(e["A"]) - matrix_of(z["A"])).cwiseAbs().maxCoeff();
+  CHECK(rk4_gap < 1e-5);
+  CHECK(euler_gap > 100 * rk4_gap);
+  check_error("linearize " + doubles + " --discretization rk4", "--discretization: needs --dt");
+}
+
+TEST_CASE("cli: eval --derivatives prints the library's analytic derivatives") {
+  const std::string doubles = model_path("double.json");
+  const json j = parse_output(
+      ipend_cli("eval " + doubles + " --q 0.1,0.5,-0.3 --v 0.2,-1,0.7 --force 0.4 --derivatives"));
+  const Model<double> model(
+      load_model(std::string(IPEND_SOURCE_DIR) + "/examples/models/double.json"));
+  Data<double> data(model);
+  forward_dynamics_derivatives(model, data, Eigen::Vector3d(0.1, 0.5, -0.3),
+                               Eigen::Vector3d(0.2, -1, 0.7), 0.4);
+  CHECK(matrix_of(j["dqdd_dq"]) == Eigen::MatrixXd(data.dqdd_dq));
+  CHECK(matrix_of(j["dqdd_dv"]) == Eigen::MatrixXd(data.dqdd_dv));
+  Eigen::VectorXd du(3);
+  for (std::size_t i = 0; i < 3; ++i)
+    du(static_cast<Eigen::Index>(i)) = j["dqdd_du"][i].get<double>();
+  CHECK(du == data.dqdd_du);
+  const json plain = parse_output(ipend_cli("eval " + doubles + " --q 0.1,0.5,-0.3"));
+  CHECK(!plain.contains("dqdd_dq"));
+}
+
 TEST_CASE("cli: control commands reject bad input with one line and exit code 2") {
   const std::string single = model_path("single.json");
   check_error("linearize " + single + " --at sideways", "--at: unknown equilibrium 'sideways'");
