@@ -128,6 +128,80 @@ inline std::string name(const Frame& f) {
   return std::string(to_string(f.reference)) + "/" + to_string(f.direction);
 }
 
+/// The model options' 128 combinations: 8 frames × angles × friction × simplified × input.
+constexpr int kOptionCombos = 128;
+
+/// Where option_combination puts its weight: mass and position (a fraction of the link's
+/// length, used on odd combinations) and the link, combo / link_divisor modulo n.
+struct WeightPlacement {
+  double mass = 0.15, position_fraction = 0.6;
+  int link_divisor = 1;
+};
+
+/// Option combination `combo` (0 … 127) on a varied n-link chain (test::chain(n, seed)), with a
+/// weight whose shape cycles through none, point, sphere, cylinder (normal, along), ring,
+/// custom.
+inline Description option_combination(int n, int combo, unsigned seed, const WeightPlacement& at) {
+  Description d = chain(n, seed);
+  d.frame = all_frames()[static_cast<std::size_t>(combo % 8)];
+  d.angles = (combo / 8) % 2 ? Angles::relative : Angles::absolute;
+  d.friction = (combo / 16) % 2 ? Friction::absolute : Friction::relative;
+  d.simplified = (combo / 32) % 2 == 1;
+  d.input = (combo / 64) % 2 ? Input::acceleration : Input::force;
+  LinkSpec& link = d.links[static_cast<std::size_t>((combo / at.link_divisor) % n)];
+  WeightSpec& w = link.weight;
+  switch (combo % 7) {
+    case 0:
+      break;
+    case 1:
+      w.shape = Shape::point;
+      break;
+    case 2:
+      w.shape = Shape::sphere;
+      w.radius = 0.04;
+      break;
+    case 3:
+      w.shape = Shape::cylinder;
+      w.axis = Axis::normal;
+      w.radius = 0.05;
+      w.height = 0.02;
+      break;
+    case 4:
+      w.shape = Shape::cylinder;
+      w.axis = Axis::along;
+      w.radius = 0.02;
+      w.height = 0.08;
+      break;
+    case 5:
+      w.shape = Shape::ring;
+      w.inner_radius = 0.02;
+      w.outer_radius = 0.05;
+      break;
+    default:
+      w.shape = Shape::custom;
+      w.inertia = 3e-4;
+      break;
+  }
+  if (w.shape != Shape::none) {
+    w.mass = at.mass;
+    if (combo % 2) w.position = at.position_fraction * link.length;
+  }
+  return d;
+}
+
+/// The options and weights of d in words, for INFO.
+inline std::string describe_options(const Description& d) {
+  std::ostringstream s;
+  s << "n " << d.links.size() << " frame " << name(d.frame) << " angles " << to_string(d.angles)
+    << " friction " << to_string(d.friction) << " simplified " << d.simplified << " input "
+    << to_string(d.input);
+  for (std::size_t i = 0; i < d.links.size(); ++i)
+    if (d.links[i].weight.shape != Shape::none)
+      s << " weight " << to_string(d.links[i].weight.shape) << " ("
+        << to_string(d.links[i].weight.axis) << ") on link " << i;
+  return s.str();
+}
+
 }  // namespace ipend::test
 
 // Template test case names end in <type>: the autodiff type's full name has commas, which

@@ -23,68 +23,10 @@ using VectorLD = Eigen::Matrix<LD, Eigen::Dynamic, 1>;
 using MatrixLD = Eigen::Matrix<LD, Eigen::Dynamic, Eigen::Dynamic>;
 using VectorAD = Eigen::Matrix<AD, Eigen::Dynamic, 1>;
 
-constexpr int kDerivativeCombos = 128;  // 8 frames × angles × friction × simplified × input
-
-/// Option combination `combo` (0 … 127) on a varied n-link chain, with a weight whose shape
-/// cycles through none, point, sphere, cylinder (normal, along), ring, custom on link combo % n.
+/// The option combinations of this file (test::option_combination with its own seeds).
 Description derivative_options(int n, int combo) {
-  Description d = chain(n, static_cast<unsigned>(2000 + 37 * n + combo));
-  d.frame = all_frames()[static_cast<std::size_t>(combo % 8)];
-  d.angles = (combo / 8) % 2 ? Angles::relative : Angles::absolute;
-  d.friction = (combo / 16) % 2 ? Friction::absolute : Friction::relative;
-  d.simplified = (combo / 32) % 2 == 1;
-  d.input = (combo / 64) % 2 ? Input::acceleration : Input::force;
-  LinkSpec& link = d.links[static_cast<std::size_t>((combo / 7) % n)];
-  WeightSpec& w = link.weight;
-  switch (combo % 7) {
-    case 0:
-      break;
-    case 1:
-      w.shape = Shape::point;
-      break;
-    case 2:
-      w.shape = Shape::sphere;
-      w.radius = 0.04;
-      break;
-    case 3:
-      w.shape = Shape::cylinder;
-      w.axis = Axis::normal;
-      w.radius = 0.05;
-      w.height = 0.02;
-      break;
-    case 4:
-      w.shape = Shape::cylinder;
-      w.axis = Axis::along;
-      w.radius = 0.02;
-      w.height = 0.08;
-      break;
-    case 5:
-      w.shape = Shape::ring;
-      w.inner_radius = 0.02;
-      w.outer_radius = 0.05;
-      break;
-    default:
-      w.shape = Shape::custom;
-      w.inertia = 3e-4;
-      break;
-  }
-  if (w.shape != Shape::none) {
-    w.mass = 0.2;
-    if (combo % 2) w.position = 0.7 * link.length;
-  }
-  return d;
-}
-
-std::string derivative_describe(const Description& d) {
-  std::ostringstream s;
-  s << "n " << d.links.size() << " frame " << name(d.frame) << " angles " << to_string(d.angles)
-    << " friction " << to_string(d.friction) << " simplified " << d.simplified << " input "
-    << to_string(d.input);
-  for (std::size_t i = 0; i < d.links.size(); ++i)
-    if (d.links[i].weight.shape != Shape::none)
-      s << " weight " << to_string(d.links[i].weight.shape) << " ("
-        << to_string(d.links[i].weight.axis) << ") on link " << i;
-  return s.str();
+  return option_combination(n, combo, static_cast<unsigned>(2000 + 37 * n + combo),
+                            WeightPlacement{0.2, 0.7, 7});
 }
 
 /// A state far from the equilibria: x in ±1, angles uniform in ±π, rates in ±2, u in ±5.
@@ -245,9 +187,9 @@ TEST_CASE(
   std::mt19937 rng(201);
   double worst_seen = 0;
   for (int n = 1; n <= 12; ++n) {
-    for (int combo = 0; combo < kDerivativeCombos; ++combo) {
+    for (int combo = 0; combo < kOptionCombos; ++combo) {
       const Description d = derivative_options(n, combo);
-      INFO(derivative_describe(d));
+      INFO(describe_options(d));
       const Model<double> model(d);
       Data<double> data(model), ref(model);
       const State s = random_state(model.nv(), rng);
@@ -268,7 +210,7 @@ TEST_CASE("forward_dynamics_derivatives equals autodiff through CRBA + Cholesky 
   double worst_seen = 0;
   auto run = [&](int n, int combo) {
     const Description d = derivative_options(n, combo);
-    INFO(derivative_describe(d));
+    INFO(describe_options(d));
     const Model<double> model(d);
     Data<double> data(model);
     const State s = random_state(model.nv(), rng);
@@ -277,7 +219,7 @@ TEST_CASE("forward_dynamics_derivatives equals autodiff through CRBA + Cholesky 
     worst_seen = std::max(worst_seen, check_blocks(forward_jacobian(data),
                                                    forward_autodiff(model, s), model.nv(), 1e-10));
   };
-  for (int combo = 0; combo < kDerivativeCombos; ++combo) run(1 + combo % 12, combo);
+  for (int combo = 0; combo < kOptionCombos; ++combo) run(1 + combo % 12, combo);
   for (int combo : {0, 57, 106})
     for (int n = 1; n <= 12; ++n) run(n, combo);
   MESSAGE("worst |analytic − autodiff| / block scale: " << worst_seen);
@@ -289,7 +231,7 @@ TEST_CASE("forward_dynamics_derivatives at n = 50 against central differences an
   for (int combo :
        {0, 8, 45, 90}) {  // absolute, relative angles; simplified relative; acceleration
     const Description d = derivative_options(50, combo);
-    INFO(derivative_describe(d));
+    INFO(describe_options(d));
     const Model<double> model(d);
     Data<double> data(model);
     const State s = random_state(model.nv(), rng);
@@ -307,7 +249,7 @@ TEST_CASE("rnea_derivatives equals autodiff of rnea and long double central diff
   double worst_ad = 0, worst_fd = 0;
   auto run = [&](int n, int combo) {
     const Description d = derivative_options(n, combo);
-    INFO(derivative_describe(d));
+    INFO(describe_options(d));
     const Model<double> model(d);
     Data<double> data(model), ref(model);
     const int nv = model.nv();
@@ -320,7 +262,7 @@ TEST_CASE("rnea_derivatives equals autodiff of rnea and long double central diff
     worst_fd = std::max(worst_fd, check_blocks(J, rnea_differences(d, s), nv, 1e-9));
     if (n <= 12) worst_ad = std::max(worst_ad, check_blocks(J, rnea_autodiff(model, s), nv, 1e-12));
   };
-  for (int combo = 0; combo < kDerivativeCombos; ++combo) run(1 + combo % 12, combo);
+  for (int combo = 0; combo < kOptionCombos; ++combo) run(1 + combo % 12, combo);
   for (int combo : {3, 74, 125})
     for (int n = 1; n <= 12; ++n) run(n, combo);
   run(50, 0);
@@ -336,7 +278,7 @@ TEST_CASE(
   for (int combo : {0, 9, 20, 33, 47, 70, 99, 127}) {
     for (int n : {1, 2, 5}) {
       const Description d = derivative_options(n, combo);
-      INFO(derivative_describe(d));
+      INFO(describe_options(d));
       const Model<double> model(d);
       Data<double> data(model);
       const int nv = model.nv();
@@ -375,9 +317,9 @@ TEST_CASE(
 
 template <int N>
 void derivatives_fixed_vs_dynamic(std::mt19937& rng) {
-  for (int combo = 0; combo < kDerivativeCombos; combo += 9) {
+  for (int combo = 0; combo < kOptionCombos; combo += 9) {
     const Description d = derivative_options(N, combo);
-    INFO(derivative_describe(d) << " compile-time N " << N);
+    INFO(describe_options(d) << " compile-time N " << N);
     const Model<double, N> fixed(d);
     Data<double, N> fdata(fixed);
     const Model<double> dynamic(d);

@@ -18,67 +18,10 @@ using namespace ipend::test;
 
 namespace {
 
-constexpr int kMassCombos = 128;  // 8 frames × angles × friction × simplified × input
-
-/// Option combination `combo` (0 … 127) on a varied n-link chain, with a weight whose shape
-/// cycles through none, point, sphere, cylinder (normal, along), ring, custom on link combo % n.
+/// The option combinations of this file (test::option_combination with its own seeds).
 Description mass_options(int n, int combo) {
-  Description d = chain(n, static_cast<unsigned>(1000 + 131 * n + combo));
-  d.frame = all_frames()[static_cast<std::size_t>(combo % 8)];
-  d.angles = (combo / 8) % 2 ? Angles::relative : Angles::absolute;
-  d.friction = (combo / 16) % 2 ? Friction::absolute : Friction::relative;
-  d.simplified = (combo / 32) % 2 == 1;
-  d.input = (combo / 64) % 2 ? Input::acceleration : Input::force;
-  WeightSpec& w = d.links[static_cast<std::size_t>(combo % n)].weight;
-  switch (combo % 7) {
-    case 0:
-      break;
-    case 1:
-      w.shape = Shape::point;
-      break;
-    case 2:
-      w.shape = Shape::sphere;
-      w.radius = 0.04;
-      break;
-    case 3:
-      w.shape = Shape::cylinder;
-      w.axis = Axis::normal;
-      w.radius = 0.05;
-      w.height = 0.02;
-      break;
-    case 4:
-      w.shape = Shape::cylinder;
-      w.axis = Axis::along;
-      w.radius = 0.02;
-      w.height = 0.08;
-      break;
-    case 5:
-      w.shape = Shape::ring;
-      w.inner_radius = 0.02;
-      w.outer_radius = 0.05;
-      break;
-    default:
-      w.shape = Shape::custom;
-      w.inertia = 3e-4;
-      break;
-  }
-  if (w.shape != Shape::none) {
-    w.mass = 0.15;
-    if (combo % 2) w.position = 0.6 * d.links[static_cast<std::size_t>(combo % n)].length;
-  }
-  return d;
-}
-
-std::string mass_describe(const Description& d) {
-  std::ostringstream s;
-  s << "n " << d.links.size() << " frame " << name(d.frame) << " angles " << to_string(d.angles)
-    << " friction " << to_string(d.friction) << " simplified " << d.simplified << " input "
-    << to_string(d.input);
-  for (std::size_t i = 0; i < d.links.size(); ++i)
-    if (d.links[i].weight.shape != Shape::none)
-      s << " weight " << to_string(d.links[i].weight.shape) << " ("
-        << to_string(d.links[i].weight.axis) << ") on link " << i;
-  return s.str();
+  return option_combination(n, combo, static_cast<unsigned>(1000 + 131 * n + combo),
+                            WeightPlacement{0.15, 0.6, 1});
 }
 
 /// A state far from the equilibria: x in ±1, angles uniform in ±π, rates in ±2.
@@ -113,9 +56,9 @@ TEST_CASE(
   double worst_m = 0, worst_h = 0;
   int asymmetric = 0;
   for (int n : {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 50}) {
-    for (int combo = 0; combo < kMassCombos; ++combo) {
+    for (int combo = 0; combo < kOptionCombos; ++combo) {
       const Description d = mass_options(n, combo);
-      INFO(mass_describe(d));
+      INFO(describe_options(d));
       const Model<double> model(d);
       Data<double> data(model), ref(model);
       for (int k = 0; k < (n == 50 ? 1 : 2); ++k) {
@@ -155,7 +98,7 @@ TEST_CASE("mass_matrix equals the Hessian of the independent Lagrangian's kineti
     for (int combo = 0; combo < 32; ++combo) {  // every frame, angles, friction; not simplified
       const Description d = mass_options(n, combo + 3 * n);
       if (d.simplified) continue;
-      INFO(mass_describe(d));
+      INFO(describe_options(d));
       const Model<double> model(d);
       Data<double> data(model);
       Eigen::VectorXd q, v;
@@ -184,7 +127,7 @@ TEST_CASE_TEMPLATE("mass_matrix and bias_forces in every scalar type", Scalar, I
   for (int combo : {0, 9, 18, 27, 36, 45, 86, 127}) {
     for (int n : {1, 3, 7}) {
       const Description d = mass_options(n, combo);
-      INFO(mass_describe(d));
+      INFO(describe_options(d));
       const Model<double> model(d);
       Data<double> data(model);
       const Model<Scalar> smodel(d);
@@ -221,7 +164,7 @@ TEST_CASE("mass_matrix and bias_forces carry autodiff derivatives equal to crba'
   for (int combo : {0, 13, 26, 39, 52, 101}) {
     for (int n : {2, 4}) {
       const Description d = mass_options(n, combo);
-      INFO(mass_describe(d));
+      INFO(describe_options(d));
       const Model<AD> model(d);
       Data<AD> data(model), ref(model);
       const int nv = model.nv();
@@ -252,9 +195,9 @@ TEST_CASE("mass_matrix and bias_forces carry autodiff derivatives equal to crba'
 
 TEST_CASE("mass_matrix and bias_forces: compile-time Model<double 3> equals run time bit for bit") {
   std::mt19937 rng(105);
-  for (int combo = 0; combo < kMassCombos; combo += 5) {
+  for (int combo = 0; combo < kOptionCombos; combo += 5) {
     const Description d = mass_options(3, combo);
-    INFO(mass_describe(d));
+    INFO(describe_options(d));
     const Model<double, 3> fixed(d);
     Data<double, 3> fdata(fixed);
     const Model<double> dynamic(d);
