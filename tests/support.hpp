@@ -5,6 +5,7 @@
 #include <doctest/doctest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <ipend/ipend.hpp>
@@ -126,6 +127,15 @@ inline std::vector<Frame> all_frames() {
 
 inline std::string name(const Frame& f) {
   return std::string(to_string(f.reference)) + "/" + to_string(f.direction);
+}
+
+/// max |m_ij| in double, for any scalar type.
+template <typename D>
+double max_abs(const Eigen::MatrixBase<D>& m) {
+  double r = 0;
+  for (Eigen::Index i = 0; i < m.rows(); ++i)
+    for (Eigen::Index j = 0; j < m.cols(); ++j) r = std::max(r, std::abs(value_of(m(i, j))));
+  return r;
 }
 
 /// The model options' 128 combinations: 8 frames × angles × friction × simplified × input.

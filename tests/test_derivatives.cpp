@@ -46,14 +46,6 @@ State random_state(int nv, std::mt19937& rng) {
 }
 
 template <typename D>
-double max_abs(const Eigen::MatrixBase<D>& m) {
-  double r = 0;
-  for (Eigen::Index i = 0; i < m.rows(); ++i)
-    for (Eigen::Index j = 0; j < m.cols(); ++j) r = std::max(r, std::abs(value_of(m(i, j))));
-  return r;
-}
-
-template <typename D>
 Eigen::MatrixXd to_double(const Eigen::MatrixBase<D>& m) {
   Eigen::MatrixXd r(m.rows(), m.cols());
   for (Eigen::Index i = 0; i < m.rows(); ++i)

@@ -31,14 +31,6 @@ void mass_state(int nv, std::mt19937& rng, Eigen::VectorXd& q, Eigen::VectorXd& 
   v = random_vector(nv, 2.0, rng);
 }
 
-template <typename D>
-double max_abs(const Eigen::MatrixBase<D>& m) {
-  double r = 0;
-  for (Eigen::Index i = 0; i < m.rows(); ++i)
-    for (Eigen::Index j = 0; j < m.cols(); ++j) r = std::max(r, std::abs(value_of(m(i, j))));
-  return r;
-}
-
 /// The size of the terms h is made of (its entries may cancel): |M|·|v|² + g·Σβ + Σδ·|v|.
 double bias_scale(const Model<double>& model, const Eigen::MatrixXd& M, const Eigen::VectorXd& v) {
   const double vmax = v.cwiseAbs().maxCoeff();

@@ -61,15 +61,6 @@ Eigen::VectorXd step_state(int nv, std::mt19937& rng) {
   return z;
 }
 
-template <typename D>
-double max_abs(const Eigen::MatrixBase<D>& m) {
-  double r = 0;
-  for (Eigen::Index i = 0; i < m.rows(); ++i)
-    for (Eigen::Index j = 0; j < m.cols(); ++j)
-      r = std::max(r, std::abs(static_cast<double>(m(i, j))));
-  return r;
-}
-
 enum class Method { rk4, euler };
 const char* method_name(Method m) { return m == Method::rk4 ? "rk4" : "semi-implicit Euler"; }
 
