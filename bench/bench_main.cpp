@@ -313,7 +313,7 @@ LinkSpec rod(double m, double L, double damping) {
   return l;
 }
 
-/// MODEL.md §9: single and double, with an optional weight on link 2 of double.
+/// docs/MODEL.md §9: single and double, with an optional weight on link 2 of double.
 Description single_pendulum() {
   Description d;
   d.cart.mass = 0.5;

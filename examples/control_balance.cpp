@@ -26,7 +26,7 @@ struct Case {
 int main(int argc, char** argv) {
   try {
     const std::string dir = output_dir(argc, argv);
-    // MODEL.md §9 stand-in sets; the triple adds a third rod (0.25 kg, 0.5 m, δ 0.05) to double.
+    // docs/MODEL.md §9 stand-in sets; the triple adds a third rod (0.25 kg, 0.5 m, δ 0.05) to double.
     ipend::Description triple = ipend::load_model(model_file("double.json"));
     ipend::LinkSpec third;
     third.mass = 0.25;

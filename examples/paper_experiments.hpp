@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-// The paper's four open-loop experiments (MODEL.md §9), shared by the fig*_ programs and the
+// The paper's four open-loop experiments (docs/MODEL.md §9), shared by the fig*_ programs and the
 // tests: models, variants, initial state, the push, the run and the CSV files.
 
 #include <chrono>
@@ -45,7 +45,7 @@ struct Figure {
   std::vector<Variant> variants;
 };
 
-/// MODEL.md §9's parameter sets written out in C++; the tests check that the model files hold
+/// docs/MODEL.md §9's parameter sets written out in C++; the tests check that the model files hold
 /// the same. single: cart 0.5 kg, δ0 = 0.5 N·s/m; rod 0.2 kg, 0.5 m, δ1 = 0.005 N·m·s/rad.
 inline Description single_pendulum() {
   Description d;
@@ -58,7 +58,7 @@ inline Description single_pendulum() {
   return d;
 }
 
-/// MODEL.md §9 double (Bogdanov's masses and lengths): cart 1.5 kg, δ0 = 0.5; rods 0.5 kg,
+/// docs/MODEL.md §9 double (Bogdanov's masses and lengths): cart 1.5 kg, δ0 = 0.5; rods 0.5 kg,
 /// 0.5 m and 0.75 kg, 0.75 m, δ1 = δ2 = 0.05; link 2 carries a 0.25 kg weight of `shape` at
 /// its far end (sphere r 0.05; cylinder r 0.05, h 0.1, axis normal; ring r1 0.04, r2 0.06).
 inline Description double_pendulum(Shape shape = Shape::none) {
@@ -126,7 +126,7 @@ inline Figure figure8() {
 }
 inline std::vector<Figure> figures() { return {figure5(), figure6(), figure7(), figure8()}; }
 
-/// The upright equilibrium at rest in the model's frame (MODEL.md §2, §6): θ_1 = −φ_ref / s
+/// The upright equilibrium at rest in the model's frame (docs/MODEL.md §2, §6): θ_1 = −φ_ref / s
 /// taken in (−π, π] (top 0, right/cw −π/2, bottom π, left/cw π/2), further relative angles 0.
 inline Eigen::VectorXd upright(const Description& d) {
   const int n = static_cast<int>(d.links.size());

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
 # The main job: installs what is missing, builds the four experiment programs (Release), runs
-# the paper's open-loop experiments (figures 5-8, MODEL.md §9), writes one CSV per variant and
+# the paper's open-loop experiments (figures 5-8, docs/MODEL.md §9), writes one CSV per variant and
 # one PNG per figure into one folder, plus one animated GIF (the first 10 s of figure 6's double
 # pendulum with the sphere, `ipend animate`), and prints where they are.
 #

@@ -396,7 +396,7 @@ const ipend::cli::Registration registration{
      "energies as CSV",
      [](CLI::App& app) {
        auto o = std::make_shared<Options>();
-       app.add_option("model", o->model, "model file (JSON, MODEL.md section 7)")->required();
+       app.add_option("model", o->model, "model file (JSON, docs/MODEL.md section 7)")->required();
        o->t_end_opt = app.add_option("--t-end", o->t_end,
                                      "horizon [s] (with --controller: default the plan's end)");
        o->dt_opt = app.add_option("--dt", o->dt,

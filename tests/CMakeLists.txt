@@ -106,3 +106,13 @@ if(TARGET ipend_cli)
     set_tests_properties(equations_${tool} PROPERTIES SKIP_RETURN_CODE 77)
   endforeach()
 endif()
+
+# The repository stands on its own: Markdown links resolve inside it and every "MODEL.md §N"
+# citation names a section of docs/MODEL.md (tests/check_docs.py).
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME docs_links_and_citations
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_docs.py ${PROJECT_SOURCE_DIR})
+elseif(IPEND_REQUIRE_ALL_TESTS)
+  message(FATAL_ERROR "IPEND_REQUIRE_ALL_TESTS: tests/check_docs.py needs python3")
+endif()

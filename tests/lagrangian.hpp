@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-// An independent statement of MODEL.md §1–§4 for the tests: the absolute angles, the CoG and
+// An independent statement of docs/MODEL.md §1–§4 for the tests: the absolute angles, the CoG and
 // weight positions and velocities, and T, V, D written straight from the definitions, with no
 // spatial algebra and no code shared with the library. Every autodiff sub-expression is
 // evaluated to S before it meets another: Eigen's AutoDiffScalar cannot add two unevaluated
@@ -14,7 +14,7 @@
 
 namespace ipend::test {
 
-/// J_w of MODEL.md §3's table, written out again here.
+/// J_w of docs/MODEL.md §3's table, written out again here.
 inline double table_inertia(const WeightSpec& w) {
   const double m = w.mass, r = w.radius;
   switch (w.shape) {
@@ -49,7 +49,7 @@ struct Lagrangian {
     }
   }
 
-  /// T and V of MODEL.md §4.
+  /// T and V of docs/MODEL.md §4.
   template <typename VQ, typename VV>
   void energies(const VQ& q, const VV& v, S& T, S& V) const {
     using std::cos;
@@ -79,7 +79,7 @@ struct Lagrangian {
     }
   }
 
-  /// Rayleigh dissipation D of MODEL.md §4 (zero in the simplified model).
+  /// Rayleigh dissipation D of docs/MODEL.md §4 (zero in the simplified model).
   template <typename VQ, typename VV>
   S dissipation(const VQ& q, const VV& v) const {
     if (d.simplified) return S(0);

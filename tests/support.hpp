@@ -76,7 +76,7 @@ double worst(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b, doubl
 
 using ipend::rod;
 
-/// Bogdanov's double pendulum on a cart (MODEL.md §8): m0 1.5, m1 0.5, m2 0.75, L1 0.5, L2 0.75.
+/// Bogdanov's double pendulum on a cart (docs/MODEL.md §8): m0 1.5, m1 0.5, m2 0.75, L1 0.5, L2 0.75.
 inline Description bogdanov() {
   Description d;
   d.cart.mass = 1.5;
@@ -117,7 +117,7 @@ Eigen::Matrix<Scalar, Eigen::Dynamic, 1> as(const Eigen::VectorXd& v) {
   return r;
 }
 
-/// Every frame of MODEL.md §2.
+/// Every frame of docs/MODEL.md §2.
 inline std::vector<Frame> all_frames() {
   std::vector<Frame> frames;
   for (Reference r : {Reference::top, Reference::right, Reference::bottom, Reference::left})

@@ -125,7 +125,7 @@ TEST_CASE("cli: eval prints M h qdd and energies exactly as the library computes
 }
 
 TEST_CASE("cli: eval of bogdanov.json matches Bogdanov's closed-form M and gravity terms") {
-  // MODEL.md §8, derived by hand there; independent of the library.
+  // docs/MODEL.md §8, derived by hand there; independent of the library.
   const double m0 = 1.5, m1 = 0.5, m2 = 0.75, L1 = 0.5, L2 = 0.75, g = 9.81;
   const double d1 = m0 + m1 + m2, d2 = (m1 / 2 + m2) * L1, d3 = m2 * L2 / 2,
                d4 = (m1 / 3 + m2) * L1 * L1, d5 = m2 * L1 * L2 / 2, d6 = m2 * L2 * L2 / 3;
@@ -158,7 +158,7 @@ TEST_CASE("cli: eval --force is the cart acceleration for input: acceleration mo
   const json j = parse_output(eval(quote(path) + " --q 0,0.2 --force 1.25"));
   check_shape(j, 1);
   CHECK(j["qdd"][0].get<double>() == 1.25);
-  // Link row of a rod on an accelerating cart, top/cw (MODEL.md §8 with n = 1):
+  // Link row of a rod on an accelerating cart, top/cw (docs/MODEL.md §8 with n = 1):
   // (m L²/3) θ̈ + (m L/2) cos θ ẍ − (m L/2) g sin θ = 0.
   const double m = 0.5, L = 0.5, g = 9.81, t = 0.2;
   const double tdd =

@@ -82,7 +82,7 @@ TEST_CASE("cli: linearize single.json matches the library and the cart-pole clos
   const Linearization<double> lin = linearize(model, Eigen::Vector2d::Zero().eval());
   CHECK(matrix_of(j["A"]) == lin.A);
   CHECK(matrix_of(j["B"]) == lin.B);
-  // MODEL.md §9 single: the closed form of test_linearize (k = cos θ* = 1).
+  // docs/MODEL.md §9 single: the closed form of test_linearize (k = cos θ* = 1).
   const double m0 = 0.5, d0 = 0.5, m = 0.2, L = 0.5, d1 = 0.005, g = 9.81, c = L / 2;
   const double Mt = m0 + m, Io = m * L * L / 3, Dl = Mt * Io - m * c * m * c;
   Eigen::Matrix4d A = Eigen::Matrix4d::Zero();

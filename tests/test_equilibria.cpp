@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Equilibria: names, their angles in every frame (MODEL.md §2, §6), that they are rest points
+// Equilibria: names, their angles in every frame (docs/MODEL.md §2, §6), that they are rest points
 // with the links straight up or down (kinematics), and the count of unstable modes against the
 // inertia theorem: with M > 0 and damping D ≥ 0, M s² + D s + K has as many right-half-plane
 // roots as K (the potential's Hessian) has negative eigenvalues; here V = Σ w_i cos φ_i with
@@ -37,7 +37,7 @@ TEST_CASE("equilibria: 2^n of them - named - upright first and downward last") {
   CHECK_THROWS_AS(equilibria(Model<double>(chain(13))), InvalidArgument);
 }
 
-TEST_CASE("equilibria: angles in the model's frame (MODEL.md §2 and §6 examples)") {
+TEST_CASE("equilibria: angles in the model's frame (docs/MODEL.md §2 and §6 examples)") {
   Description d = chain(2);
   d.frame = {Reference::bottom, Direction::cw};
   Model<double> m(d);

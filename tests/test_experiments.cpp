@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The paper's open-loop experiments (MODEL.md §9) checked against the physics the paper reports,
+// The paper's open-loop experiments (docs/MODEL.md §9) checked against the physics the paper reports,
 // not against numbers of our own: settling at the downward equilibrium, the simplified model's
 // cart ignoring the links, weights changing the motion slightly, frames changing only numbers.
 #include <doctest/doctest.h>
@@ -42,7 +42,7 @@ double energy_above_down(const Description& d, double E) {
   return E - d.gravity * V;
 }
 
-/// Checks that after the push E never grows (dE/dt = −2D ≤ 0, MODEL.md §4) and that by t_end the
+/// Checks that after the push E never grows (dE/dt = −2D ≤ 0, docs/MODEL.md §4) and that by t_end the
 /// energy above the downward equilibrium is below `fraction` of its value at t = 0, every angle
 /// within `angle_tol` of straight down (mod 2π) over the last 2 s.
 void check_settles_down(const Description& d, const Trajectory& tr, double fraction,
@@ -145,7 +145,7 @@ TEST_CASE(
 
 TEST_CASE("figure 7: the reference position changes the angles by phi_ref only - never x") {
   const paper::Figure f = paper::figure7();
-  // φ_ref per reference, MODEL.md §2 table; direction cw (s = +1): φ = φ_ref + θ.
+  // φ_ref per reference, docs/MODEL.md §2 table; direction cw (s = +1): φ = φ_ref + θ.
   const std::vector<std::pair<std::string, double>> phi_ref = {
       {"top", 0.0}, {"left", -pi / 2}, {"bottom", pi}, {"right", pi / 2}};
   REQUIRE(f.variants.size() == phi_ref.size());
@@ -205,7 +205,7 @@ TEST_CASE(
   std::filesystem::remove_all(dir);
 }
 
-TEST_CASE("experiments: the model files the figures read hold MODEL.md section 9's parameters") {
+TEST_CASE("experiments: the model files the figures read hold docs/MODEL.md section 9's parameters") {
   const std::vector<std::pair<std::string, Description>> sets = {
       {"single", paper::single_pendulum()},
       {"double", paper::double_pendulum()},

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The eight frames (and relative angles) describe one physics (MODEL.md §2): a state mapped
+// The eight frames (and relative angles) describe one physics (docs/MODEL.md §2): a state mapped
 // from top/cw to any frame by φ = φ_ref + s θ gives accelerations that map by the same rule.
 #include "support.hpp"
 
@@ -33,7 +33,7 @@ Eigen::VectorXd from_phi(const Eigen::VectorXd& p, const Frame& f, Angles a, boo
 
 }  // namespace
 
-TEST_CASE_TEMPLATE("eight frames and both angle conventions: accelerations map by MODEL.md §2", Scalar, double,
+TEST_CASE_TEMPLATE("eight frames and both angle conventions: accelerations map by docs/MODEL.md §2", Scalar, double,
                    long double) {
   std::mt19937 rng(51);
   Description base = chain(4, 51);
@@ -74,8 +74,8 @@ TEST_CASE_TEMPLATE("eight frames and both angle conventions: accelerations map b
   MESSAGE("largest |q̈ − mapped q̈| over 16 frame/angle variants: " << worst_seen);
 }
 
-TEST_CASE("upright and downward in each frame are equilibria at the angles MODEL.md §2 gives") {
-  // bottom/cw: upright θ = π, downward 0; right/ccw: upright θ = π/2 (MODEL.md §2 and §6).
+TEST_CASE("upright and downward in each frame are equilibria at the angles docs/MODEL.md §2 gives") {
+  // bottom/cw: upright θ = π, downward 0; right/ccw: upright θ = π/2 (docs/MODEL.md §2 and §6).
   struct Case {
     Frame f;
     double upright, downward;

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Model files (MODEL.md §7): every field read, every error names its field, round trip, and the
+// Model files (docs/MODEL.md §7): every field read, every error names its field, round trip, and the
 // example models in examples/models all load.
 #include <cstdio>
 #include <filesystem>
@@ -75,7 +75,7 @@ WeightSpec weight(Shape shape, double mass) {
 
 }  // namespace
 
-TEST_CASE("json: the MODEL.md §7 example reads field by field") {
+TEST_CASE("json: the docs/MODEL.md §7 example reads field by field") {
   const Description d = parse_model(parse_json(R"({
     "gravity": 9.81,
     "frame": {"reference": "top", "direction": "cw"},
@@ -455,7 +455,7 @@ Description example(const char* name) {
   return load_model(std::string(IPEND_SOURCE_DIR) + "/examples/models/" + name);
 }
 
-/// The numbers of a uniform-rod link, compared with MODEL.md / the published source.
+/// The numbers of a uniform-rod link, compared with docs/MODEL.md / the published source.
 void check_rod(const LinkSpec& l, double mass, double length, double damping) {
   CHECK(l.mass == mass);
   CHECK(l.length == length);
@@ -479,7 +479,7 @@ TEST_CASE("json: every example model loads") {
 }
 
 TEST_CASE("json: the example models hold the numbers of their sources") {
-  // MODEL.md §9 single.
+  // docs/MODEL.md §9 single.
   Description d = example("single.json");
   CHECK(d.gravity == 9.81);
   CHECK(d.frame.reference == Reference::top);
@@ -494,7 +494,7 @@ TEST_CASE("json: the example models hold the numbers of their sources") {
   check_rod(d.links[0], 0.2, 0.5, 0.005);
   CHECK(d.links[0].weight.shape == Shape::none);
 
-  // MODEL.md §9 double and its three weights on link 2.
+  // docs/MODEL.md §9 double and its three weights on link 2.
   for (const char* name :
        {"double.json", "double_sphere.json", "double_cylinder.json", "double_ring.json"}) {
     INFO(name);
@@ -532,7 +532,7 @@ TEST_CASE("json: the example models hold the numbers of their sources") {
     }
   }
 
-  // MODEL.md §8: Bogdanov's set, no friction; the same description as tests/support.hpp's.
+  // docs/MODEL.md §8: Bogdanov's set, no friction; the same description as tests/support.hpp's.
   d = example("bogdanov.json");
   CHECK(d.cart.mass == 1.5);
   CHECK(d.cart.damping == 0.0);

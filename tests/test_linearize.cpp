@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Linearization against independent references: central finite differences of the forward
 // dynamics, autodiff straight through the forward dynamics (a second algorithm), the single
-// cart-pole's closed form derived by hand below, Bogdanov's double pendulum (MODEL.md §8)
+// cart-pole's closed form derived by hand below, Bogdanov's double pendulum (docs/MODEL.md §8)
 // linearized by hand, frame transforms, and the zero-order hold against closed forms.
 #include <algorithm>
 #include <complex>
@@ -203,7 +203,7 @@ TEST_CASE("linearize: Bogdanov's upright double pendulum - eigenvalues from his 
 }
 
 TEST_CASE("linearize: eigenvalues are frame-independent and A and B map by the frame transform") {
-  // θ' = s's θ + const for absolute angles (MODEL.md §2): z' = P z + c, P = diag(1, s's·I, 1,
+  // θ' = s's θ + const for absolute angles (docs/MODEL.md §2): z' = P z + c, P = diag(1, s's·I, 1,
   // s's·I), so A' = P A P⁻¹ and B' = P B. Relative angles: θ_rel = S θ_abs with S the
   // differencing matrix (θ_1, θ_2 − θ_1, …) times s.
   const Description base = chain(3, 4);

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Power balance d(T + V)/dt = F ẋ − 2D (MODEL.md §4) at random states, with T, V and D from the
+// Power balance d(T + V)/dt = F ẋ − 2D (docs/MODEL.md §4) at random states, with T, V and D from the
 // independent Lagrangian and q̈ from the library's forward dynamics (the closed form for n ≤ 2,
 // aba), for n = 1, 2, 3, 8, every frame, weight shape, friction and angle option, both inputs.
 #include "lagrangian.hpp"
@@ -100,7 +100,7 @@ TEST_CASE(
 }
 
 TEST_CASE("the simplified model is not energy-consistent - the complete one is") {
-  // A guard that the power-balance test can fail: with the cart row decoupled (MODEL.md §5) the
+  // A guard that the power-balance test can fail: with the cart row decoupled (docs/MODEL.md §5) the
   // balance breaks at a generic state.
   Description d = chain(2, 3);
   d.simplified = true;

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // The README's C++ usage example is examples/quickstart.cpp, which CMake builds; here it runs and
-// its printed M is Bogdanov's closed form (MODEL.md §8).
+// its printed M is Bogdanov's closed form (docs/MODEL.md §8).
 #include <cstdio>
 #include <fstream>
 #include <sstream>

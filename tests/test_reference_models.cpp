@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// M(q) and h(q, v) against closed forms: Bogdanov's double pendulum (MODEL.md §8), Gymnasium's
+// M(q) and h(q, v) against closed forms: Bogdanov's double pendulum (docs/MODEL.md §8), Gymnasium's
 // CartPole, and a single cart-pole with friction derived by hand below.
 #include "support.hpp"
 

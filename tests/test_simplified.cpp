@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The simplified model and the acceleration input (MODEL.md §5).
+// The simplified model and the acceleration input (docs/MODEL.md §5).
 #include "support.hpp"
 
 using namespace ipend;

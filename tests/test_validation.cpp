@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Bad input throws ipend::InvalidArgument naming the field and the value (MODEL.md §7).
+// Bad input throws ipend::InvalidArgument naming the field and the value (docs/MODEL.md §7).
 #include <limits>
 
 #include "support.hpp"

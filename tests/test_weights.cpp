@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Attached weights (MODEL.md §3): zero mass is exactly no weight; a custom weight with a shape's
+// Attached weights (docs/MODEL.md §3): zero mass is exactly no weight; a custom weight with a shape's
 // inertia is that shape; a weight equals the same rigid body folded into the link by hand.
 #include "support.hpp"
 

@@ -185,7 +185,7 @@ const typename Data<Scalar, N>::VectorV& aba_unchecked(const Model<Scalar, N>& m
 /// every joint transform is a pure shift: O_i = O_{i−1} + L_{i−1} (sin φ_{i−1}, cos φ_{i−1}),
 /// X_i = [1 0 0; e_x 1 0; e_y 0 1] with e = L_{i−1} (−cos φ_{i−1}, sin φ_{i−1}), and the hinge
 /// axis is S = [−1, 0, 0] at every pivot (the cart: S_0 = [0, 1, 0]). φ_i is link i's absolute
-/// clockwise angle from up (MODEL.md §2 mapped to the top reference), so only the first-moment
+/// clockwise angle from up (docs/MODEL.md §2 mapped to the top reference), so only the first-moment
 /// terms of the body inertia turn with the link: I_i = [Io h_a h_b; h_a m 0; h_b 0 m],
 /// (h_a, h_b) = h (−cos φ_i, sin φ_i). Gravity is the base acceleration a_0 = [0, ẍ, g].
 ///  1. outward: ω_i = −φ̇_i, pivot velocity v_i = v_{i−1} + ω_{i−1} e, c_i = v_i × S ψ̇_i =

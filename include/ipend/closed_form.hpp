@@ -126,7 +126,7 @@ const typename Data<Scalar, N>::VectorV& closed_form_unchecked(const Model<Scala
 }  // namespace detail
 
 /// Forward dynamics for a cart with n ≤ 2 links from the Lagrangian written out in absolute
-/// angles φ_j (clockwise from up, MODEL.md §2 mapped to the top reference):
+/// angles φ_j (clockwise from up, docs/MODEL.md §2 mapped to the top reference):
 ///   T = ½ m ẋ² + Σ_j β_j cos φ_j ẋ φ̇_j + ½ Σ_jk α_jk cos(φ_j − φ_k) φ̇_j φ̇_k,
 ///   V = g Σ_j β_j cos φ_j,   (m = m0 + Σ m_i, β and α_jj = α_j of Model::beta/alpha,
 ///   α_jk = L_j β_k for j < k),

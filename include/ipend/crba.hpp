@@ -7,7 +7,7 @@ namespace ipend {
 
 /// Joint-space inertia matrix M(q) by the composite-rigid-body algorithm (RBDA Table 6.2),
 /// in user coordinates, all entries filled: the kinetic energy is T = ½ vᵀ M(q) v.
-/// In the simplified model (MODEL.md §5) row 0 is (m0 + Σm, 0, …, 0), so M is not symmetric.
+/// In the simplified model (docs/MODEL.md §5) row 0 is (m0 + Σm, 0, …, 0), so M is not symmetric.
 template <typename Scalar, int N, typename DQ>
 const typename Data<Scalar, N>::MatrixV& crba(const Model<Scalar, N>& model, Data<Scalar, N>& data,
                                               const Eigen::MatrixBase<DQ>& q) {

@@ -10,7 +10,7 @@
 
 namespace ipend {
 
-/// Link direction at θ = 0 (MODEL.md §2): top φ_ref = 0, right π/2, bottom π, left −π/2.
+/// Link direction at θ = 0 (docs/MODEL.md §2): top φ_ref = 0, right π/2, bottom π, left −π/2.
 enum class Reference { top, right, bottom, left };
 /// Sense in which θ grows: cw (s = +1) or ccw (s = −1); φ_i = φ_ref + s θ_i.
 enum class Direction { cw, ccw };
@@ -24,7 +24,7 @@ enum class Shape { none, point, sphere, cylinder, ring, custom };
 /// Cylinder axis: normal to the plane (like a wheel) or along the link.
 enum class Axis { normal, along };
 
-/// A rigid body fixed to a link (MODEL.md §3). Fields a shape does not use are ignored.
+/// A rigid body fixed to a link (docs/MODEL.md §3). Fields a shape does not use are ignored.
 struct WeightSpec {
   Shape shape = Shape::none;
   double mass = 0.0;
@@ -66,7 +66,7 @@ struct Frame {
   Direction direction = Direction::cw;
 };
 
-/// Everything MODEL.md §7 lets a model file say, in SI units. Plain data; Model validates it.
+/// Everything docs/MODEL.md §7 lets a model file say, in SI units. Plain data; Model validates it.
 struct Description {
   double gravity = 9.81;
   Frame frame;
@@ -176,7 +176,7 @@ inline int quarter_turns(Reference r) {
   return 0;
 }
 
-/// Moment of inertia of a weight about its own centre, normal to the plane (MODEL.md §3 table).
+/// Moment of inertia of a weight about its own centre, normal to the plane (docs/MODEL.md §3 table).
 inline double weight_inertia(const WeightSpec& w) {
   switch (w.shape) {
     case Shape::none:
@@ -238,7 +238,7 @@ inline void validate_weight(const std::string& wt, const WeightSpec& w) {
   }
 }
 
-/// Throws InvalidArgument naming the first non-physical field of d (MODEL.md §7).
+/// Throws InvalidArgument naming the first non-physical field of d (docs/MODEL.md §7).
 inline void validate(const Description& d) {
   using namespace detail;
   nonnegative("gravity", d.gravity);

@@ -83,7 +83,7 @@ inline std::vector<bool> parse_equilibrium_name(const std::string& name, int lin
 
 /// The user coordinates of an equilibrium: x = 0 and the angles that put link i at φ_i = 0 (up)
 /// or π (down): absolute angles θ_i = s(φ_i − φ_ref), relative θ_i = s(φ_i − φ_{i−1}), wrapped
-/// into (−π, π] (MODEL.md §2, §6: e.g. bottom/cw upright θ = π, downward θ = 0).
+/// into (−π, π] (docs/MODEL.md §2, §6: e.g. bottom/cw upright θ = π, downward θ = 0).
 template <typename Scalar, int N>
 VectorX<Scalar> equilibrium_state(const Model<Scalar, N>& model, const std::vector<bool>& up) {
   const int n = model.links();

@@ -15,7 +15,7 @@ namespace ipend {
 ///
 /// u is the model's input: the cart force F for `input: force`, the cart acceleration ẍ for
 /// `input: acceleration`. When ẍ is known (acceleration input, or the simplified model's
-/// ẍ = F / (m0 + Σm)), the link rows M_θθ θ̈ = −h_θ − M_θx ẍ are solved for θ̈ (MODEL.md §5).
+/// ẍ = F / (m0 + Σm)), the link rows M_θθ θ̈ = −h_θ − M_θx ẍ are solved for θ̈ (docs/MODEL.md §5).
 /// data.force receives the cart force: u itself, or the force that produces ẍ.
 template <typename Scalar, int N, typename DQ, typename DV>
 const typename Data<Scalar, N>::VectorV& forward_dynamics_crba(const Model<Scalar, N>& model,

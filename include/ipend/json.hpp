@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
-/// Model files (MODEL.md §7): JSON ⇄ Description. The only ipend header that needs nlohmann/json.
+/// Model files (docs/MODEL.md §7): JSON ⇄ Description. The only ipend header that needs nlohmann/json.
 ///
 /// Rules (docs/MODEL_FILES.md): `cart` and `links` are required, so are cart.mass,
 /// links[i].mass and links[i].length, and inside a weight its `shape`, its `mass` and the
@@ -310,7 +310,7 @@ inline nlohmann::json parse_json(const std::string& text) {
   return root;
 }
 
-/// The Description a model file's JSON says (MODEL.md §7), validated (ipend::validate).
+/// The Description a model file's JSON says (docs/MODEL.md §7), validated (ipend::validate).
 /// Throws InvalidArgument "<field path>: <what>", e.g. "links[1].mass: must be > 0, got -0.2".
 inline Description parse_model(const nlohmann::json& j) {
   using namespace detail::json_io;

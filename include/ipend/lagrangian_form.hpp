@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
-/// M(q) and h(q, v) from the Lagrangian written out in absolute angles φ (MODEL.md §2 mapped to
+/// M(q) and h(q, v) from the Lagrangian written out in absolute angles φ (docs/MODEL.md §2 mapped to
 /// the top reference, clockwise), a few flops per entry instead of the spatial algebra of the
 /// textbook CRBA and RNEA (crba.hpp, rnea.hpp), which stay as the readable references the tests
 /// compare against. With m = m0 + Σ m_i and β_j, α_j of Model::beta/alpha:
@@ -63,7 +63,7 @@ void link_products(const Model<Scalar, N>& model, Data<Scalar, N>& data) {
 }  // namespace detail
 
 /// Joint-space inertia matrix M(q) in user coordinates, all entries filled and exactly
-/// symmetric (the simplified model's row 0 is (m0 + Σm, 0, …, 0), MODEL.md §5), in O(n²) with a
+/// symmetric (the simplified model's row 0 is (m0 + Σm, 0, …, 0), docs/MODEL.md §5), in O(n²) with a
 /// few flops per entry. Same result as crba (tests/test_mass_matrix.cpp), 3–6× faster.
 ///  - Absolute angles: M_00 = m, M_j0 = s β_j cos φ_j, M_jj = α_j, and for k < j
 ///    M_jk = L_k β_j cos(φ_j − φ_k) = (L_k cos φ_k) (β_j cos φ_j) + (L_k sin φ_k) (β_j sin φ_j).

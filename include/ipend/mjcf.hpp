@@ -38,7 +38,7 @@ inline MjcfBody mjcf_body(const LinkSpec& l) {
 ///
 /// MuJoCo's world is x along the rail, z up; the plane of motion is x–z and every hinge turns
 /// about ±y: about +y a rotation by φ takes the upward z axis to (sin φ, 0, cos φ), which is
-/// exactly MODEL.md's clockwise φ. So:
+/// exactly docs/MODEL.md's clockwise φ. So:
 ///  - joint `x`: slide along x, damping δ_0; the cart body carries m_0 (its rotational inertia,
 ///    never excited by a slide joint, is set to m_0 · 1e-2 kg·m² about every axis);
 ///  - joint `theta1`: hinge about (0, s, 0) (s = +1 cw, −1 ccw) with ref = −s·φ_ref, so

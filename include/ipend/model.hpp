@@ -28,7 +28,7 @@ struct Sizes {
 /// The immutable model: a validated Description turned into the canonical chain's parameters.
 ///
 /// Internally the chain uses joint angles ψ (ψ_1 = φ_1, ψ_i = φ_i − φ_{i−1}, clockwise), so the
-/// algorithms are the textbook tree algorithms; the user's coordinates q (MODEL.md §2, any frame,
+/// algorithms are the textbook tree algorithms; the user's coordinates q (docs/MODEL.md §2, any frame,
 /// absolute or relative angles) are an affine map ψ = ψ_ref + T q, T constant, applied on the way
 /// in and out (M_q = Tᵀ M_ψ T, h_q = Tᵀ h_ψ).
 template <typename Scalar_ = double, int N = Eigen::Dynamic>
