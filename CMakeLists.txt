@@ -26,12 +26,15 @@ include(GNUInstallDirs)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 # The library: header-only, Eigen only. ipend/simulate.hpp also needs Boost.Odeint (headers).
-add_library(ipend INTERFACE)
-add_library(ipend::ipend ALIAS ipend)
-target_include_directories(ipend INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+# The target is ipend_headers (exported and aliased as ipend::ipend), so that `ipend` names the
+# command-line tool: `cmake --build build --target ipend` builds build/src/ipend.
+add_library(ipend_headers INTERFACE)
+add_library(ipend::ipend ALIAS ipend_headers)
+set_target_properties(ipend_headers PROPERTIES EXPORT_NAME ipend)
+target_include_directories(ipend_headers INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(ipend INTERFACE Eigen3::Eigen)
-target_compile_features(ipend INTERFACE cxx_std_17)
+target_link_libraries(ipend_headers INTERFACE Eigen3::Eigen)
+target_compile_features(ipend_headers INTERFACE cxx_std_17)
 
 # Flags for our own targets only; nothing here reaches consumers of ipend::ipend.
 add_library(ipend_project_options INTERFACE)
@@ -73,7 +76,7 @@ endif()
 if(IPEND_INSTALL)
   include(CMakePackageConfigHelpers)
   install(DIRECTORY include/ipend DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-  install(TARGETS ipend EXPORT ipendTargets)
+  install(TARGETS ipend_headers EXPORT ipendTargets)
   install(EXPORT ipendTargets NAMESPACE ipend:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ipend)
   configure_package_config_file(cmake/ipendConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/ipendConfig.cmake
                                 INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ipend)
@@ -81,7 +84,7 @@ if(IPEND_INSTALL)
                                    COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
   install(FILES ${CMAKE_CURRENT_BINARY_DIR}/ipendConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/ipendConfigVersion.cmake
           DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ipend)
-  if(TARGET ipend_cli)
-    install(TARGETS ipend_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  if(TARGET ipend)
+    install(TARGETS ipend RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   endif()
 endif()

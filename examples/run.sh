@@ -28,7 +28,7 @@ figures=(fig5 fig6 fig7 fig8)
 bash "$root/cmake/install-deps.sh"
 echo "== configuring and building (Release) in $root/build" >&2
 cmake -S "$root" -B "$root/build" -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build "$root/build" -j2 --target "${programs[@]}" ipend_cli >/dev/null
+cmake --build "$root/build" -j2 --target "${programs[@]}" ipend >/dev/null
 
 mkdir -p "$out"
 out="$(cd "$out" && pwd)"

@@ -15,7 +15,7 @@ build=${BUILD:-build}
 
 [ -f "$build/CMakeCache.txt" ] || cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release
 cmake -S . -B "$build" -DIPEND_BUILD_CLI=ON -DIPEND_BUILD_EXAMPLES=ON >/dev/null
-cmake --build "$build" -j2 --target control_balance control_region swingup ipend_cli
+cmake --build "$build" -j2 --target control_balance control_region swingup ipend
 mkdir -p "$out"
 "$build/examples/control_balance" "$out"
 "$build/examples/control_region" "$out"

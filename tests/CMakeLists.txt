@@ -13,7 +13,7 @@ if(IPEND_REQUIRE_ALL_TESTS)
     message(FATAL_ERROR "IPEND_REQUIRE_ALL_TESTS: MuJoCo not found (header ${IPEND_MUJOCO_INCLUDE_DIR}, "
                         "library ${IPEND_MUJOCO_LIBRARY}); install libmujoco-dev")
   endif()
-  if(NOT TARGET ipend_cli)
+  if(NOT TARGET ipend)
     message(FATAL_ERROR "IPEND_REQUIRE_ALL_TESTS: the CLI tests need IPEND_BUILD_CLI=ON")
   endif()
 endif()
@@ -25,9 +25,9 @@ add_executable(ipend_tests main.cpp ${IPEND_TEST_SOURCES})
 target_link_libraries(ipend_tests PRIVATE ipend::ipend Boost::headers nlohmann_json::nlohmann_json
                                           doctest::doctest ipend_control_instances ipend_project_options)
 target_compile_definitions(ipend_tests PRIVATE IPEND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-if(TARGET ipend_cli)
-  target_compile_definitions(ipend_tests PRIVATE IPEND_CLI="$<TARGET_FILE:ipend_cli>")
-  add_dependencies(ipend_tests ipend_cli)
+if(TARGET ipend)
+  target_compile_definitions(ipend_tests PRIVATE IPEND_CLI="$<TARGET_FILE:ipend>")
+  add_dependencies(ipend_tests ipend)
 endif()
 # Eigen (with autodiff), doctest and nlohmann/json are parsed once for all test sources.
 target_precompile_headers(ipend_tests PRIVATE <Eigen/Dense> <unsupported/Eigen/AutoDiff> <doctest/doctest.h>
@@ -98,10 +98,10 @@ endif()
 # cmake/install-deps.sh), the Octave function runs in Octave and agrees with `ipend eval`. Octave is
 # not installed by install-deps.sh (its ~130 packages cost minutes of CI): without it the test
 # reports "skipped" (exit 77), never a silent pass.
-if(TARGET ipend_cli)
+if(TARGET ipend)
   foreach(tool latex octave)
     add_test(NAME equations_${tool}
-             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/equations_tools.sh $<TARGET_FILE:ipend_cli>
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/equations_tools.sh $<TARGET_FILE:ipend>
                      ${PROJECT_SOURCE_DIR} ${tool})
     set_tests_properties(equations_${tool} PROPERTIES SKIP_RETURN_CODE 77)
   endforeach()

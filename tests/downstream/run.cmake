@@ -7,6 +7,13 @@ execute_process(COMMAND ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${WORK_
 if(rc)
   message(FATAL_ERROR "install failed: ${rc}")
 endif()
+# The README's install step puts the command-line tool in <prefix>/bin (when it was built).
+if(EXISTS ${BUILD_DIR}/src/ipend)
+  execute_process(COMMAND ${WORK_DIR}/prefix/bin/ipend --version RESULT_VARIABLE rc OUTPUT_VARIABLE out)
+  if(rc OR NOT out MATCHES "^ipend [0-9]+\\.[0-9]+\\.[0-9]+")
+    message(FATAL_ERROR "installed <prefix>/bin/ipend --version failed (${rc}): ${out}")
+  endif()
+endif()
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK_DIR}/build -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix
                 RESULT_VARIABLE rc)
 if(rc)
