@@ -94,10 +94,18 @@ if(IPEND_MUJOCO_INCLUDE_DIR AND IPEND_MUJOCO_LIBRARY)
   target_compile_definitions(ipend_tests PRIVATE IPEND_HAVE_MUJOCO=1)
 endif()
 
-# `ipend equations` through the external tools: the LaTeX compiles with pdflatex (texlive, from
-# cmake/install-deps.sh), the Octave function runs in Octave and agrees with `ipend eval`. Octave is
-# not installed by install-deps.sh (its ~130 packages cost minutes of CI): without it the test
-# reports "skipped" (exit 77), never a silent pass.
+# `ipend equations` through the external tools: the LaTeX compiles with pdflatex (texlive), the
+# Octave function runs in Octave and agrees with `ipend eval` (both from cmake/install-deps.sh).
+# In a build of your own without them these tests (and test_equations.cpp's Octave case) report
+# "skipped" (exit 77), never a silent pass; the test command requires both.
+if(IPEND_REQUIRE_ALL_TESTS)
+  foreach(tool pdflatex octave-cli)
+    find_program(IPEND_HAVE_${tool} ${tool})
+    if(NOT IPEND_HAVE_${tool})
+      message(FATAL_ERROR "IPEND_REQUIRE_ALL_TESTS: ${tool} not found; run cmake/install-deps.sh")
+    endif()
+  endforeach()
+endif()
 if(TARGET ipend)
   foreach(tool latex octave)
     add_test(NAME equations_${tool}

@@ -192,11 +192,14 @@ void run_without_malloc(const Description& d) {
   CHECK(step.A.allFinite());
 }
 
+// Four instantiations: N = 1 and 2 (within closed_form_max_links, so the closed form runs too),
+// N = 3 in float (beyond it, another scalar) and Eigen::Dynamic. Each instantiation costs ~20 s
+// of compile time (every entry point, the derivatives included); larger fixed N add no new code
+// path (heap or stack is decided by the sizes, and every fixed size takes the stack).
 TEST_CASE("no heap allocation per call: compile-time link count") {
   run_without_malloc<double, 1>(test::chain(1));
   run_without_malloc<double, 2>(test::chain(2));
   run_without_malloc<float, 3>(test::chain(3));
-  run_without_malloc<double, 5>(test::chain(5));
 }
 
 TEST_CASE("no heap allocation per call: run-time link count") {
@@ -212,7 +215,13 @@ TEST_CASE("no heap allocation per call: every model option") {
   run_without_malloc<double, Eigen::Dynamic>(d);
   d.input = Input::force;
   d.simplified = true;
-  run_without_malloc<double, 4>(d);
+  run_without_malloc<double, Eigen::Dynamic>(d);
+  Description fixed = test::chain(3);
+  fixed.angles = Angles::relative;
+  fixed.friction = Friction::absolute;
+  run_without_malloc<float, 3>(fixed);
+  fixed.simplified = true;
+  run_without_malloc<float, 3>(fixed);
 }
 
 template <int N>

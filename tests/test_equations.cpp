@@ -81,33 +81,41 @@ WeightSpec weight(Shape shape, double mass, std::mt19937& rng) {
   return w;
 }
 
-/// Case k of a sample of the option space: all 8 frames × angles × friction are walked in turn,
-/// n = 1..5, a weight of a random shape on a random link, every third simplified, every fourth
-/// with acceleration input, random masses, lengths, CoGs, inertias and damping.
-Description sample_model(int k, std::mt19937& rng) {
+/// The option space, covered: for each n = 1..5 every one of the 32 combinations of the 8 frames,
+/// absolute/relative angles and relative/absolute friction (`combo` 0..31), 160 (n, combo) pairs.
+/// Across them the weight walks through no weight and the five shapes (on link combo mod n, a
+/// cylinder's axis at random); simplified takes every third pair and acceleration input a quarter
+/// of them, staggered so that each meets every frame, convention and n; sample_cases makes half of
+/// them symbolic, in the same way. Masses, lengths, CoGs, inertias and damping are random.
+Description sample_model(int n, int combo, std::mt19937& rng) {
   std::uniform_real_distribution<double> U(0.2, 1.5);
   Description d;
   const Reference refs[] = {Reference::top, Reference::right, Reference::bottom, Reference::left};
-  d.frame.reference = refs[k % 4];
-  d.frame.direction = (k / 4) % 2 ? Direction::ccw : Direction::cw;
-  d.angles = (k / 8) % 2 ? Angles::relative : Angles::absolute;
-  d.friction = (k / 16) % 2 ? Friction::absolute : Friction::relative;
-  d.simplified = k % 3 == 2;
-  d.input = k % 4 == 3 ? Input::acceleration : Input::force;
+  d.frame.reference = refs[combo % 4];
+  d.frame.direction = (combo / 4) % 2 ? Direction::ccw : Direction::cw;
+  d.angles = (combo / 8) % 2 ? Angles::relative : Angles::absolute;
+  d.friction = (combo / 16) % 2 ? Friction::absolute : Friction::relative;
+  const int pair = 32 * (n - 1) + combo;
+  d.simplified = pair % 3 == 2;
+  d.input = (pair + pair / 8) % 4 == 3 ? Input::acceleration : Input::force;
   d.gravity = 9.81;
   d.cart.mass = U(rng);
   d.cart.damping = 0.3 * U(rng);
-  const int n = 1 + k % 5;
   for (int i = 0; i < n; ++i) {
     LinkSpec l = rod(0.5 * U(rng), U(rng), 0.05 * U(rng));
     if (rng() % 2) l.com = 0.5 * U(rng);
     if (rng() % 2) l.inertia = 0.01 * U(rng);
     d.links.push_back(l);
   }
-  const Shape shapes[] = {Shape::point, Shape::sphere, Shape::cylinder, Shape::ring, Shape::custom};
-  d.links[rng() % n].weight = weight(shapes[k % 5 == 0 ? (k / 5) % 5 : rng() % 5], 0.3, rng);
+  const Shape shapes[] = {Shape::none,     Shape::point, Shape::sphere,
+                          Shape::cylinder, Shape::ring,  Shape::custom};
+  const Shape shape = shapes[(pair + n) % 6];
+  if (shape != Shape::none) d.links[combo % n].weight = weight(shape, 0.3, rng);
   return d;
 }
+
+/// The same for the tests that need one model of a given option index k (n = 1 + k mod 5).
+Description sample_model(int k, std::mt19937& rng) { return sample_model(1 + k % 5, k % 32, rng); }
 
 /// One model and the random states it is evaluated at.
 struct Case {
@@ -117,12 +125,13 @@ struct Case {
   std::vector<double> u;
 };
 
-std::vector<Case> sample_cases(int count, int states) {
+std::vector<Case> sample_cases(int states) {
   std::mt19937 rng(12);
   std::uniform_real_distribution<double> A(-3.0, 3.0);
   std::vector<Case> cases;
-  for (int k = 0; k < count; ++k) {
-    Case c{sample_model(k, rng), k % 2 == 1, {}, {}, {}};
+  for (int pair = 0; pair < 5 * 32; ++pair) {
+    const bool symbolic = (pair / 4 + pair) % 2 == 1;  // both modes meet every frame and every n
+    Case c{sample_model(1 + pair / 32, pair % 32, rng), symbolic, {}, {}, {}};
     const int nv = static_cast<int>(c.d.links.size()) + 1;
     for (int s = 0; s < states; ++s) {
       Eigen::VectorXd q(nv), v(nv);
@@ -184,7 +193,7 @@ std::vector<double> numbers(const std::string& text) {
 }
 
 const std::vector<Case>& cases() {
-  static const std::vector<Case> all = sample_cases(96, 3);
+  static const std::vector<Case> all = sample_cases(3);
   return all;
 }
 
