@@ -33,14 +33,24 @@ endif()
 target_precompile_headers(ipend_tests PRIVATE <Eigen/Dense> <unsupported/Eigen/AutoDiff> <doctest/doctest.h>
                                               <nlohmann/json.hpp>)
 # main.cpp defines DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN before doctest.h: it must not see the PCH.
-set_source_files_properties(main.cpp TARGET_DIRECTORY ipend_tests PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+set_source_files_properties(main.cpp TARGET_DIRECTORY ipend_tests PROPERTIES SKIP_PRECOMPILE_HEADERS ON
+                                                                  SKIP_UNITY_BUILD_INCLUSION ON)
+# Unity build: the test files instantiate the same algorithms for the same scalar types, and one
+# TU compiles each instantiation once (five of them measured: 123 s of CPU apart, 71 s as one).
+# Four batches keep both cores busy. Helpers in a test file's anonymous namespace therefore need
+# names of their own across files. The CLI tests (test_cli*.cpp) stay separate TUs for now.
+set_target_properties(ipend_tests PROPERTIES UNITY_BUILD ${IPEND_UNITY_TESTS} UNITY_BUILD_BATCH_SIZE 7)
+file(GLOB IPEND_CLI_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_cli*.cpp)
+set_source_files_properties(${IPEND_CLI_TEST_SOURCES} TARGET_DIRECTORY ipend_tests PROPERTIES
+                            SKIP_UNITY_BUILD_INCLUSION ON)
 doctest_discover_tests(ipend_tests PROPERTIES SKIP_RETURN_CODE ${IPEND_SKIP_RETURN_CODE})
 # The swing-up tests solve trajectory optimizations and replay each plan four times: built -O0
 # under the sanitizers they take ~3 min, at -O1 ~20 s (the sanitizers check -O1 code as well).
 # The precompiled header is built -O0 there, and Clang refuses it for an -O1 file: it parses its own.
 if(CMAKE_BUILD_TYPE STREQUAL "Debug")
   set_source_files_properties(test_trajectory.cpp TARGET_DIRECTORY ipend_tests
-                              PROPERTIES COMPILE_OPTIONS -O1 SKIP_PRECOMPILE_HEADERS ON)
+                              PROPERTIES COMPILE_OPTIONS -O1 SKIP_PRECOMPILE_HEADERS ON
+                                         SKIP_UNITY_BUILD_INCLUSION ON)
 endif()
 
 # tests/main.cpp's guards, each shown to act: a filter that matches nothing fails; a test case
