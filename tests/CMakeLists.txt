@@ -113,6 +113,12 @@ find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   add_test(NAME docs_links_and_citations
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_docs.py ${PROJECT_SOURCE_DIR})
+  # The outputs the docs show are what the built CLI prints (marked blocks; --update rewrites them).
+  if(TARGET ipend)
+    add_test(NAME docs_outputs_match_the_cli
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_outputs.py
+                     --cli $<TARGET_FILE:ipend> --root ${PROJECT_SOURCE_DIR})
+  endif()
 elseif(IPEND_REQUIRE_ALL_TESTS)
   message(FATAL_ERROR "IPEND_REQUIRE_ALL_TESTS: tests/check_docs.py needs python3")
 endif()
