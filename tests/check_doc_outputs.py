@@ -126,6 +126,7 @@ def table(cli, spec, cwd, where):
 
 def check(path, cli, update, root):
     text = path.read_text(encoding="utf-8")
+    shown = path.relative_to(root) if path.is_relative_to(root) else path
     lines = text.split("\n")
     failures = 0
     with tempfile.TemporaryDirectory(prefix="ipend_doc_") as cwd:
@@ -138,7 +139,7 @@ def check(path, cli, update, root):
                 i += 1
                 continue
             kind, arg, closed = m.group(1), m.group(2) or "", m.group(3)
-            where = f"{path.relative_to(root)}:{i + 1}"
+            where = f"{shown}:{i + 1}"
             if not closed:  # a comment over several lines: its text up to "-->"
                 i += 1
                 while i < len(lines) and "-->" not in lines[i]:
