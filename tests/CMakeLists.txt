@@ -107,6 +107,10 @@ if(TARGET ipend)
   endforeach()
 endif()
 
+# libFuzzer targets over the model-file and number-list parsers, each also a short test; only in
+# a Clang build with -DIPEND_FUZZ=ON (option and targets in tests/fuzz/, docs/FUZZING.md).
+add_subdirectory(fuzz)
+
 # The repository stands on its own: Markdown links resolve inside it and every "MODEL.md §N"
 # citation names a section of docs/MODEL.md (tests/check_docs.py).
 find_package(Python3 COMPONENTS Interpreter)
