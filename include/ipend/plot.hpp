@@ -92,7 +92,8 @@ inline void require_plot_options(const PlotOptions& o) {
 /// Reads the columns t, x, theta1 … thetaN of a run CSV: a header row naming the columns (in any
 /// order, each name once; thetaN is the last of theta1, theta2, … present, and `links` ≥ 0 demands
 /// exactly that many), then one row per sample with as many fields as the header. Only the read
-/// columns must be numbers, finite, and t strictly increasing; blank lines are skipped. Throws
+/// columns must be numbers, finite, and t strictly increasing; blank lines and a UTF-8 byte order
+/// mark are skipped. Throws
 /// InvalidArgument starting with `source` (and the line): a missing column ("run.csv: no column
 /// t in the header …"), a field that is not a number ("run.csv:4: theta1: not a number: \"a\""),
 /// no samples.
@@ -101,6 +102,7 @@ inline RunSeries read_run_series(std::istream& in, const std::string& source, in
   std::string line;
   if (!std::getline(in, line)) fail(source, "empty file (expected a CSV header t,x,theta1,...)");
   if (!line.empty() && line.back() == '\r') line.pop_back();
+  if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 byte order mark
   const std::vector<std::string> header = detail::plot::fields(line);
   const auto index = [&](const std::string& name) -> long {
     long at = -1;

@@ -1,0 +1,279 @@
+// SPDX-License-Identifier: MIT
+// `ipend plot` and ipend/plot.hpp: the CSV columns read against hand-written files (any column
+// order, extra columns, a swing-up plan's header), the errors naming file, line and column, the
+// gnuplot script's data and panels; the CLI's PNG parsed (signature, IHDR size, IEND) for a real
+// `ipend simulate` CSV, and bad input giving exit code 2, one line on stderr and no file.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <ipend/plot.hpp>
+#include <sstream>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include "cli_runner.hpp"
+#include "support.hpp"
+
+using namespace ipend;
+
+namespace {
+
+RunSeries series_of(const std::string& csv, int links = -1) {
+  std::istringstream in(csv);
+  return read_run_series(in, "run.csv", links);
+}
+
+std::string error_of(const std::string& csv, int links = -1) {
+  try {
+    series_of(csv, links);
+  } catch (const InvalidArgument& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+}  // namespace
+
+TEST_CASE("plot: read_run_series takes t x and theta1..thetaN by name from any column order") {
+  // A simulate CSV of a 2-link model: the rates and energies are not read.
+  const RunSeries s = series_of(
+      "t,x,theta1,theta2,x_dot,theta1_dot,theta2_dot,force,kinetic,potential\n"
+      "0,0,0.5,-0.25,9,9,9,9,9,9\n"
+      "\n"
+      "0.01,1e-3,0.75,-1.5e2,nan,x,9,9,9,9\r\n");
+  CHECK(s.t == std::vector<double>{0.0, 0.01});
+  CHECK(s.x == std::vector<double>{0.0, 1e-3});
+  REQUIRE(s.angles.size() == 2);
+  CHECK(s.angles[0] == std::vector<double>{0.5, 0.75});
+  CHECK(s.angles[1] == std::vector<double>{-0.25, -150.0});
+  // Columns in another order, blanks around fields; a plan's header (u and gains after q).
+  const RunSeries p = series_of(" theta1 , t, u ,x\n 1 , 0 ,a, 2\n3,1,b,4\n");
+  CHECK(p.t == std::vector<double>{0.0, 1.0});
+  CHECK(p.x == std::vector<double>{2.0, 4.0});
+  REQUIRE(p.angles.size() == 1);
+  CHECK(p.angles[0] == std::vector<double>{1.0, 3.0});
+  // theta1..thetaN stop at the first missing number; with links the count must match.
+  CHECK(series_of("t,x,theta1,theta3\n0,0,0,0\n").angles.size() == 1);
+  CHECK(series_of("\xEF\xBB\xBFt,x,theta1\n7,0,0\n").t == std::vector<double>{7.0});  // BOM
+  CHECK(series_of("t,x,theta1,theta2\n0,0,0,0\n", 2).angles.size() == 2);
+}
+
+TEST_CASE("plot: read_run_series names the file line and column of bad input") {
+  CHECK(error_of("") == "run.csv: empty file (expected a CSV header t,x,theta1,...)");
+  CHECK(error_of("time,x,theta1\n0,0,0\n") ==
+        "run.csv: no column t in the header (expected a CSV of ipend simulate: t,x,theta1,...), "
+        "got \"time,x,theta1\"");
+  CHECK(error_of("t,x,theta2\n0,0,0\n") ==
+        "run.csv: no column theta1 in the header, got \"t,x,theta2\"");
+  CHECK(error_of("t,x,theta1,t\n0,0,0,0\n") == "run.csv: column t appears twice in the header");
+  CHECK(error_of("t,x,theta1\n0,0,0\n", 2) ==
+        "run.csv: expected 2 angle columns theta1..theta2 (the model's links), got 1");
+  CHECK(error_of("t,x,theta1\n") == "run.csv: no samples after the header");
+  CHECK(error_of("t,x,theta1\n0,0,0\n1,0\n") ==
+        "run.csv:3: expected 3 fields as in the header, got 2");
+  CHECK(error_of("t,x,theta1\n0,0,abc\n") == "run.csv:2: theta1: not a number: \"abc\"");
+  CHECK(error_of("t,x,theta1\n0,inf,0\n") == "run.csv:2: x: must be finite, got inf");
+  CHECK(error_of("t,x,theta1\n0,0,0\n0,0,0\n") ==
+        "run.csv:3: t: must be greater than the previous time 0, got 0");
+  // A binary file: the header is quoted short, control bytes escaped, on one line.
+  const std::string png("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 16);
+  const std::string e = error_of(png);
+  CHECK(e ==
+        "run.csv: no column t in the header (expected a CSV of ipend simulate: "
+        "t,x,theta1,...), got \"\\x89PNG\"");
+  CHECK(e.find('\n') == std::string::npos);
+}
+
+TEST_CASE("plot: the gnuplot script holds the run's numbers and draws x and every angle") {
+  const RunSeries s = series_of("t,x,theta1,theta2\n0,0.5,1,2\n0.25,-0.125,3,4\n");
+  PlotOptions o;
+  o.width = 320;
+  o.height = 200;
+  o.title = "it's a run";
+  const std::string g = gnuplot_run_plot(s, o, "/tmp/out.png");
+  CHECK(g.find("$run << EOD\n0 0.5 1 2\n0.25 -0.125 3 4\nEOD\n") != std::string::npos);
+  CHECK(g.find("set terminal pngcairo size 320,200") != std::string::npos);
+  CHECK(g.find("set terminal png size 320,200") != std::string::npos);
+  CHECK(g.find("set output '/tmp/out.png'") != std::string::npos);
+  CHECK(g.find("set multiplot layout 2,1 title 'it''s a run'") != std::string::npos);
+  CHECK(g.find("plot $run using 1:2 ") != std::string::npos);
+  CHECK(g.find("plot for [i = 1:2] $run using 1:(column(i + 2))") != std::string::npos);
+  o.width = 63;
+  CHECK_THROWS_WITH_AS(gnuplot_run_plot(s, o, "a.png"),
+                       "width: must be in [64, 4096] pixels, got 63", InvalidArgument);
+}
+
+#ifndef IPEND_CLI
+
+TEST_CASE("plot cli: not built") {
+  ipend::test::skip_test("IPEND_BUILD_CLI is off: no CLI to test");
+}
+
+#else
+
+namespace {
+
+using ipend::test::quote;
+using ipend::test::Result;
+
+/// A fresh empty folder, removed with its contents at the end of the test case.
+class Folder {
+ public:
+  explicit Folder(const std::string& name) : path_(ipend::test::temp_path(name)) {
+    std::filesystem::create_directories(path_);
+  }
+  Folder(const Folder&) = delete;
+  Folder& operator=(const Folder&) = delete;
+  ~Folder() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  std::string operator/(const std::string& name) const { return (path_ / name).string(); }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+std::vector<std::string> listing(const std::filesystem::path& folder) {
+  std::vector<std::string> names;
+  for (const std::filesystem::directory_entry& e : std::filesystem::directory_iterator(folder))
+    names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+std::string model_path(const char* name) {
+  return std::string(IPEND_SOURCE_DIR) + "/examples/models/" + name;
+}
+
+/// What the test reads from a PNG's bytes (PNG specification, 5.2–5.3 and 11.2.2): the
+/// signature, the first chunk IHDR with width and height (big-endian), the last chunk IEND.
+struct PngInfo {
+  std::string error;
+  unsigned width = 0, height = 0;
+};
+
+PngInfo parse_png(const std::string& b) {
+  PngInfo p;
+  const auto u32 = [&](std::size_t i) {
+    unsigned v = 0;
+    for (std::size_t k = 0; k < 4; ++k) v = (v << 8) | static_cast<unsigned char>(b[i + k]);
+    return v;
+  };
+  if (b.size() < 8 + 25 + 12 || b.compare(0, 8, std::string("\x89PNG\r\n\x1a\n", 8)) != 0) {
+    p.error = "no PNG signature";
+    return p;
+  }
+  if (u32(8) != 13 || b.compare(12, 4, "IHDR") != 0) {
+    p.error = "first chunk is not a 13-byte IHDR";
+    return p;
+  }
+  p.width = u32(16);
+  p.height = u32(20);
+  if (b.compare(b.size() - 8, 4, "IEND") != 0) p.error = "last chunk is not IEND";
+  return p;
+}
+
+/// Exit code 2, exactly one line on stderr that contains `part`, nothing on stdout.
+void check_one_line_error(const Result& r, const std::string& part) {
+  INFO("stderr: " << r.err);
+  CHECK(r.code == 2);
+  CHECK(r.out.empty());
+  CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+  CHECK(r.err.find(part) != std::string::npos);
+}
+
+}  // namespace
+
+TEST_CASE("plot cli: a simulated double pendulum becomes a PNG of the asked size") {
+  const Folder dir("plot_double");
+  const std::string csv = dir / "run.csv", png = dir / "run.png";
+  const std::string model = quote(model_path("double.json"));
+  const Result sim = ipend::test::ipend_cli("simulate " + model +
+                                            " --t-end 5 --pulse 0.2,0,0.1 -q -o " + quote(csv));
+  REQUIRE(sim.code == 0);
+  const Result r = ipend::test::ipend_cli("plot " + quote(csv) + " -o " + quote(png) +
+                                          " --width 800 --height 500");
+  INFO("stderr: " << r.err);
+  REQUIRE(r.code == 0);
+  CHECK(r.out.empty());
+  CHECK(r.err.empty());
+  const PngInfo p = parse_png(ipend::test::slurp(png));
+  INFO("parse: " << p.error);
+  CHECK(p.error.empty());
+  CHECK(p.width == 800);
+  CHECK(p.height == 500);
+  CHECK(listing(dir.path()) == std::vector<std::string>{"run.csv", "run.png"});  // no temporary
+
+  // With the model (its link count must match) and the default size, over the existing PNG.
+  const Result m = ipend::test::ipend_cli("plot " + quote(csv) + " --model " + model + " -o " +
+                                          quote(png) + " --title 'double pendulum'");
+  INFO("stderr: " << m.err);
+  REQUIRE(m.code == 0);
+  const PngInfo q = parse_png(ipend::test::slurp(png));
+  CHECK(q.error.empty());
+  CHECK(q.width == 1000);
+  CHECK(q.height == 600);
+  CHECK(listing(dir.path()) == std::vector<std::string>{"run.csv", "run.png"});
+}
+
+TEST_CASE("plot cli: bad input exits 2 with one line on stderr and writes nothing") {
+  const Folder dir("plot_bad");
+  const std::string csv = dir / "run.csv", png = dir / "out.png";
+  std::ofstream(csv) << "t,x,theta1\n0,0,0\n0.1,0.01,0.02\n";
+  const std::string no_t = dir / "no_t.csv";
+  std::ofstream(no_t) << "time,x,theta1\n0,0,0\n";
+  const std::string binary = dir / "picture.png";
+  std::ofstream(binary, std::ios::binary) << std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 16);
+  const std::string to = " -o " + quote(png);
+  const auto plot = [](const std::string& args) { return ipend::test::ipend_cli("plot " + args); };
+
+  check_one_line_error(plot(quote(dir / "missing.csv") + to),
+                       "missing.csv: cannot read (No such file or directory)");
+  check_one_line_error(plot(quote(no_t) + to), no_t + ": no column t in the header");
+  check_one_line_error(plot(quote(binary) + to),
+                       binary +
+                           ": no column t in the header (expected a CSV of ipend simulate: "
+                           "t,x,theta1,...), got \"\\x89PNG\"");
+  check_one_line_error(plot(quote(csv) + " -o " + quote(csv)),
+                       "-o: " + csv + " is the run CSV; refusing to overwrite it");
+  check_one_line_error(plot(quote(csv) + " -o " + quote(dir / "./run.csv")),
+                       "is the run CSV; refusing to overwrite it");
+  check_one_line_error(
+      plot(quote(csv) + " --model " + quote(model_path("double.json")) + to),
+      csv + ": expected 2 angle columns theta1..theta2 (the model's links), got 1");
+  check_one_line_error(plot(quote(csv) + to + " --width 10"),
+                       "--width: must be in [64, 4096] pixels, got 10");
+  check_one_line_error(plot(quote(csv) + " -o " + quote(dir / "no/x.png")),
+                       "x.png: cannot write (No such file or directory)");
+  check_one_line_error(plot(quote(csv)), "--output is required");
+  CHECK(listing(dir.path()) == std::vector<std::string>{"no_t.csv", "picture.png", "run.csv"});
+  CHECK(ipend::test::slurp(csv) == "t,x,theta1\n0,0,0\n0.1,0.01,0.02\n");
+}
+
+TEST_CASE("plot cli: a missing or failing gnuplot is one error line and leaves no file") {
+  const Folder dir("plot_gnuplot");
+  const std::string csv = dir / "run.csv", png = dir / "out.png";
+  std::ofstream(csv) << "t,x,theta1\n0,0,0\n0.1,0.01,0.02\n";
+  const std::string args = "plot " + quote(csv) + " -o " + quote(png);
+  check_one_line_error(ipend::test::ipend_cli(args, "PATH=" + quote(dir / "empty")),
+                       "out.png: gnuplot not found on PATH");
+  const std::string bin = dir / "bin";
+  std::filesystem::create_directories(bin);
+  const std::string fake = bin + "/gnuplot";
+  std::ofstream(fake) << "#!/bin/sh\necho '\"x.gp\" line 3: boom' >&2\nexit 1\n";
+  std::filesystem::permissions(fake, std::filesystem::perms::owner_all);
+  check_one_line_error(ipend::test::ipend_cli(args, "PATH=" + quote(bin) + ":/usr/bin:/bin"),
+                       "out.png: gnuplot failed (exit code 1): \"x.gp\" line 3: boom");
+  std::ofstream(fake) << "#!/bin/sh\nexit 0\n";
+  check_one_line_error(ipend::test::ipend_cli(args, "PATH=" + quote(bin) + ":/usr/bin:/bin"),
+                       "out.png: gnuplot wrote no PNG");
+  CHECK(listing(dir.path()) == std::vector<std::string>{"bin", "run.csv"});
+}
+
+#endif
