@@ -12,7 +12,7 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
                       "configure with -DCMAKE_CXX_COMPILER=clang++")
 endif()
 
-# Runs per CTest entry: each takes well under 20 s at -O0 -g1 under ASan+UBSan (docs/FUZZING.md).
+# Runs per CTest entry: each takes at most 20 s at -O0 -g1 under ASan+UBSan (docs/FUZZING.md).
 set(IPEND_FUZZ_RUNS_MODEL_FILE 6000 CACHE STRING "inputs fuzz_model_file runs as a test")
 set(IPEND_FUZZ_RUNS_NUMBER_LIST 100000 CACHE STRING "inputs fuzz_number_list runs as a test")
 
