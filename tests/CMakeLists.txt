@@ -125,12 +125,22 @@ if(TARGET ipend)
   endforeach()
 endif()
 
+# libFuzzer targets over the model-file and number-list parsers, each also a short test; only in
+# a Clang build with -DIPEND_FUZZ=ON (option and targets in tests/fuzz/, docs/FUZZING.md).
+add_subdirectory(fuzz)
+
 # The repository stands on its own: Markdown links resolve inside it and every "MODEL.md §N"
 # citation names a section of docs/MODEL.md (tests/check_docs.py).
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   add_test(NAME docs_links_and_citations
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_docs.py ${PROJECT_SOURCE_DIR})
+  # The outputs the docs show are what the built CLI prints (marked blocks; --update rewrites them).
+  if(TARGET ipend)
+    add_test(NAME docs_outputs_match_the_cli
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_outputs.py
+                     --cli $<TARGET_FILE:ipend> --root ${PROJECT_SOURCE_DIR})
+  endif()
 elseif(IPEND_REQUIRE_ALL_TESTS)
   message(FATAL_ERROR "IPEND_REQUIRE_ALL_TESTS: tests/check_docs.py needs python3")
 endif()
