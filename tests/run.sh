@@ -27,8 +27,10 @@ case_counts() {  # build folder, label: prints the counts, fails on a mismatch
 }
 
 echo "== optimized build (build-test/, GCC) [${SECONDS} s]"
-cmake -S . -B build-test -DCMAKE_CXX_COMPILER=g++ -DCMAKE_BUILD_TYPE=Release -DIPEND_BUILD_EXAMPLES=OFF \
-  -DIPEND_REQUIRE_ALL_TESTS=ON
+# -O2, not CMake's Release -O3: 12 % less compile time (measured on test_crba.cpp), and the level
+# most code ships at; the examples and benchmarks build at -O3 (examples/run.sh, bench/run.sh).
+cmake -S . -B build-test -DCMAKE_CXX_COMPILER=g++ -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="-O2 -DNDEBUG" \
+  -DIPEND_BUILD_EXAMPLES=OFF -DIPEND_REQUIRE_ALL_TESTS=ON
 cmake --build build-test -j"$jobs"
 echo "== optimized tests [${SECONDS} s]"
 fresh_record build-test
@@ -41,7 +43,7 @@ IPEND_TEST_RECORD_DIR="$PWD/build-test/executed-cases" ctest --test-dir build-te
 echo "== sanitizer build (build-sanitize/, Clang) [${SECONDS} s]"
 cmake -S . -B build-sanitize -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug \
   -DCMAKE_CXX_FLAGS_DEBUG="-O0 -g1" -DIPEND_SANITIZE=ON -DIPEND_BUILD_EXAMPLES=OFF \
-  -DIPEND_REQUIRE_ALL_TESTS=ON
+  -DIPEND_REQUIRE_ALL_TESTS=ON -DIPEND_FUZZ=ON
 cmake --build build-sanitize -j"$jobs"
 echo "== sanitizer tests [${SECONDS} s]"
 fresh_record build-sanitize
