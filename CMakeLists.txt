@@ -15,6 +15,7 @@ option(IPEND_BUILD_EXAMPLES "Build the ipend example programs" ${IPEND_TOP_LEVEL
 option(IPEND_BUILD_BENCHMARKS "Build the ipend benchmarks (needs Google Benchmark)" OFF)
 option(IPEND_SANITIZE "Build our own targets with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(IPEND_INSTALL "Generate the install target" ${IPEND_TOP_LEVEL})
+option(IPEND_BUILD_PYTHON "Build the Python package (pybind11 + numpy; skipped when they are missing)" ${IPEND_TOP_LEVEL})
 option(IPEND_REQUIRE_ALL_TESTS
        "A test dependency that is missing (the CLI, MuJoCo) is a configure error, not a skipped test" OFF)
 
@@ -59,6 +60,10 @@ if(IPEND_BUILD_CLI OR IPEND_BUILD_EXAMPLES OR IPEND_BUILD_TESTS OR IPEND_BUILD_B
   target_compile_definitions(ipend_control_instances INTERFACE IPEND_EXTERN_CONTROL)
 endif()
 
+# Before src/ and tests/: it chooses the Python interpreter (one that has numpy) for both.
+if(IPEND_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 if(IPEND_BUILD_CLI)
   add_subdirectory(src)
 endif()

@@ -1,0 +1,164 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+/// What the two translation units of the extension share: the Python-side model (the library's
+/// Model with a cached workspace and its fixed-size twins), numpy argument checks that name the
+/// argument, and new result arrays.
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <cstring>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <ipend/ipend.hpp>
+#include <ipend/step.hpp>
+
+namespace ipend::python {
+
+namespace py = pybind11;
+
+/// The model a Python `ipend.Model` holds: immutable, with a workspace for the one-state calls
+/// (which run with the GIL held, so one workspace serves every Python thread) and, for one and two
+/// links, the fixed-size models the batched kernels use.
+struct PyModel {
+  explicit PyModel(const Description& d) : model(d), data(model), step(model) {
+    if (model.links() == 1) fixed1.emplace(d);
+    if (model.links() == 2) fixed2.emplace(d);
+  }
+  Model<double> model;
+  Data<double> data;
+  StepData<double> step;
+  std::optional<Model<double, 1>> fixed1;
+  std::optional<Model<double, 2>> fixed2;
+};
+
+[[noreturn]] inline void fail(const std::string& name, const std::string& what) {
+  throw InvalidArgument(name + ": " + what);
+}
+
+inline std::string shape_text(const std::vector<py::ssize_t>& s) {
+  std::string t = "(";
+  for (std::size_t i = 0; i < s.size(); ++i) t += (i ? ", " : "") + std::to_string(s[i]);
+  return t + (s.size() == 1 ? ",)" : ")");
+}
+
+/// A float64 C-contiguous view of a numpy argument: the array itself when it already is one (no
+/// copy), else a converted copy of an array or sequence of real numbers (integers, float32).
+/// Complex, boolean, object and text data, and any other shape than `shape` (−1: any size on that
+/// axis), raise InvalidArgument naming the argument.
+class ArrayArg {
+ public:
+  ArrayArg(const char* name, py::handle obj, std::initializer_list<py::ssize_t> shape) {
+    namespace npd = py::detail;
+    const npd::npy_api& api = npd::npy_api::get();
+    if (api.PyArray_Check_(obj.ptr())) {
+      const npd::PyArray_Proxy* a = npd::array_proxy(obj.ptr());
+      const int num = npd::array_descriptor_proxy(a->descr)->type_num;
+      if (num == npd::npy_api::NPY_DOUBLE_ &&
+          (a->flags & npd::npy_api::NPY_ARRAY_C_CONTIGUOUS_) &&
+          (a->flags & npd::npy_api::NPY_ARRAY_ALIGNED_)) {
+        data_ = reinterpret_cast<const double*>(a->data);
+        check_shape(name, a->nd, a->dimensions, shape);
+        return;
+      }
+    }
+    py::array any = py::array::ensure(obj);
+    if (!any) {
+      PyErr_Clear();
+      fail(name, std::string("expected an array of real numbers, got ") +
+                     std::string(py::str(py::type::of(obj).attr("__name__"))));
+    }
+    const char kind = any.dtype().kind();
+    if (kind != 'f' && kind != 'i' && kind != 'u')
+      fail(name, "expected real numbers (float64), got dtype " + std::string(py::str(any.dtype())));
+    if (any.dtype().itemsize() > 8 && kind == 'f')
+      fail(name, "expected float64, got dtype " + std::string(py::str(any.dtype())) +
+                     " (converting would round)");
+    py::array_t<double> copy =
+        py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(any);
+    if (!copy) throw py::error_already_set();
+    data_ = copy.data();
+    check_shape(name, static_cast<int>(copy.ndim()), copy.shape(), shape);
+    keep_ = std::move(copy);
+  }
+
+  const double* data() const { return data_; }
+  py::ssize_t rows() const { return dims_[0]; }
+  py::ssize_t size(int axis) const { return dims_[axis]; }
+
+ private:
+  template <typename Dim>
+  void check_shape(const char* name, int nd, const Dim* dims,
+                   std::initializer_list<py::ssize_t> shape) {
+    bool ok = nd == static_cast<int>(shape.size());
+    const py::ssize_t* want_p = shape.begin();
+    for (int i = 0; ok && i < nd; ++i) ok = want_p[i] < 0 || want_p[i] == dims[i];
+    if (!ok) {
+      const std::vector<py::ssize_t> got(dims, dims + nd), want(shape);
+      std::string w = "(";
+      for (std::size_t i = 0; i < want.size(); ++i)
+        w += (i ? ", " : "") + (want[i] < 0 ? std::string("B") : std::to_string(want[i]));
+      w += want.size() == 1 ? ",)" : ")";
+      fail(name, "expected shape " + w + ", got " + shape_text(got));
+    }
+    for (int i = 0; i < nd && i < 2; ++i) dims_[i] = static_cast<py::ssize_t>(dims[i]);
+  }
+
+  const double* data_ = nullptr;
+  py::object keep_;  ///< the converted copy, if one was made
+  py::ssize_t dims_[2] = {0, 0};
+};
+
+/// A real scalar argument: a Python float or int (not bool), or a numpy real scalar / 0-d array.
+inline double scalar_arg(const char* name, py::handle obj) {
+  if (PyFloat_Check(obj.ptr())) return PyFloat_AS_DOUBLE(obj.ptr());
+  if (PyLong_Check(obj.ptr()) && !PyBool_Check(obj.ptr())) {
+    const double x = PyLong_AsDouble(obj.ptr());
+    if (x == -1.0 && PyErr_Occurred()) {
+      PyErr_Clear();
+      fail(name, "integer too large for a float64");
+    }
+    return x;
+  }
+  py::array a = py::array::ensure(obj);
+  if (!a) PyErr_Clear();
+  if (a && a.ndim() == 0 && (a.dtype().kind() == 'f' || a.dtype().kind() == 'i' ||
+                             a.dtype().kind() == 'u'))
+    return py::cast<double>(a.attr("item")());
+  fail(name, std::string("expected a real number, got ") +
+                 std::string(py::str(py::type::of(obj).attr("__name__"))));
+}
+
+/// A new 1-D float64 array holding n values from p (numpy's C API directly: a third of the
+/// cost of py::array_t's constructor, which matters for the one-state calls).
+inline py::array_t<double> vector_out(const double* p, py::ssize_t n) {
+  namespace npd = py::detail;
+  const npd::npy_api& api = npd::npy_api::get();
+  Py_intptr_t dims[1] = {n};
+  PyObject* arr = api.PyArray_NewFromDescr_(api.PyArray_Type_,
+                                            api.PyArray_DescrFromType_(npd::npy_api::NPY_DOUBLE_),
+                                            1, dims, nullptr, nullptr, 0, nullptr);
+  if (!arr) throw py::error_already_set();
+  std::memcpy(npd::array_proxy(arr)->data, p, static_cast<std::size_t>(n) * sizeof(double));
+  return py::reinterpret_steal<py::array_t<double>>(arr);
+}
+
+/// A new (rows, cols) C-order float64 array from an Eigen matrix of any storage order.
+template <typename Derived>
+py::array_t<double> matrix_out(const Eigen::MatrixBase<Derived>& m) {
+  py::array_t<double> out({static_cast<py::ssize_t>(m.rows()), static_cast<py::ssize_t>(m.cols())});
+  Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> o(
+      out.mutable_data(), m.rows(), m.cols());
+  o = m;
+  return out;
+}
+
+/// The number of worker threads for B rows: `threads` (0: every core), at most one per 64 rows.
+int worker_count(int threads, py::ssize_t rows);
+
+void bind_batch(py::module_& m, py::class_<PyModel>& model);
+
+}  // namespace ipend::python

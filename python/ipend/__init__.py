@@ -1,0 +1,77 @@
+# SPDX-License-Identifier: MIT
+"""ipend: exact, fast equations of motion of a cart carrying n pendulum links.
+
+numpy in, numpy out (float64). See docs/PYTHON.md for the whole API.
+
+>>> import ipend, numpy as np
+>>> model = ipend.Model.from_file("examples/models/double.json")
+>>> model.forward_dynamics(np.array([0.0, 0.1, -0.05]), np.zeros(3), 1.0)  # q̈ for F = 1 N
+"""
+
+import json as _json
+
+from ._ipend import (  # noqa: F401  (the package's public names)
+    InvalidArgument,
+    Model,
+    SimulationError,
+    c2d,
+    dlqr,
+    lqr,
+)
+from ._ipend import _simulate
+
+__all__ = [
+    "InvalidArgument",
+    "Model",
+    "SimulationError",
+    "c2d",
+    "dlqr",
+    "lqr",
+    "simulate",
+    "envs",
+]
+__version__ = "0.1.0"
+
+
+def _from_dict(d):
+    """The model a dict in the model-file schema says (docs/MODEL_FILES.md), validated."""
+    if not isinstance(d, dict):
+        raise InvalidArgument(f"model: expected a dict, got {type(d).__name__}")
+    try:
+        text = _json.dumps(d, allow_nan=False)
+    except ValueError as e:  # NaN or infinity somewhere
+        raise InvalidArgument(f"model: every number must be finite ({e})") from None
+    except TypeError as e:
+        raise InvalidArgument(f"model: {e}") from None
+    return Model._from_json(text)
+
+
+def _to_dict(self):
+    """Every field of the model as a dict in the model-file schema (from_dict reads it back)."""
+    return _json.loads(self._to_json())
+
+
+def _repr(self):
+    ref, direction = self.frame
+    return f"ipend.Model(links={self.links}, frame={ref}/{direction}, angles={self.angles})"
+
+
+Model.from_dict = staticmethod(_from_dict)
+Model.to_dict = _to_dict
+Model.__repr__ = _repr
+
+
+def simulate(model, t_end, q0=None, v0=None, **options):
+    """Integrates the model from (q0, v0) (default: zeros) to t_end with Boost.Odeint.
+
+    Options: t0, dt (sample interval, 0.01), stepper ("dopri5", "rk4", "bulirsch_stoer"),
+    rtol, atol, step_size (rk4), initial_step, max_steps, and at most one input: pulse=(A, t0,
+    t1), step=(A, t0), sine=(A, f_hz[, phase]), table=(times, values) (piecewise linear),
+    held=(times, values) (zero-order hold), controller=f(t, z) -> u (state feedback, called
+    with the GIL). Returns a dict of numpy columns t, x, theta1..., x_dot, theta1_dot...,
+    force, kinetic, potential, the states z (samples × 2(n+1)), and stopped/steps/evaluations.
+    """
+    return _simulate(model, t_end, q0, v0, **options)
+
+
+from . import envs  # noqa: E402,F401  (after Model is complete)

@@ -1,0 +1,519 @@
+# SPDX-License-Identifier: MIT
+"""Gymnasium-style environments of a cart carrying n links (docs/PYTHON.md).
+
+- CartPendulum: any model, RK4 or semi-implicit Euler, discrete (±force_mag) or continuous
+  actions, terminated when the cart or a link leaves its threshold, truncated after
+  max_episode_steps.
+- CartPoleV1: Gymnasium's CartPole-v1, its equations as Gymnasium writes them (same
+  trajectories, observations, rewards, terminations, truncation at 500 steps).
+- CartPendulumVector: num_envs copies of CartPendulum stepped by one C++ call (GIL released,
+  `threads` cores), auto-reset as Gymnasium's vector environments do (next-step mode).
+
+With Gymnasium installed the environments derive from gymnasium.Env and use its spaces, so its
+wrappers apply; without it, the minimal Box, Discrete and MultiDiscrete below stand in.
+"""
+
+import math
+
+import numpy as np
+
+from . import _ipend
+from ._ipend import InvalidArgument, Model
+
+try:  # pragma: no cover - depends on the machine
+    import gymnasium as _gym
+    from gymnasium import spaces as _spaces
+
+    Env = _gym.Env
+    Box, Discrete, MultiDiscrete = _spaces.Box, _spaces.Discrete, _spaces.MultiDiscrete
+    HAVE_GYMNASIUM = True
+except ImportError:
+    HAVE_GYMNASIUM = False
+
+    class Box:
+        """A box of R^shape between low and high (Gymnasium's Box, the parts ipend needs)."""
+
+        def __init__(self, low, high, shape=None, dtype=np.float32, seed=None):
+            self.dtype = np.dtype(dtype)
+            if shape is None:
+                shape = np.shape(low) if np.ndim(low) else np.shape(high)
+            self.shape = tuple(int(s) for s in shape)
+            self.low = np.broadcast_to(np.asarray(low, self.dtype), self.shape).copy()
+            self.high = np.broadcast_to(np.asarray(high, self.dtype), self.shape).copy()
+            self._np_random = np.random.default_rng(seed)
+
+        def seed(self, seed=None):
+            self._np_random = np.random.default_rng(seed)
+            return [seed]
+
+        @property
+        def np_random(self):
+            return self._np_random
+
+        def sample(self):
+            """Uniform where both bounds are finite, normal where neither, exponential beside
+            the finite bound of a half-open interval (as Gymnasium samples)."""
+            lo, hi = self.low.astype(np.float64), self.high.astype(np.float64)
+            rng = self._np_random
+            x = np.empty(self.shape)
+            both = np.isfinite(lo) & np.isfinite(hi)
+            none = ~np.isfinite(lo) & ~np.isfinite(hi)
+            lower = np.isfinite(lo) & ~np.isfinite(hi)
+            upper = ~np.isfinite(lo) & np.isfinite(hi)
+            x[both] = rng.uniform(lo[both], hi[both])
+            x[none] = rng.normal(size=int(none.sum()))
+            x[lower] = lo[lower] + rng.exponential(size=int(lower.sum()))
+            x[upper] = hi[upper] - rng.exponential(size=int(upper.sum()))
+            return x.astype(self.dtype)
+
+        def contains(self, x):
+            x = np.asarray(x)
+            return bool(
+                x.shape == self.shape
+                and np.can_cast(x.dtype, self.dtype, "same_kind")
+                and np.all(x >= self.low)
+                and np.all(x <= self.high)
+            )
+
+        __contains__ = contains
+
+        def __repr__(self):
+            return f"Box({self.low.min()}, {self.high.max()}, {self.shape}, {self.dtype})"
+
+    class Discrete:
+        """{start, ..., start + n - 1} (Gymnasium's Discrete)."""
+
+        def __init__(self, n, seed=None, start=0):
+            self.n = int(n)
+            self.start = int(start)
+            self.shape = ()
+            self.dtype = np.dtype(np.int64)
+            self._np_random = np.random.default_rng(seed)
+
+        def seed(self, seed=None):
+            self._np_random = np.random.default_rng(seed)
+            return [seed]
+
+        @property
+        def np_random(self):
+            return self._np_random
+
+        def sample(self):
+            return np.int64(self.start + self._np_random.integers(self.n))
+
+        def contains(self, x):
+            if isinstance(x, (bool, np.bool_)):
+                return False
+            if isinstance(x, (int, np.integer)):
+                v = int(x)
+            elif isinstance(x, np.ndarray) and x.shape == () and x.dtype.kind in "iu":
+                v = int(x)
+            else:
+                return False
+            return self.start <= v < self.start + self.n
+
+        __contains__ = contains
+
+        def __repr__(self):
+            return f"Discrete({self.n})"
+
+    class MultiDiscrete:
+        """A vector of Discrete(nvec[i]) (Gymnasium's MultiDiscrete, start 0)."""
+
+        def __init__(self, nvec, seed=None):
+            self.nvec = np.asarray(nvec, dtype=np.int64)
+            self.shape = self.nvec.shape
+            self.dtype = np.dtype(np.int64)
+            self._np_random = np.random.default_rng(seed)
+
+        def seed(self, seed=None):
+            self._np_random = np.random.default_rng(seed)
+            return [seed]
+
+        def sample(self):
+            return self._np_random.integers(self.nvec).astype(self.dtype)
+
+        def contains(self, x):
+            x = np.asarray(x)
+            return bool(
+                x.shape == self.shape and x.dtype.kind in "iu" and np.all((x >= 0) & (x < self.nvec))
+            )
+
+        __contains__ = contains
+
+    class Env:
+        """The parts of gymnasium.Env the environments use: np_random, seeding by reset."""
+
+        metadata = {"render_modes": []}
+        render_mode = None
+        spec = None
+        _np_random = None
+
+        @property
+        def np_random(self):
+            if self._np_random is None:
+                self._np_random = np.random.default_rng()
+            return self._np_random
+
+        @property
+        def unwrapped(self):
+            return self
+
+        def reset(self, *, seed=None, options=None):
+            # gymnasium.utils.seeding.np_random(seed): Generator(PCG64(SeedSequence(seed))).
+            if seed is not None:
+                self._np_random = np.random.default_rng(seed)
+
+        def close(self):
+            pass
+
+
+# Gymnasium's Cart-pole: cart 1 kg, a uniform pole of 0.1 kg and full length 1 m (half-length
+# 0.5), g = 9.8, top/cw (θ clockwise from up, as Gymnasium's θ). Same as
+# examples/models/cartpole_gymnasium.json.
+CARTPOLE_MODEL = {
+    "gravity": 9.8,
+    "frame": {"reference": "top", "direction": "cw"},
+    "cart": {"mass": 1.0},
+    "links": [{"mass": 0.1, "length": 1.0}],
+}
+
+
+def _as_model(model):
+    if model is None:
+        return Model.from_dict(CARTPOLE_MODEL)
+    if isinstance(model, Model):
+        return model
+    if isinstance(model, dict):
+        return Model.from_dict(model)
+    if isinstance(model, str):
+        return Model.from_file(model)
+    raise InvalidArgument(f"model: expected an ipend.Model, a dict or a file path, got {type(model).__name__}")
+
+
+def _reset_bounds(options, low, high):
+    """Gymnasium's classic-control convention: options may give "low" and "high"."""
+    if options is None:
+        return low, high
+    if not isinstance(options, dict):
+        raise InvalidArgument(f"options: expected a dict, got {type(options).__name__}")
+    low = options.get("low", low)
+    high = options.get("high", high)
+    if not (np.all(np.isfinite(low)) and np.all(np.isfinite(high)) and np.all(np.asarray(low) <= high)):
+        raise InvalidArgument(f"options: need finite low <= high, got low {low}, high {high}")
+    return low, high
+
+
+def render_frame(points, x_threshold, width=600, height=400, reach=None):
+    """An RGB image (height, width, 3) uint8 of the cart at points[0] and the links through
+    points[1:], the rail at y = 0, to scale (the track ±x_threshold fills 5/6 of the width)."""
+    img = np.full((height, width, 3), 255, np.uint8)
+    points = np.asarray(points, dtype=np.float64)
+    reach = float(np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1))) if reach is None else reach
+    scale = min(width / (2.4 * max(x_threshold, 1e-9)), 0.42 * height / max(reach, 1e-9))
+    cx, cy = width / 2.0, height / 2.0
+
+    def px(p):
+        return cx + p[0] * scale, cy - p[1] * scale
+
+    ys, xs = np.mgrid[0:height, 0:width]
+    img[int(cy), :] = (0, 0, 0)  # the rail
+    cart = px(points[0])
+    cw, ch = 50.0, 30.0
+    inside = (np.abs(xs - cart[0]) <= cw / 2) & (np.abs(ys - cart[1]) <= ch / 2)
+    img[inside] = (0, 0, 0)
+    colors = [(202, 152, 101), (101, 152, 202), (152, 202, 101)]
+    for i in range(len(points) - 1):
+        a, b = np.array(px(points[i])), np.array(px(points[i + 1]))
+        d = b - a
+        L2 = max(float(d @ d), 1e-12)
+        t = np.clip(((xs - a[0]) * d[0] + (ys - a[1]) * d[1]) / L2, 0.0, 1.0)
+        dist2 = (xs - a[0] - t * d[0]) ** 2 + (ys - a[1] - t * d[1]) ** 2
+        img[dist2 <= 25.0] = colors[i % len(colors)]
+    for p in points[:-1]:
+        q = px(p)
+        img[(xs - q[0]) ** 2 + (ys - q[1]) ** 2 <= 16.0] = (129, 132, 203)
+    return img
+
+
+class _CartPendulumBase:
+    """What CartPendulum and CartPendulumVector share: the model, the step and its options."""
+
+    def _setup(self, model, dt, integrator, substeps, action, force_mag, x_threshold,
+               theta_threshold, max_episode_steps, start, reset_noise):
+        self.model = _as_model(model)
+        if integrator not in ("rk4", "euler"):
+            raise InvalidArgument(f"integrator: unknown value '{integrator}' (expected one of rk4, euler)")
+        if action not in ("discrete", "continuous"):
+            raise InvalidArgument(f"action: unknown value '{action}' (expected one of discrete, continuous)")
+        for name, value in (("dt", dt), ("force_mag", force_mag)):
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise InvalidArgument(f"{name}: must be > 0 and finite, got {value}")
+        if not (isinstance(substeps, int) and substeps >= 1):
+            raise InvalidArgument(f"substeps: must be an integer >= 1, got {substeps}")
+        for name, value in (("x_threshold", x_threshold), ("theta_threshold", theta_threshold)):
+            if value is not None and not (value > 0):
+                raise InvalidArgument(f"{name}: must be > 0 or None (no limit), got {value}")
+        if max_episode_steps is not None and not (isinstance(max_episode_steps, int) and max_episode_steps >= 1):
+            raise InvalidArgument(f"max_episode_steps: must be an integer >= 1 or None, got {max_episode_steps}")
+        if not (reset_noise >= 0 and math.isfinite(reset_noise)):
+            raise InvalidArgument(f"reset_noise: must be >= 0 and finite, got {reset_noise}")
+        self.dt, self.integrator, self.substeps = float(dt), integrator, substeps
+        self.action_type, self.force_mag = action, float(force_mag)
+        self.x_threshold = math.inf if x_threshold is None else float(x_threshold)
+        self.theta_threshold = math.inf if theta_threshold is None else float(theta_threshold)
+        self.max_episode_steps = max_episode_steps
+        self.reset_noise = float(reset_noise)
+        nv = self.model.nv
+        self._q_up = np.ascontiguousarray(self.model.equilibrium("upright")["q"])
+        self._start = np.concatenate([self.model.equilibrium(start)["q"], np.zeros(nv)])
+        self._single_obs = Box(-np.inf, np.inf, shape=(2 * nv,), dtype=np.float64)
+        if action == "discrete":
+            self._single_action = Discrete(2)
+        else:
+            self._single_action = Box(-self.force_mag, self.force_mag, shape=(1,), dtype=np.float32)
+
+    def _inputs(self, actions, count):
+        """The model inputs u (count,) for the actions: ∓force_mag for 0/1, or the continuous
+        action clipped to ±force_mag."""
+        a = np.asarray(actions)
+        if self.action_type == "discrete":
+            if a.dtype.kind not in "iu" or a.ndim > 1 or a.size != count or np.any((a != 0) & (a != 1)):
+                raise InvalidArgument(f"action: expected {count} integer(s) in {{0, 1}}, got {actions!r}")
+            return np.where(a.reshape(count) == 1, self.force_mag, -self.force_mag)
+        if a.dtype.kind not in "fiu" or a.size != count:
+            raise InvalidArgument(f"action: expected {count} real number(s), got {actions!r}")
+        u = a.astype(np.float64).reshape(count)
+        if not np.all(np.isfinite(u)):
+            raise InvalidArgument(f"action: must be finite, got {actions!r}")
+        return np.clip(u, -self.force_mag, self.force_mag)
+
+    def _sample_states(self, rng, count, options):
+        low, high = _reset_bounds(options, -self.reset_noise, self.reset_noise)
+        nz = 2 * self.model.nv
+        return self._start + rng.uniform(low=low, high=high, size=(count, nz))
+
+    def _step_rows(self, z, u, terminated, threads):
+        _ipend._env_step(self.model, z, u, terminated, self.dt, self.substeps, self.integrator,
+                         self.x_threshold, self.theta_threshold, self._q_up, threads)
+
+    def _points(self, z):
+        return self.model.positions(z[: self.model.nv])["pivots"]
+
+
+class CartPendulum(_CartPendulumBase, Env):
+    """One cart carrying the model's links (any model file, frame, weights, friction).
+
+    Observation z = (x, θ_1..θ_n, ẋ, θ̇_1..θ̇_n), float64, in the model's frame. Action: 0/1 for
+    u = −/+force_mag ("discrete"), or u in [−force_mag, force_mag] ("continuous", clipped); u is
+    the cart force, or the cart acceleration for `input: acceleration` models. Each step
+    integrates dt (in `substeps` steps of the integrator). Reward 1 per step; terminated when
+    |x| > x_threshold or a link is more than theta_threshold from upright (None: no limit),
+    or the state is no longer finite; truncated after max_episode_steps (None: never). Reset:
+    the `start` equilibrium ("upright", "downward", "up-down", ...) plus uniform noise in
+    ±reset_noise on every state (options "low"/"high" override the bounds).
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
+
+    def __init__(self, model=None, dt=0.02, integrator="rk4", action="discrete", force_mag=10.0,
+                 x_threshold=2.4, theta_threshold=12 * 2 * math.pi / 360, max_episode_steps=500,
+                 start="upright", reset_noise=0.05, substeps=1, render_mode=None):
+        self._setup(model, dt, integrator, substeps, action, force_mag, x_threshold,
+                    theta_threshold, max_episode_steps, start, reset_noise)
+        if render_mode not in (None, "rgb_array"):
+            raise InvalidArgument(f"render_mode: expected None or 'rgb_array', got {render_mode!r}")
+        self.render_mode = render_mode
+        self.observation_space = self._single_obs
+        self.action_space = self._single_action
+        self._z = None
+        self._terminated = np.zeros(1, dtype=bool)
+        self._elapsed = 0
+        self._done = False
+
+    @property
+    def state(self):
+        """The state z (a copy), or None before reset."""
+        return None if self._z is None else self._z[0].copy()
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        if options is not None and "state" in options:
+            z = np.array(options["state"], dtype=np.float64).reshape(-1)
+            if z.shape != (2 * self.model.nv,) or not np.all(np.isfinite(z)):
+                raise InvalidArgument(f"options['state']: expected {2 * self.model.nv} finite numbers")
+            self._z = z.reshape(1, -1).copy()
+        else:
+            self._z = np.ascontiguousarray(self._sample_states(self.np_random, 1, options))
+        self._elapsed = 0
+        self._done = False
+        return self._z[0].copy(), {}
+
+    def step(self, action):
+        if self._z is None:
+            raise InvalidArgument("step: call reset() before step()")
+        u = self._inputs(action, 1)
+        self._step_rows(self._z, u, self._terminated, 1)
+        self._elapsed += 1
+        terminated = bool(self._terminated[0])
+        reward = 0.0 if self._done else 1.0
+        self._done = self._done or terminated
+        truncated = self.max_episode_steps is not None and self._elapsed >= self.max_episode_steps
+        return self._z[0].copy(), reward, terminated, bool(truncated), {"u": float(u[0])}
+
+    def render(self):
+        if self._z is None or self.render_mode != "rgb_array":
+            return None
+        reach = float(np.sum(self.model.lengths))
+        return render_frame(self._points(self._z[0]), min(self.x_threshold, 10 * reach), reach=reach)
+
+
+class CartPoleV1(Env):
+    """Gymnasium's CartPole-v1, exactly: its equations (Barto, Sutton & Anderson; Gymnasium's
+    cartpole.py) in C++ with the same operations in the same order, Euler with τ = 0.02 s, force
+    ±10 N, termination at 12° and 2.4 m, reward 1 per step (0 after termination), truncation
+    after 500 steps, reset uniform in (−0.05, 0.05) from the seeded np_random. Observation
+    (x, ẋ, θ, θ̇) as float32 (the float64 state is `env.state`), θ clockwise from up."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
+
+    def __init__(self, render_mode=None, sutton_barto_reward=False):
+        if sutton_barto_reward:
+            raise InvalidArgument("sutton_barto_reward: only False (CartPole-v1's default) is supported")
+        self.gravity, self.masscart, self.masspole, self.length = 9.8, 1.0, 0.1, 0.5
+        self.force_mag, self.tau, self.kinematics_integrator = 10.0, 0.02, "euler"
+        self.theta_threshold_radians = 12 * 2 * math.pi / 360
+        self.x_threshold = 2.4
+        self.max_episode_steps = 500
+        high = np.array([self.x_threshold * 2, np.finfo(np.float32).max,
+                         self.theta_threshold_radians * 2, np.finfo(np.float32).max], dtype=np.float32)
+        self.action_space = Discrete(2)
+        self.observation_space = Box(-high, high, dtype=np.float32)
+        if render_mode not in (None, "rgb_array"):
+            raise InvalidArgument(f"render_mode: expected None or 'rgb_array', got {render_mode!r}")
+        self.render_mode = render_mode
+        self.state = None
+        self.steps_beyond_terminated = None
+        self._elapsed = 0
+
+    def step(self, action):
+        if not self.action_space.contains(action):
+            raise InvalidArgument(f"action: expected 0 or 1, got {action!r}")
+        if self.state is None:
+            raise InvalidArgument("step: call reset() before step()")
+        force = self.force_mag if action == 1 else -self.force_mag
+        state, terminated = _ipend._cartpole_step(self.state, force, self.kinematics_integrator == "euler")
+        self.state = state
+        if not terminated:
+            reward = 1.0
+        elif self.steps_beyond_terminated is None:
+            self.steps_beyond_terminated = 0
+            reward = 1.0
+        else:
+            self.steps_beyond_terminated += 1
+            reward = 0.0
+        self._elapsed += 1
+        truncated = self._elapsed >= self.max_episode_steps
+        return np.array(self.state, dtype=np.float32), reward, bool(terminated), truncated, {}
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        low, high = _reset_bounds(options, -0.05, 0.05)
+        self.state = self.np_random.uniform(low=low, high=high, size=(4,))
+        self.steps_beyond_terminated = None
+        self._elapsed = 0
+        return np.array(self.state, dtype=np.float32), {}
+
+    def render(self):
+        if self.state is None or self.render_mode != "rgb_array":
+            return None
+        x, _, theta, _ = self.state
+        pole = 2 * self.length
+        points = [(x, 0.0), (x + pole * math.sin(theta), pole * math.cos(theta))]
+        return render_frame(points, self.x_threshold, reach=pole)
+
+
+class CartPendulumVector(_CartPendulumBase):
+    """num_envs copies of CartPendulum (same options), stepped together by one C++ call without
+    the GIL on `threads` cores (0: every core). Observations (num_envs, 2(n+1)) float64; actions
+    (num_envs,) of 0/1, or (num_envs,) / (num_envs, 1) reals. Auto-reset as Gymnasium's vector
+    environments (next-step mode): the step after a sub-environment terminated or was truncated
+    resets it (its action is ignored) and returns its new start state with reward 0 and
+    terminated = truncated = False. reset(seed=s) seeds one generator for all copies."""
+
+    metadata = {"render_modes": ["rgb_array"], "autoreset_mode": "NextStep"}
+
+    def __init__(self, num_envs, model=None, dt=0.02, integrator="rk4", action="discrete",
+                 force_mag=10.0, x_threshold=2.4, theta_threshold=12 * 2 * math.pi / 360,
+                 max_episode_steps=500, start="upright", reset_noise=0.05, substeps=1, threads=0,
+                 render_mode=None):
+        if not (isinstance(num_envs, int) and num_envs >= 1):
+            raise InvalidArgument(f"num_envs: must be an integer >= 1, got {num_envs!r}")
+        if not (isinstance(threads, int) and threads >= 0):
+            raise InvalidArgument(f"threads: must be an integer >= 0 (0: every core), got {threads!r}")
+        self._setup(model, dt, integrator, substeps, action, force_mag, x_threshold,
+                    theta_threshold, max_episode_steps, start, reset_noise)
+        self.num_envs = num_envs
+        self.threads = threads
+        self.render_mode = render_mode
+        nz = 2 * self.model.nv
+        self.single_observation_space = self._single_obs
+        self.single_action_space = self._single_action
+        self.observation_space = Box(-np.inf, np.inf, shape=(num_envs, nz), dtype=np.float64)
+        if action == "discrete":
+            self.action_space = MultiDiscrete(np.full(num_envs, 2))
+        else:
+            self.action_space = Box(-self.force_mag, self.force_mag, shape=(num_envs, 1), dtype=np.float32)
+        self._z = np.zeros((num_envs, nz))
+        self._terminated = np.zeros(num_envs, dtype=bool)
+        self._steps = np.zeros(num_envs, dtype=np.int64)
+        self._autoreset = np.zeros(num_envs, dtype=bool)
+        self._rng = np.random.default_rng()
+        self._started = False
+
+    @property
+    def np_random(self):
+        return self._rng
+
+    def reset(self, *, seed=None, options=None):
+        if seed is not None:
+            self._rng = np.random.default_rng(seed)
+        self._z[:] = self._sample_states(self._rng, self.num_envs, options)
+        self._steps[:] = 0
+        self._autoreset[:] = False
+        self._started = True
+        return self._z.copy(), {}
+
+    def step(self, actions):
+        if not self._started:
+            raise InvalidArgument("step: call reset() before step()")
+        u = self._inputs(actions, self.num_envs)
+        again = self._autoreset
+        fresh = None
+        if again.any():
+            fresh = self._sample_states(self._rng, int(again.sum()), None)
+            self._z[again] = fresh
+        self._step_rows(self._z, u, self._terminated, self.threads)
+        terminated = self._terminated.copy()
+        self._steps += 1
+        truncated = (self._steps >= self.max_episode_steps) if self.max_episode_steps is not None \
+            else np.zeros(self.num_envs, dtype=bool)
+        reward = np.ones(self.num_envs)
+        if fresh is not None:
+            self._z[again] = fresh  # a reset step returns the start state, not a step from it
+            self._steps[again] = 0
+            terminated[again] = False
+            truncated[again] = False
+            reward[again] = 0.0
+        self._autoreset = terminated | truncated
+        return self._z.copy(), reward, terminated, truncated, {}
+
+    def render(self):
+        """The first sub-environment, as CartPendulum.render."""
+        if not self._started or self.render_mode != "rgb_array":
+            return None
+        reach = float(np.sum(self.model.lengths))
+        return render_frame(self._points(self._z[0]), min(self.x_threshold, 10 * reach), reach=reach)
+
+    def close(self):
+        pass
