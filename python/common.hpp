@@ -98,10 +98,16 @@ class ArrayArg {
     for (int i = 0; ok && i < nd; ++i) ok = want_p[i] < 0 || want_p[i] == dims[i];
     if (!ok) {
       const std::vector<py::ssize_t> got(dims, dims + nd), want(shape);
+      bool any = true;
       std::string w = "(";
-      for (std::size_t i = 0; i < want.size(); ++i)
+      for (std::size_t i = 0; i < want.size(); ++i) {
         w += (i ? ", " : "") + (want[i] < 0 ? std::string("B") : std::to_string(want[i]));
+        any = any && want[i] < 0;
+      }
       w += want.size() == 1 ? ",)" : ")";
+      if (any)
+        fail(name, "expected a " + std::to_string(want.size()) + "-D array, got shape " +
+                       shape_text(got));
       fail(name, "expected shape " + w + ", got " + shape_text(got));
     }
     for (int i = 0; i < nd && i < 2; ++i) dims_[i] = static_cast<py::ssize_t>(dims[i]);

@@ -132,16 +132,24 @@ int main(int argc, char** argv) {
                                                                         model, std::vector<bool>(
                                                                                    model.links(), true)));
     const int nz = 2 * model.nv();
-    const ipend::Lqr<double> l = ipend::lqr(up.A, up.B, Eigen::MatrixXd::Identity(nz, nz),
-                                            Eigen::MatrixXd::Identity(1, 1));
-    model_wide["lqr_K"] = matrix(l.K);
-    model_wide["lqr_X"] = matrix(l.X);
+    try {  // some models have no stabilizing solution with Q = I (chain10): record the error
+      const ipend::Lqr<double> l = ipend::lqr(up.A, up.B, Eigen::MatrixXd::Identity(nz, nz),
+                                              Eigen::MatrixXd::Identity(1, 1));
+      model_wide["lqr_K"] = matrix(l.K);
+      model_wide["lqr_X"] = matrix(l.X);
+    } catch (const ipend::InvalidArgument& e) {
+      model_wide["lqr_error"] = e.what();
+    }
     const ipend::DiscreteSystem<double> ds = ipend::c2d(up, 0.01);
     model_wide["c2d_A"] = matrix(ds.A);
     model_wide["c2d_B"] = matrix(ds.B);
-    const ipend::Lqr<double> dl =
-        ipend::dlqr(ds.A, ds.B, Eigen::MatrixXd::Identity(nz, nz), Eigen::MatrixXd::Identity(1, 1));
-    model_wide["dlqr_K"] = matrix(dl.K);
+    try {
+      const ipend::Lqr<double> dl = ipend::dlqr(ds.A, ds.B, Eigen::MatrixXd::Identity(nz, nz),
+                                                Eigen::MatrixXd::Identity(1, 1));
+      model_wide["dlqr_K"] = matrix(dl.K);
+    } catch (const ipend::InvalidArgument& e) {
+      model_wide["dlqr_error"] = e.what();
+    }
     ipend::SimulationOptions o;
     o.t_end = 1.0;
     o.dt = 0.05;

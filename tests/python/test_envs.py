@@ -1,0 +1,203 @@
+# SPDX-License-Identifier: MIT
+"""The environments against the Gymnasium API contract (reset -> (obs, info), step -> (obs,
+reward, terminated, truncated, info), spaces, seeding, render) and against the library's step."""
+
+import math
+import os
+
+import numpy as np
+import pytest
+
+import ipend
+from ipend import envs
+from conftest import MODELS
+
+DOUBLE = os.path.join(MODELS, "double.json")
+
+
+def check_contract(env, steps=60, seed=5):
+    obs, info = env.reset(seed=seed)
+    assert isinstance(info, dict)
+    assert env.observation_space.contains(obs), obs
+    again, _ = env.reset(seed=seed)
+    assert np.array_equal(obs, again), "reset(seed) is deterministic"
+    other, _ = env.reset(seed=seed + 1)
+    assert not np.array_equal(obs, other)
+    env.reset(seed=seed)
+    env.action_space.seed(seed)
+    trace = []
+    for _ in range(steps):
+        out = env.step(env.action_space.sample())
+        assert len(out) == 5
+        obs, reward, terminated, truncated, info = out
+        assert env.observation_space.contains(obs) or terminated, obs
+        assert isinstance(reward, float) and isinstance(terminated, bool) and isinstance(truncated, bool)
+        assert isinstance(info, dict)
+        trace.append(obs)
+        if terminated or truncated:
+            obs, _ = env.reset()
+            assert env.observation_space.contains(obs)
+    return np.array(trace)
+
+
+@pytest.mark.parametrize("kind", ["discrete", "continuous"])
+def test_cart_pendulum_contract(kind):
+    env = envs.CartPendulum(model=DOUBLE, action=kind, render_mode="rgb_array")
+    a = check_contract(env)
+    env2 = envs.CartPendulum(model=DOUBLE, action=kind)
+    assert np.array_equal(a, check_contract(env2)), "same seeds, same trajectory"
+    img = env.render()
+    assert img.dtype == np.uint8 and img.shape == (400, 600, 3)
+    assert (img != 255).any() and (img == 255).any()
+    assert env.action_space.contains(env.action_space.sample())
+    if kind == "discrete":
+        assert env.action_space.n == 2
+    else:
+        assert env.action_space.shape == (1,) and env.action_space.high[0] == 10.0
+
+
+def test_cart_pendulum_is_the_library_step():
+    """A step is model.step(z, ±force_mag, dt) (RK4 by default), bit for bit; substeps are
+    repeated steps of dt/substeps; continuous actions are clipped."""
+    model = ipend.Model.from_file(DOUBLE)
+    for integrator, method in (("rk4", "rk4"), ("euler", "euler")):
+        env = envs.CartPendulum(model=model, dt=0.01, integrator=integrator)
+        z, _ = env.reset(seed=1)
+        for action in (1, 0, 0, 1):
+            nxt = env.step(action)[0]
+            assert np.array_equal(nxt, model.step(z, 10.0 if action else -10.0, 0.01, method=method))
+            z = nxt
+    env = envs.CartPendulum(model=model, dt=0.02, substeps=4, action="continuous", force_mag=3.0)
+    z, _ = env.reset(seed=2)
+    nxt = env.step(np.array([7.5], dtype=np.float32))[0]
+    expect = z
+    for _ in range(4):
+        expect = model.step(expect, 3.0, 0.005)
+    assert np.array_equal(nxt, expect)
+
+
+def test_cart_pendulum_termination_and_truncation():
+    env = envs.CartPendulum(model=DOUBLE, max_episode_steps=1000)
+    obs, _ = env.reset(seed=0)
+    prev = obs
+    for k in range(1000):
+        obs, reward, terminated, truncated, _ = env.step(1)
+        if terminated:
+            break
+        prev = obs
+    assert terminated and reward == 1.0, "the pushed double pendulum falls"
+    th = 12 * 2 * math.pi / 360
+
+    def out(z):
+        return abs(z[0]) > 2.4 or np.any(np.abs(z[1:3]) > th)
+
+    assert out(obs) and not out(prev)
+    assert env.step(1)[1] == 0.0, "no reward after termination"
+    # Truncation: no limits, 7 steps.
+    env = envs.CartPendulum(model=DOUBLE, x_threshold=None, theta_threshold=None, max_episode_steps=7)
+    env.reset(seed=0)
+    flags = [env.step(0)[2:4] for _ in range(7)]
+    assert flags == [(False, False)] * 6 + [(False, True)]
+    # The downward start hangs at θ = π (top frame) and a swing-up needs no angle limit.
+    env = envs.CartPendulum(model=DOUBLE, start="downward", theta_threshold=None, reset_noise=0.0)
+    z, _ = env.reset(seed=0)
+    assert np.array_equal(z, [0, math.pi, math.pi, 0, 0, 0])
+
+
+def test_reset_options():
+    env = envs.CartPendulum(model=DOUBLE)
+    z, _ = env.reset(seed=0, options={"low": -0.001, "high": 0.001})
+    assert np.all(np.abs(z) <= 0.001)
+    z, _ = env.reset(options={"state": [0.1, 0.2, 0.3, 0, 0, 0]})
+    assert np.array_equal(z, [0.1, 0.2, 0.3, 0, 0, 0])
+    with pytest.raises(ipend.InvalidArgument, match="options"):
+        env.reset(options={"low": 1.0, "high": -1.0})
+
+
+def test_bad_arguments():
+    with pytest.raises(ipend.InvalidArgument, match="^integrator: unknown value 'rk45'"):
+        envs.CartPendulum(integrator="rk45")
+    with pytest.raises(ipend.InvalidArgument, match="^dt: must be > 0"):
+        envs.CartPendulum(dt=0.0)
+    with pytest.raises(ipend.InvalidArgument, match="^num_envs"):
+        envs.CartPendulumVector(0)
+    env = envs.CartPendulum()
+    with pytest.raises(ipend.InvalidArgument, match="reset"):
+        env.step(0)
+    env.reset(seed=0)
+    for bad in (2, -1, 0.5, "left", [0, 1]):
+        with pytest.raises(ipend.InvalidArgument, match="^action"):
+            env.step(bad)
+
+
+def test_vector_env_equals_single_envs():
+    """Each copy of the vector env is a CartPendulum: same start states, same actions, same
+    bits; threads = 1 and 2 agree (no limits: no copy ends, so none resets)."""
+    n = 37
+    free = dict(model=DOUBLE, x_threshold=None, theta_threshold=None)
+    vec = envs.CartPendulumVector(n, threads=2, **free)
+    vec1 = envs.CartPendulumVector(n, threads=1, **free)
+    obs, _ = vec.reset(seed=4)
+    obs1, _ = vec1.reset(seed=4)
+    assert obs.shape == (n, 6) and np.array_equal(obs, obs1)
+    singles = [envs.CartPendulum(**free) for _ in range(n)]
+    for env, z in zip(singles, obs):
+        env.reset(options={"state": z})
+    rng = np.random.default_rng(0)
+    for _ in range(40):
+        actions = rng.integers(0, 2, n)
+        o, r, te, tr, info = vec.step(actions)
+        o1 = vec1.step(actions)[0]
+        assert np.array_equal(o, o1)
+        for i, env in enumerate(singles):
+            s = env.step(int(actions[i]))
+            assert np.array_equal(s[0], o[i]) and s[2] == te[i] and s[3] == tr[i]
+        assert r.dtype == np.float64 and te.dtype == bool and tr.dtype == bool and isinstance(info, dict)
+        assert vec.observation_space.contains(o) and vec.single_observation_space.contains(o[0])
+    assert vec.action_space.contains(vec.action_space.sample())
+
+
+def test_vector_env_autoreset_next_step():
+    """Gymnasium's next-step autoreset: the step after a copy ends returns its new start state
+    with reward 0, terminated = truncated = False, and ignores that copy's action."""
+    n = 64
+    vec = envs.CartPendulumVector(n, model=DOUBLE, max_episode_steps=40)
+    vec.reset(seed=1)
+    ended_once = False
+    for k in range(120):
+        o, r, te, tr, _ = vec.step(np.ones(n, dtype=np.int64))
+        done = te | tr
+        if done.any():
+            ended_once = True
+            o2, r2, te2, tr2, _ = vec.step(np.ones(n, dtype=np.int64))
+            assert np.all(r2[done] == 0.0) and not te2[done].any() and not tr2[done].any()
+            assert np.all(np.abs(o2[done]) <= 0.05), "a fresh start state near upright"
+            assert np.all(r2[~done] == 1.0)
+            break
+    assert ended_once
+    # Truncation counts steps per copy: with no termination every copy truncates at step 40.
+    vec = envs.CartPendulumVector(5, model=DOUBLE, x_threshold=None, theta_threshold=None, max_episode_steps=40)
+    vec.reset(seed=0)
+    flags = [vec.step(np.zeros(5, dtype=int))[3].all() for _ in range(81)]
+    assert [k for k, f in enumerate(flags) if f] == [39, 80]
+
+
+def test_vector_env_continuous():
+    vec = envs.CartPendulumVector(3, model=DOUBLE, action="continuous", force_mag=2.0, dt=0.01)
+    z, _ = vec.reset(seed=0)
+    model = ipend.Model.from_file(DOUBLE)
+    o = vec.step(np.array([[5.0], [-1.0], [0.5]]))[0]
+    for i, u in enumerate((2.0, -1.0, 0.5)):
+        assert np.array_equal(o[i], model.step(z[i], u, 0.01))
+    with pytest.raises(ipend.InvalidArgument, match="^action"):
+        vec.step(np.zeros(2))
+
+
+def test_gymnasium_checker_when_installed():
+    gym = pytest.importorskip("gymnasium")
+    from gymnasium.utils.env_checker import check_env
+
+    check_env(envs.CartPendulum(model=DOUBLE), skip_render_check=True)
+    check_env(envs.CartPoleV1(), skip_render_check=True)
+    wrapped = gym.wrappers.TimeLimit(envs.CartPendulum(model=DOUBLE), max_episode_steps=10)
+    wrapped.reset(seed=0)
