@@ -17,10 +17,12 @@ if(NOT Python3_EXECUTABLE)
   endforeach()
 endif()
 find_package(Python3 COMPONENTS Interpreter Development.Module NumPy)
-find_package(pybind11 2.6 CONFIG QUIET)
+if(Python3_FOUND AND Python3_NumPy_FOUND)  # else pybind11 would search (and fail) on its own
+  find_package(pybind11 2.6 CONFIG QUIET)
+endif()
 if(NOT (Python3_FOUND AND Python3_NumPy_FOUND AND pybind11_FOUND))
-  set(why "Python3 ${Python3_EXECUTABLE} (development files: ${Python3_Development.Module_FOUND}, numpy: "
-          "${Python3_NumPy_FOUND}), pybind11: ${pybind11_FOUND}")
+  string(CONCAT why "Python3 ${Python3_EXECUTABLE} (development files: ${Python3_Development.Module_FOUND}, "
+                    "numpy: ${Python3_NumPy_FOUND}), pybind11: ${pybind11_FOUND}")
   if(IPEND_REQUIRE_ALL_TESTS OR IPEND_PYTHON_REQUIRED)
     message(FATAL_ERROR "IPEND_BUILD_PYTHON: missing ${why}; install python3-dev python3-numpy pybind11-dev "
                         "(cmake/install-deps.sh) or pass -DPython3_EXECUTABLE=<a python3 with numpy>")
@@ -65,6 +67,7 @@ endif()
 # pytest (tests/python) with PYTHONPATH=<build>/python; the C++ reference values come from
 # ipend_py_reference, which calls the library directly.
 if(IPEND_BUILD_TESTS)
+  enable_testing()  # this directory is added before the top level's enable_testing()
   add_executable(ipend_py_reference ${PROJECT_SOURCE_DIR}/tests/python/reference.cpp)
   target_link_libraries(ipend_py_reference PRIVATE ipend::ipend Boost::headers nlohmann_json::nlohmann_json
                                                    ipend_control_instances ipend_project_options)

@@ -6,6 +6,7 @@
 // gives the same bits. One- and two-link models run as Model<double, 1> and Model<double, 2>.
 #include <cmath>
 #include <exception>
+#include <limits>
 #include <string>
 #include <thread>
 #include <vector>
@@ -60,6 +61,8 @@ void dispatch(const PyModel& p, const F& f) {
 
 enum class Method { rk4, euler };
 
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
 Method parse_method(const std::string& s) {
   if (s == "rk4") return Method::rk4;
   if (s == "euler") return Method::euler;
@@ -105,9 +108,12 @@ void env_rows(const Model<double, N>& m, const EnvParams& ep, double* Z, const d
     }
     row = z;
     bool out = !(std::abs(z(0)) <= ep.x_threshold);
-    for (int k = 1; k < nv && !out; ++k)
-      out = !(std::abs(std::remainder(z(k) - ep.q_up[static_cast<std::size_t>(k)], 2 * EIGEN_PI)) <=
-              ep.theta_threshold);
+    for (int k = 1; k < nv && !out && ep.theta_threshold < kInf; ++k) {
+      const double d = z(k) - ep.q_up[static_cast<std::size_t>(k)];
+      // Wrapping into [−π, π] (std::remainder, ~20 ns) only matters beyond the threshold.
+      out = !(std::abs(d) <= ep.theta_threshold) &&
+            !(std::abs(std::remainder(d, 2 * EIGEN_PI)) <= ep.theta_threshold);
+    }
     terminated[i] = out || !detail::all_finite(z);
   }
 }
