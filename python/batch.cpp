@@ -149,9 +149,8 @@ void bind_batch(py::module_& m, py::class_<PyModel>& model) {
             Data<double, M::Links> data(mod);
             for (py::ssize_t i = b; i < e; ++i) {
               try {
-                const Vec& qdd =
-                    forward_dynamics(mod, data, Eigen::Map<const Vec>(Q + i * nv, nv),
-                                     Eigen::Map<const Vec>(V + i * nv, nv), U[i]);
+                const Vec& qdd = forward_dynamics(mod, data, Eigen::Map<const Vec>(Q + i * nv, nv),
+                                                  Eigen::Map<const Vec>(V + i * nv, nv), U[i]);
                 Eigen::Map<Vec>(o + i * nv, nv) = qdd;
               } catch (const InvalidArgument& err) {
                 fail_row(i, err);
@@ -205,9 +204,9 @@ void bind_batch(py::module_& m, py::class_<PyModel>& model) {
 
   m.def(
       "_env_step",
-      [](const PyModel& p, py::array z, py::handle u, py::array terminated, double dt,
-         int substeps, const std::string& method, double x_threshold, double theta_threshold,
-         py::handle q_up, int threads) {
+      [](const PyModel& p, py::array z, py::handle u, py::array terminated, double dt, int substeps,
+         const std::string& method, double x_threshold, double theta_threshold, py::handle q_up,
+         int threads) {
         const int nv = p.model.nv(), nz = 2 * nv;
         double* Z = writable("z", z, {-1, nz});
         const py::ssize_t rows = z.shape(0);

@@ -9,12 +9,11 @@
 #include <pybind11/pybind11.h>
 
 #include <cstring>
+#include <ipend/ipend.hpp>
+#include <ipend/step.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <ipend/ipend.hpp>
-#include <ipend/step.hpp>
 
 namespace ipend::python {
 
@@ -57,8 +56,7 @@ class ArrayArg {
     if (api.PyArray_Check_(obj.ptr())) {
       const npd::PyArray_Proxy* a = npd::array_proxy(obj.ptr());
       const int num = npd::array_descriptor_proxy(a->descr)->type_num;
-      if (num == npd::npy_api::NPY_DOUBLE_ &&
-          (a->flags & npd::npy_api::NPY_ARRAY_C_CONTIGUOUS_) &&
+      if (num == npd::npy_api::NPY_DOUBLE_ && (a->flags & npd::npy_api::NPY_ARRAY_C_CONTIGUOUS_) &&
           (a->flags & npd::npy_api::NPY_ARRAY_ALIGNED_)) {
         data_ = reinterpret_cast<const double*>(a->data);
         check_shape(name, a->nd, a->dimensions, shape);
@@ -131,8 +129,8 @@ inline double scalar_arg(const char* name, py::handle obj) {
   }
   py::array a = py::array::ensure(obj);
   if (!a) PyErr_Clear();
-  if (a && a.ndim() == 0 && (a.dtype().kind() == 'f' || a.dtype().kind() == 'i' ||
-                             a.dtype().kind() == 'u'))
+  if (a && a.ndim() == 0 &&
+      (a.dtype().kind() == 'f' || a.dtype().kind() == 'i' || a.dtype().kind() == 'u'))
     return py::cast<double>(a.attr("item")());
   fail(name, std::string("expected a real number, got ") +
                  std::string(py::str(py::type::of(obj).attr("__name__"))));

@@ -5,17 +5,16 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
-#include <optional>
-#include <string>
-#include <thread>
-#include <utility>
-#include <vector>
-
 #include <ipend/control.hpp>
 #include <ipend/equilibria.hpp>
 #include <ipend/json.hpp>
 #include <ipend/linearize.hpp>
 #include <ipend/simulate.hpp>
+#include <optional>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
 
 #include "common.hpp"
 
@@ -116,9 +115,9 @@ py::dict simulate_py(const PyModel& pm, double t_end, py::handle q0, py::handle 
   if (!v0.is_none()) z0.tail(nv) = VecMap(ArrayArg("v0", v0, {nv}).data(), nv);
   SimulationOptions o;
   o.t_end = t_end;
-  static const char* const known[] = {"t0",    "dt",   "stepper", "rtol", "atol",
-                                      "step_size", "initial_step", "max_steps", "pulse", "step",
-                                      "sine",  "table", "held", "controller"};
+  static const char* const known[] = {"t0",        "dt",           "stepper",   "rtol",      "atol",
+                                      "step_size", "initial_step", "max_steps", "pulse",     "step",
+                                      "sine",      "table",        "held",      "controller"};
   for (auto item : kw) {
     const std::string key = py::str(item.first);
     bool ok = false;
@@ -173,9 +172,7 @@ py::dict simulate_py(const PyModel& pm, double t_end, py::handle q0, py::handle 
   return out;
 }
 
-PyModel from_json_text(const std::string& text) {
-  return PyModel(parse_model(parse_json(text)));
-}
+PyModel from_json_text(const std::string& text) { return PyModel(parse_model(parse_json(text))); }
 
 }  // namespace
 
@@ -196,14 +193,17 @@ PYBIND11_MODULE(_ipend, m) {
   m.doc() = "ipend: exact equations of motion of a cart carrying n pendulum links";
   py::register_exception<InvalidArgument>(m, "InvalidArgument", PyExc_ValueError);
   py::register_exception<SimulationError>(m, "SimulationError", PyExc_RuntimeError);
-  m.def("_empty", []() {}, "An empty function: the floor of the per-call overhead (bench/).");
-  m.def("_empty3", [](py::handle, py::handle, py::handle) {},
-        "An empty function of three arguments (bench/).");
+  m.def(
+      "_empty", []() {}, "An empty function: the floor of the per-call overhead (bench/).");
+  m.def(
+      "_empty3", [](py::handle, py::handle, py::handle) {},
+      "An empty function of three arguments (bench/).");
 
   py::class_<PyModel> model(m, "Model");
   model
-      .def_static("from_file", [](const std::string& path) { return PyModel(load_model(path)); },
-                  py::arg("path"))
+      .def_static(
+          "from_file", [](const std::string& path) { return PyModel(load_model(path)); },
+          py::arg("path"))
       .def_static("_from_json", &from_json_text, py::arg("text"))
       .def("_to_json", [](const PyModel& p) { return to_json(p.model.description()).dump(); })
       .def_property_readonly("links", [](const PyModel& p) { return p.model.links(); })
@@ -222,10 +222,9 @@ PYBIND11_MODULE(_ipend, m) {
           "friction", [](const PyModel& p) { return to_string(p.model.description().friction); })
       .def_property_readonly("simplified", [](const PyModel& p) { return p.model.simplified(); })
       .def_property_readonly("input", [](const PyModel& p) { return to_string(p.model.input()); })
-      .def_property_readonly("lengths",
-                             [](const PyModel& p) {
-                               return vector_out(p.model.length().data() + 1, p.model.links());
-                             })
+      .def_property_readonly(
+          "lengths",
+          [](const PyModel& p) { return vector_out(p.model.length().data() + 1, p.model.links()); })
       .def(
           "mass_matrix",
           [](PyModel& p, py::handle q) {
@@ -259,8 +258,8 @@ PYBIND11_MODULE(_ipend, m) {
             const int nv = p.model.nv();
             const double uu = scalar_arg("u", u);
             const ArrayArg qa("q", q, {nv}), va("v", v, {nv});
-            const Eigen::VectorXd& qdd = forward_dynamics(p.model, p.data, VecMap(qa.data(), nv),
-                                                          VecMap(va.data(), nv), uu);
+            const Eigen::VectorXd& qdd =
+                forward_dynamics(p.model, p.data, VecMap(qa.data(), nv), VecMap(va.data(), nv), uu);
             return vector_out(qdd.data(), nv);
           },
           py::arg("q"), py::arg("v"), py::arg("u") = 0.0)
@@ -307,7 +306,8 @@ PYBIND11_MODULE(_ipend, m) {
             forward_dynamics_derivatives(p.model, p.data, VecMap(qa.data(), nv),
                                          VecMap(va.data(), nv), uu);
             return py::make_tuple(vector_out(p.data.qdd.data(), nv), matrix_out(p.data.dqdd_dq),
-                                  matrix_out(p.data.dqdd_dv), vector_out(p.data.dqdd_du.data(), nv));
+                                  matrix_out(p.data.dqdd_dv),
+                                  vector_out(p.data.dqdd_du.data(), nv));
           },
           py::arg("q"), py::arg("v"), py::arg("u") = 0.0)
       .def(
@@ -339,8 +339,8 @@ PYBIND11_MODULE(_ipend, m) {
                         : semi_implicit_euler_step(p.model, p.step, zz, uu, h);
             py::array_t<double> next = vector_out(p.step.next.data(), nz);
             if (!jacobians) return py::object(next);
-            return py::object(py::make_tuple(next, matrix_out(p.step.A),
-                                             vector_out(p.step.B.data(), nz)));
+            return py::object(
+                py::make_tuple(next, matrix_out(p.step.A), vector_out(p.step.B.data(), nz)));
           },
           py::arg("z"), py::arg("u"), py::arg("dt"), py::arg("method") = "rk4",
           py::arg("jacobians") = false)
@@ -349,9 +349,9 @@ PYBIND11_MODULE(_ipend, m) {
           [](const PyModel& p, py::handle q, py::handle v, py::handle u) {
             const int nv = p.model.nv();
             const ArrayArg qa("q", q, {nv});
-            const Eigen::VectorXd vv = v.is_none() ? Eigen::VectorXd::Zero(nv)
-                                                   : Eigen::VectorXd(VecMap(
-                                                         ArrayArg("v", v, {nv}).data(), nv));
+            const Eigen::VectorXd vv =
+                v.is_none() ? Eigen::VectorXd::Zero(nv)
+                            : Eigen::VectorXd(VecMap(ArrayArg("v", v, {nv}).data(), nv));
             const Linearization<double> lin =
                 linearize(p.model, VecMap(qa.data(), nv), vv, scalar_arg("u", u));
             py::dict d;
@@ -380,15 +380,15 @@ PYBIND11_MODULE(_ipend, m) {
   m.def(
       "lqr",
       [](py::handle A, py::handle B, py::handle Q, py::handle R) {
-        return lqr_out(lqr(matrix_arg("A", A), matrix_arg("B", B), matrix_arg("Q", Q),
-                           matrix_arg("R", R)));
+        return lqr_out(
+            lqr(matrix_arg("A", A), matrix_arg("B", B), matrix_arg("Q", Q), matrix_arg("R", R)));
       },
       py::arg("A"), py::arg("B"), py::arg("Q"), py::arg("R"));
   m.def(
       "dlqr",
       [](py::handle A, py::handle B, py::handle Q, py::handle R) {
-        return lqr_out(dlqr(matrix_arg("A", A), matrix_arg("B", B), matrix_arg("Q", Q),
-                            matrix_arg("R", R)));
+        return lqr_out(
+            dlqr(matrix_arg("A", A), matrix_arg("B", B), matrix_arg("Q", Q), matrix_arg("R", R)));
       },
       py::arg("A"), py::arg("B"), py::arg("Q"), py::arg("R"));
   m.def(

@@ -3,9 +3,6 @@
 // (argv[1]) and a JSON list of cases from stdin ({"q", "v", "u", "qdd", "dt"}), writes one JSON
 // object per case with every result the bindings return, at full precision (17 digits).
 #include <iostream>
-#include <iterator>
-#include <string>
-
 #include <ipend/control.hpp>
 #include <ipend/equilibria.hpp>
 #include <ipend/ipend.hpp>
@@ -13,6 +10,8 @@
 #include <ipend/linearize.hpp>
 #include <ipend/simulate.hpp>
 #include <ipend/step.hpp>
+#include <iterator>
+#include <string>
 
 #include <nlohmann/json.hpp>
 
@@ -73,7 +72,8 @@ int main(int argc, char** argv) {
     const ipend::Model<double> model(d);
     ipend::Data<double> data(model);
     ipend::StepData<double> sd(model);
-    const std::string text((std::istreambuf_iterator<char>(std::cin)), std::istreambuf_iterator<char>());
+    const std::string text((std::istreambuf_iterator<char>(std::cin)),
+                           std::istreambuf_iterator<char>());
     const json cases = json::parse(text);
     json all = json::array();
     for (const json& c : cases) {
@@ -121,16 +121,18 @@ int main(int argc, char** argv) {
     json model_wide;
     json eqs = json::array();
     for (const ipend::Equilibrium<double>& e : ipend::equilibria(model)) {
-      json je = {{"name", e.name}, {"q", vector(e.q)}, {"unstable_modes", e.unstable_modes},
-                 {"marginal_modes", e.marginal_modes}, {"stable", e.stable}};
+      json je = {{"name", e.name},
+                 {"q", vector(e.q)},
+                 {"unstable_modes", e.unstable_modes},
+                 {"marginal_modes", e.marginal_modes},
+                 {"stable", e.stable}};
       je["eig_re"] = vector(e.eigenvalues.real());
       je["eig_im"] = vector(e.eigenvalues.imag());
       eqs.push_back(je);
     }
     model_wide["equilibria"] = eqs;
-    const ipend::Linearization<double> up = ipend::linearize(model, ipend::equilibrium_state(
-                                                                        model, std::vector<bool>(
-                                                                                   model.links(), true)));
+    const ipend::Linearization<double> up = ipend::linearize(
+        model, ipend::equilibrium_state(model, std::vector<bool>(model.links(), true)));
     const int nz = 2 * model.nv();
     try {  // some models have no stabilizing solution with Q = I (chain10): record the error
       const ipend::Lqr<double> l = ipend::lqr(up.A, up.B, Eigen::MatrixXd::Identity(nz, nz),

@@ -3,7 +3,9 @@
 thread and as the one-state calls, and the GIL is released while they run."""
 
 import os
+import sys
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -43,35 +45,40 @@ def test_empty_batch():
 
 
 def test_the_gil_is_released():
-    """A Python thread counts while one long batch call runs: with the GIL held for the whole
-    call it could not count at all (it would wait for the call to return)."""
+    """A Python thread runs while one long batch call runs. It notes the time every 100 counts;
+    with the GIL held from the call's start to its end, no note could fall in the middle half
+    of the call (the counter only runs before the call takes the GIL or after it returns; a
+    short switch interval keeps that slice well under a quarter of the call)."""
     model = ipend.Model.from_file(os.path.join(MODELS, "chain10.json"))
-    Q, V, U = states(model, 20000, 3)
+    Q, V, U = states(model, 60000, 3)
     Z = np.concatenate([Q, V], axis=1)
-    counts = []
-    started = threading.Event()
+    Q4, V4, U4 = np.tile(Q, (4, 1)), np.tile(V, (4, 1)), np.tile(U, 4)  # as long as the steps
+    notes = []
     stop = threading.Event()
-    counter = [0]
 
     def count():
-        started.set()
+        k = 0
         while not stop.is_set():
-            counter[0] += 1
+            k += 1
+            if k % 100 == 0:
+                notes.append(time.perf_counter())
 
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(1e-4)
     worker = threading.Thread(target=count)
     worker.start()
-    started.wait()
+    inside = []
     try:
         for call in (lambda: model.step_batch(Z, U, 0.01, threads=1),
-                     lambda: model.forward_dynamics_batch(Q, V, U, threads=1)):
-            for _ in range(3):
-                before = counter[0]
-                call()
-                counts.append(counter[0] - before)
+                     lambda: model.forward_dynamics_batch(Q4, V4, U4, threads=1)) * 2:
+            t0 = time.perf_counter()
+            call()
+            t1 = time.perf_counter()
+            lo, hi = t0 + 0.25 * (t1 - t0), t0 + 0.75 * (t1 - t0)
+            inside.append(sum(lo < t < hi for t in list(notes)))
     finally:
         stop.set()
         worker.join()
-    # The step batch (20 000 RK4 steps of 10 links) takes tens of milliseconds; a counting
-    # thread that holds the GIL does 10^5 increments per 10 ms. Demand a clear majority of calls
-    # with progress (a switch at the call's start or end can give a few counts when it is held).
-    assert sum(c > 1000 for c in counts) >= 4, counts
+        sys.setswitchinterval(interval)
+    # Most calls: on a loaded machine the counter may wait the whole half for a core.
+    assert sum(n > 0 for n in inside) >= 3, inside
