@@ -31,3 +31,4 @@ while not any(env.step(steps % 2)[2:4]):
     steps += 1
 print(f"pip install: ok ({ipend.__file__}, CartPoleV1 episode of {steps + 1} steps)")
 PY
+echo "pip_install.sh: ${SECONDS} s"

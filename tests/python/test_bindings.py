@@ -132,6 +132,12 @@ def test_to_dict_round_trip(models):
         again = ipend.Model.from_dict(d)
         assert again.to_dict() == d
         assert (m.links, m.nv) == (len(d["links"]), len(d["links"]) + 1)
+        assert m.gravity == d["gravity"] and m.frame == (d["frame"]["reference"], d["frame"]["direction"])
+        assert (m.angles, m.friction, m.simplified, m.input) == (d["angles"], d["friction"], d["simplified"], d["input"])
+        assert m.lengths.tolist() == [link["length"] for link in d["links"]]
+        weights = sum(link["weight"].get("mass", 0.0) for link in d["links"])
+        assert m.total_mass == pytest.approx(d["cart"]["mass"] + sum(link["mass"] for link in d["links"]) + weights,
+                                             rel=1e-15)
         q = np.linspace(-1, 1, m.nv)
         assert_bits(again.mass_matrix(q), m.mass_matrix(q).tolist(), name)
     m = ipend.Model.from_dict(VARIANTS["bottom_ccw_relative"])
