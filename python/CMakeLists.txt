@@ -2,6 +2,13 @@
 # The Python package `ipend` (docs/PYTHON.md): the pybind11 extension ipend/_ipend.*.so next to
 # the package's Python files, so that <build>/python is importable (PYTHONPATH=<build>/python).
 
+# Not under the sanitizers: an ASan-instrumented extension loads only into an interpreter started
+# with the ASan runtime preloaded (docs/PYTHON.md); the library code it calls is tested there.
+if(IPEND_SANITIZE)
+  message(STATUS "ipend: the Python package is not built with IPEND_SANITIZE (see docs/PYTHON.md)")
+  return()
+endif()
+
 # The interpreter: -DPython3_EXECUTABLE wins; otherwise the first of `python3` on PATH and
 # /usr/bin/python3 that imports numpy (a pyenv python3 on PATH often has no numpy, Debian's has).
 if(NOT Python3_EXECUTABLE)
