@@ -327,6 +327,7 @@ class CartPendulum(_CartPendulumBase, Env):
         self.observation_space = self._single_obs
         self.action_space = self._single_action
         self._z = None
+        self._u_discrete = (np.array([-self.force_mag]), np.array([self.force_mag]))
         self._terminated = np.zeros(1, dtype=bool)
         self._elapsed = 0
         self._done = False
@@ -352,7 +353,10 @@ class CartPendulum(_CartPendulumBase, Env):
     def step(self, action):
         if self._z is None:
             raise InvalidArgument("step: call reset() before step()")
-        u = self._inputs(action, 1)
+        if self.action_type == "discrete" and type(action) in (int, np.int64) and (action == 0 or action == 1):
+            u = self._u_discrete[int(action)]  # the common case without array checks
+        else:
+            u = self._inputs(action, 1)
         self._step_rows(self._z, u, self._terminated, 1)
         self._elapsed += 1
         terminated = bool(self._terminated[0])
