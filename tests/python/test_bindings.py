@@ -97,6 +97,8 @@ def test_model_wide_bit_equal(case):
         assert_bits(e["eigenvalues"].imag, re["eig_im"], f"{name} eigenvalues")
         assert (e["unstable_modes"], e["marginal_modes"], e["stable"]) == (
             re["unstable_modes"], re["marginal_modes"], re["stable"])
+    for e in (eqs[0], eqs[-1]):  # by name: the same as in the list
+        assert_bits(model.equilibrium(e["name"])["q"], e["q"].tolist(), f"{name} equilibrium by name")
     nz = 2 * model.nv
     up = model.linearize(model.equilibrium("upright")["q"])
     if "lqr_error" in r:  # the same error, word for word
