@@ -67,10 +67,6 @@ foreach(src ${IPEND_PY_SOURCES})
   configure_file(${src} ${CMAKE_CURRENT_BINARY_DIR}/ipend/${name} COPYONLY)
 endforeach()
 
-if(IPEND_PYTHON_INSTALL_DIR)  # setup.py: the extension goes into the wheel's package folder
-  install(TARGETS ipend_python LIBRARY DESTINATION ${IPEND_PYTHON_INSTALL_DIR})
-endif()
-
 # pytest (tests/python) with PYTHONPATH=<build>/python; the C++ reference values come from
 # ipend_py_reference, which calls the library directly.
 if(IPEND_BUILD_TESTS)

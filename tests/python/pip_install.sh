@@ -3,7 +3,7 @@
 # `pip install --no-build-isolation .` into a temporary venv that sees Debian's numpy and
 # setuptools (PEP 668 forbids installing into the system Python), then imports the installed
 # package outside the source tree and runs a forward-dynamics call and a CartPoleV1 episode.
-# Not part of tests/run.sh: it compiles the extension a second time (~3 min on 2 cores).
+# Not part of tests/run.sh: it compiles the extension a second time (314 s on the loaded 2-core VM).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 python="${PYTHON:-/usr/bin/python3}"
