@@ -201,3 +201,20 @@ def test_gymnasium_checker_when_installed():
     check_env(envs.CartPoleV1(), skip_render_check=True)
     wrapped = gym.wrappers.TimeLimit(envs.CartPendulum(model=DOUBLE), max_episode_steps=10)
     wrapped.reset(seed=0)
+
+
+def test_render_draws_the_state():
+    """The link drawn leans the way θ says (top/cw: θ > 0 leans right) and the cart sits at x."""
+    env = envs.CartPendulum(model=os.path.join(MODELS, "cartpole_gymnasium.json"), render_mode="rgb_array")
+    for theta, side in ((0.6, 1), (-0.6, -1)):
+        env.reset(options={"state": [0.5, theta, 0.0, 0.0]})
+        img = env.render()
+        link = np.all(img == (202, 152, 101), axis=2)
+        cart = np.all(img == (0, 0, 0), axis=2)
+        cart[200, :] = False  # the rail
+        ys, xs = np.nonzero(link)
+        cy, cx = np.nonzero(cart)
+        assert xs.size > 100 and cx.size > 100
+        assert np.all(ys <= 205) and ys.mean() < 180, "the link rises from the rail (5 px wide)"
+        assert np.sign(xs.mean() - cx.mean()) == side
+        assert cx.mean() > 300, "x = 0.5 m is right of the centre"
