@@ -67,8 +67,8 @@ foreach(src ${IPEND_PY_SOURCES})
   configure_file(${src} ${CMAKE_CURRENT_BINARY_DIR}/ipend/${name} COPYONLY)
 endforeach()
 
-# pytest (tests/python) with PYTHONPATH=<build>/python; the C++ reference values come from
-# ipend_py_reference, which calls the library directly.
+# pytest (tests/python) with PYTHONPATH=<build>/python (and no __pycache__ in the sources); the
+# C++ reference values come from ipend_py_reference, which calls the library directly.
 if(IPEND_BUILD_TESTS)
   enable_testing()  # this directory is added before the top level's enable_testing()
   add_executable(ipend_py_reference ${PROJECT_SOURCE_DIR}/tests/python/reference.cpp)
@@ -88,7 +88,7 @@ if(IPEND_BUILD_TESTS)
                COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${t}
                WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
       set_tests_properties(python_${name} PROPERTIES
-        ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};IPEND_PY_REFERENCE=$<TARGET_FILE:ipend_py_reference>;IPEND_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+        ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1;PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};IPEND_PY_REFERENCE=$<TARGET_FILE:ipend_py_reference>;IPEND_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
     endforeach()
   endif()
 endif()
