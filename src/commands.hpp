@@ -13,13 +13,9 @@
 
 #include <CLI/CLI.hpp>
 
-namespace ipend::cli {
+#include "number_list.hpp"
 
-/// Bad command-line input: main prints "ipend: <what>" on one line and exits with code 2.
-class UsageError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+namespace ipend::cli {
 
 /// A subcommand: `setup` adds its options to the subcommand App and returns the action run
 /// when that subcommand was chosen.
