@@ -133,7 +133,7 @@ void run(const Options& o) {
                                  " is the model file; refusing to overwrite it");
   if (same_file(o.output, o.run))
     throw ipend::cli::UsageError("-o: " + o.output + " is the run CSV; refusing to overwrite it");
-  const ipend::Model<double> model(ipend::load_model(o.model));
+  const ipend::Model<double> model(ipend::cli::load_model(o.model));
   std::ifstream in(o.run);
   if (!in) throw ipend::cli::UsageError(o.run + ": cannot read (" + std::strerror(errno) + ")");
   const ipend::Motion motion = ipend::read_motion(in, model.links(), o.run);

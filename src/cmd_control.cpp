@@ -1,9 +1,12 @@
 // SPDX-License-Identifier: MIT
 // `ipend linearize`, `ipend equilibria`, `ipend lqr`: the linearization, the 2^n equilibria and
 // an LQR design of a model file, as JSON (docs/CONTROL.md).
+#include <unistd.h>
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 #include <ipend/control.hpp>
 #include <ipend/equilibria.hpp>
@@ -22,41 +25,7 @@ namespace {
 using ipend::cli::UsageError;
 using Json = nlohmann::ordered_json;
 
-/// One command-line number, all of the text, finite.
-double parse_number(const std::string& name, std::string text) {
-  const std::size_t b = text.find_first_not_of(" \t"), e = text.find_last_not_of(" \t");
-  text = b == std::string::npos ? std::string() : text.substr(b, e - b + 1);
-  std::string digits = text;
-  if (!digits.empty() && digits[0] == '+') digits.erase(0, 1);
-  double x = 0.0;
-  const char* end = digits.data() + digits.size();
-  const std::from_chars_result r = std::from_chars(digits.data(), end, x);
-  if (r.ec != std::errc() || r.ptr != end || digits.empty() || !std::isfinite(x))
-    throw UsageError(name + ": '" + ipend::detail::json_io::printable(text) +
-                     "' is not a finite number");
-  return x;
-}
-
-/// A comma-separated list of exactly `count` numbers; `what` says what they are.
-Eigen::VectorXd parse_list(const std::string& name, const std::string& text, int count,
-                           const std::string& what) {
-  std::vector<double> values;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = text.find(',', start);
-    values.push_back(parse_number(name, text.substr(start, comma - start)));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  if (values.size() != static_cast<std::size_t>(count))
-    throw UsageError(name + ": expected " + std::to_string(count) + " numbers (" + what +
-                     "), got " + std::to_string(values.size()));
-  return Eigen::Map<const Eigen::VectorXd>(values.data(), count);
-}
-
-std::string positions(int n) {
-  return "x and " + std::to_string(n) + (n == 1 ? " angle" : " angles");
-}
+using ipend::cli::parse_number;
 
 Json vec(const Eigen::VectorXd& v) {
   Json j = Json::array();
@@ -86,8 +55,9 @@ void require_finite(const Eigen::MatrixXd& m, const char* name) {
 /// --v and --u.
 struct Point {
   std::string at = "upright", v, u;
-  CLI::Option *v_opt = nullptr, *u_opt = nullptr, *dt_opt = nullptr;
+  CLI::Option *v_opt = nullptr, *u_opt = nullptr, *dt_opt = nullptr, *progress_opt = nullptr;
   std::string dt;
+  bool pretty = false;
 };
 
 struct OperatingPoint {
@@ -97,23 +67,38 @@ struct OperatingPoint {
 };
 
 OperatingPoint operating_point(const ipend::Model<double>& model, const Point& p) {
-  const int n = model.links();
   OperatingPoint op;
-  const bool numeric = p.at.find_first_of("0123456789,.") != std::string::npos;
-  if (numeric) {
-    op.q = parse_list("--at", p.at, n + 1, positions(n));
-  } else {
-    try {
-      op.q = ipend::equilibrium_state(model, ipend::parse_equilibrium_name(p.at, n, "--at"));
-    } catch (const ipend::InvalidArgument& e) {
-      throw UsageError(e.what());
-    }
-    op.name = ipend::equilibrium_name(ipend::parse_equilibrium_name(p.at, n, "--at"));
-  }
-  op.v = p.v_opt->count() ? parse_list("--v", p.v, n + 1, "the rates of " + positions(n))
-                          : Eigen::VectorXd::Zero(n + 1);
+  op.q = ipend::cli::positions(model, "--at", p.at, &op.name);
+  op.v = p.v_opt->count() ? ipend::cli::rates(model.links(), "--v", p.v)
+                          : Eigen::VectorXd::Zero(model.nv());
   if (p.u_opt->count()) op.u = parse_number("--u", p.u);
   return op;
+}
+
+/// ż = (v, q̈) at the operating point when it is not a rest point (|ż| > 1e-9 of the scale of
+/// the Jacobians), else empty.
+Eigen::VectorXd motion_at(const OperatingPoint& op, const ipend::Data<double>& data) {
+  const double scale =
+      std::max({1.0, data.dqdd_dq.cwiseAbs().maxCoeff(), data.dqdd_dv.cwiseAbs().maxCoeff()});
+  if (std::max(op.v.cwiseAbs().maxCoeff(), data.qdd.cwiseAbs().maxCoeff()) <= 1e-9 * scale)
+    return Eigen::VectorXd();
+  Eigen::VectorXd f(2 * op.v.size());
+  f << op.v, data.qdd;
+  return f;
+}
+
+/// The sample time of --sample-time (alias --dt), > 0.
+double sample_time(const Point& p) {
+  const double dt = parse_number("--sample-time", p.dt);
+  if (!(dt > 0)) throw UsageError("--sample-time: must be > 0, got " + ipend::format_number(dt));
+  return dt;
+}
+
+/// A stage of a long computation on stderr: with --progress, or by default on a terminal for
+/// models above `links` links.
+void stage(const Point& p, int model_links, int links, const std::string& what) {
+  const bool on = p.progress_opt->count() ? true : (model_links > links && isatty(fileno(stderr)));
+  if (on) std::fprintf(stderr, "ipend: %s ...\n", what.c_str());
 }
 
 void add_point_options(CLI::App& app, Point& p) {
@@ -124,9 +109,13 @@ void add_point_options(CLI::App& app, Point& p) {
   p.u_opt = app.add_option("--u", p.u,
                            "input at the operating point, default 0: cart force F [N] (cart "
                            "acceleration [m/s^2] for \"input\": \"acceleration\" models)");
-  p.dt_opt = app.add_option("--dt", p.dt,
+  p.dt_opt = app.add_option("--sample-time,--dt", p.dt,
                             "sample time Ts [s]: discretize with a zero-order hold (A, B become "
-                            "Ad = e^(A Ts), Bd)");
+                            "Ad = e^(A Ts), Bd); --dt is the old spelling");
+  p.progress_opt = app.add_flag("--progress",
+                                "name each long stage on stderr (default: on a terminal, above "
+                                "200 links)");
+  app.add_flag("--pretty", p.pretty, "indented JSON (default: one line)");
 }
 
 Json point_json(const OperatingPoint& op, const ipend::Model<double>& model) {
@@ -194,15 +183,22 @@ void write_rows(std::ostream& out, Eigen::Index rows, Eigen::Index cols, const A
 constexpr int analysis_max_links = 100;
 
 void run_linearize(const LinearizeOptions& o) {
-  const ipend::Model<double> model(ipend::load_model(o.model));
+  const ipend::Model<double> model(ipend::cli::load_model(o.model));
   const OperatingPoint op = operating_point(model, o.point);
   const int nv = model.nv(), nz = 2 * nv;
+  const bool discrete = o.point.dt_opt->count() > 0;
+  if (o.discretization_opt->count() && !discrete)
+    throw UsageError("--discretization: needs --sample-time");
+  const double dt = discrete ? sample_time(o.point) : 0.0;
+  const std::vector<int> measured =
+      o.measure_opt->count() ? parse_indices("--measure", o.measure) : std::vector<int>();
+  const int n = model.links();
+  stage(o.point, n, 200, "linearize: derivatives of a " + std::to_string(n) + "-link model");
   ipend::Data<double> data(model);
   ipend::forward_dynamics_derivatives(model, data, op.q, op.v, op.u);
   require_finite(data.dqdd_dq, "A");
   require_finite(data.dqdd_dv, "A");
   require_finite(data.dqdd_du, "B");
-  const bool discrete = o.point.dt_opt->count() > 0;
   const bool analysis =
       o.analysis_opt->count() ? true : (!o.no_analysis && model.links() <= analysis_max_links);
   if (!analysis && !o.no_analysis)
@@ -216,11 +212,8 @@ void run_linearize(const LinearizeOptions& o) {
     A = lin.A;
     B = lin.B;
   }
-  if (o.discretization_opt->count() && !discrete)
-    throw UsageError("--discretization: needs --dt (the sample time)");
   if (discrete) {
-    const double dt = parse_number("--dt", o.point.dt);
-    if (!(dt > 0)) throw UsageError("--dt: must be > 0, got " + ipend::format_number(dt));
+    stage(o.point, n, 200, "linearize: " + o.discretization + " discretization");
     if (o.discretization == "zoh") {
       const ipend::DiscreteSystem<double> d = ipend::c2d(A, B, dt);
       A = d.A;
@@ -241,15 +234,11 @@ void run_linearize(const LinearizeOptions& o) {
     j["dt"] = dt;
     j["discretization"] = o.discretization;
   }
-  const double scale =
-      std::max({1.0, data.dqdd_dq.cwiseAbs().maxCoeff(), data.dqdd_dv.cwiseAbs().maxCoeff()});
-  if (!(std::max(op.v.cwiseAbs().maxCoeff(), data.qdd.cwiseAbs().maxCoeff()) <= 1e-9 * scale)) {
-    Eigen::VectorXd f(nz);
-    f << op.v, data.qdd;
-    j["zdot"] = vec(f);  // not an equilibrium: ż(z*, u*) ≠ 0
-  }
+  const Eigen::VectorXd zdot = motion_at(op, data);
+  if (zdot.size()) j["zdot"] = vec(zdot);  // not an equilibrium: ż(z*, u*) ≠ 0
   Json tail;
   if (analysis) {
+    stage(o.point, n, 200, "linearize: eigenvalues and controllability (O(n^3))");
     tail["eigenvalues"] = complex_list(ipend::poles(A));
     const ipend::RankTest<double> c = ipend::controllability(A, B);
     tail["controllable"] = c.full;
@@ -257,8 +246,7 @@ void run_linearize(const LinearizeOptions& o) {
     tail["controllability_singular_values"] = vec(c.singular_values);
   }
   if (o.measure_opt->count()) {
-    const ipend::OutputMatrices<double> out =
-        ipend::output_matrices(model, parse_indices("--measure", o.measure));
+    const ipend::OutputMatrices<double> out = ipend::output_matrices(model, measured);
     tail["C"] = mat(out.C);
     tail["D"] = mat(out.D);
     const ipend::RankTest<double> ob = ipend::observability(A, out.C);
@@ -268,7 +256,20 @@ void run_linearize(const LinearizeOptions& o) {
   }
   // {point fields, "A": …, "B": …, analysis fields}: the small parts through the JSON library,
   // A and B streamed.
-  std::string head = j.dump();
+  if (o.point.pretty) {  // through the JSON library: fine for the models one reads indented
+    Eigen::MatrixXd Af = A, Bf = B;
+    if (!discrete && !(analysis || o.measure_opt->count())) {
+      const ipend::Linearization<double> lin = ipend::linearize(model, op.q, op.v, op.u);
+      Af = lin.A;
+      Bf = lin.B;
+    }
+    j["A"] = mat(Af);
+    j["B"] = mat(Bf);
+    for (auto it = tail.begin(); it != tail.end(); ++it) j[it.key()] = it.value();
+    std::cout << ipend::cli::json_text(j, true) << "\n";
+    return;
+  }
+  std::string head = ipend::cli::json_text(j, false);
   head.pop_back();
   std::cout << head << ",\"A\":";
   if (discrete) {
@@ -286,7 +287,7 @@ void run_linearize(const LinearizeOptions& o) {
     write_rows(std::cout, nz, 1,
                [&](Eigen::Index r, Eigen::Index) { return r < nv ? 0.0 : data.dqdd_du(r - nv); });
   if (!tail.empty()) {
-    const std::string rest = tail.dump();
+    const std::string rest = ipend::cli::json_text(tail, false);
     std::cout << ',' << rest.substr(1, rest.size() - 2);
   }
   std::cout << "}\n";
@@ -299,7 +300,8 @@ const ipend::cli::Registration linearize_reg{
        auto o = std::make_shared<LinearizeOptions>();
        app.footer(
            "Prints one JSON object {\"equilibrium\": name (when --at names one), \"q\", \"v\", "
-           "\"u\", \"input\", [\"dt\", \"discretization\"], [\"zdot\" when not at rest], \"A\": [[...]], \"B\": "
+           "\"u\", \"input\", [\"dt\", \"discretization\"], [\"zdot\" when not at rest], \"A\": "
+           "[[...]], \"B\": "
            "[[...]], \"eigenvalues\": [[re, im], ...], \"controllable\": true|false, "
            "\"controllability_rank\", \"controllability_singular_values\", and with --measure "
            "\"C\", \"D\", \"observable\", ...} on one line. State z = (x, theta_1..theta_n, "
@@ -307,7 +309,7 @@ const ipend::cli::Registration linearize_reg{
            "derivatives). Eigenvalues sorted by descending real part; above 100 links the "
            "eigenvalues and controllability fields are left out (O(n^3)) unless --analysis.\n"
            "Errors: one line on stderr, exit code 2.\n"
-           "Example: ipend linearize examples/models/double.json --at upright --dt 0.01");
+           "Example: ipend linearize examples/models/double.json --at upright --sample-time 0.01");
        app.add_option("model", o->model, "model file (JSON, see docs/MODEL_FILES.md)")->required();
        add_point_options(app, o->point);
        o->measure_opt = app.add_option(
@@ -331,10 +333,11 @@ const ipend::cli::Registration linearize_reg{
 
 struct EquilibriaOptions {
   std::string model;
+  bool pretty = false;
 };
 
 void run_equilibria(const EquilibriaOptions& o) {
-  const ipend::Model<double> model(ipend::load_model(o.model));
+  const ipend::Model<double> model(ipend::cli::load_model(o.model));
   Json all = Json::array();
   for (const ipend::Equilibrium<double>& e : ipend::equilibria(model)) {
     Json j;
@@ -345,7 +348,7 @@ void run_equilibria(const EquilibriaOptions& o) {
     j["eigenvalues"] = complex_list(e.eigenvalues);
     all.push_back(j);
   }
-  std::cout << all.dump() << "\n";
+  std::cout << ipend::cli::json_text(all, o.pretty) << "\n";
 }
 
 const ipend::cli::Registration equilibria_reg{
@@ -362,7 +365,9 @@ const ipend::cli::Registration equilibria_reg{
            "neutral mode, lambda = 0). At most 12 links.\n"
            "Errors: one line on stderr, exit code 2.\n"
            "Example: ipend equilibria examples/models/double.json");
-       app.add_option("model", o->model, "model file (JSON, see docs/MODEL_FILES.md)")->required();
+       app.add_option("model", o->model, "model file (JSON, see docs/MODEL_FILES.md; - for stdin)")
+           ->required();
+       app.add_flag("--pretty", o->pretty, "indented JSON (default: one line)");
        return [o]() { run_equilibria(*o); };
      }}};
 
@@ -375,19 +380,37 @@ struct LqrOptions {
 };
 
 void run_lqr(const LqrOptions& o) {
-  const ipend::Model<double> model(ipend::load_model(o.model));
+  const ipend::Model<double> model(ipend::cli::load_model(o.model));
   const int nz = 2 * model.nv();
   const OperatingPoint op = operating_point(model, o.point);
-  const Eigen::VectorXd qd =
-      o.q_opt->count()
-          ? parse_list("--q-diag", o.q_diag, nz, "one weight per state entry x, theta.., xdot, ..")
-          : Eigen::VectorXd::Ones(nz);
+  Eigen::VectorXd qd = Eigen::VectorXd::Ones(nz);
+  if (o.q_opt->count()) {
+    qd = ipend::cli::parse_number_list("--q-diag", o.q_diag);
+    ipend::cli::require_size("--q-diag", qd, nz, "one weight per state entry x, theta.., xdot, ..");
+  }
   for (Eigen::Index i = 0; i < nz; ++i)
     if (qd(i) < 0)
       throw UsageError("--q-diag: entry " + std::to_string(i) + " must be >= 0, got " +
                        ipend::format_number(qd(i)));
   const double r = parse_number("--r", o.r);
   if (!(r > 0)) throw UsageError("--r: must be > 0, got " + ipend::format_number(r));
+  const double dt = o.point.dt_opt->count() ? sample_time(o.point) : 0.0;
+  {
+    // An LQR holds z at z* only if z* is a rest point: ż(z*, u*) = 0.
+    ipend::Data<double> data(model);
+    ipend::forward_dynamics_derivatives(model, data, op.q, op.v, op.u);
+    const Eigen::VectorXd zdot = motion_at(op, data);
+    if (zdot.size()) {
+      std::string shown;
+      for (Eigen::Index i = 0; i < zdot.size() && i < 8; ++i)
+        shown += (i ? "," : "") + ipend::format_number(zdot(i));
+      if (zdot.size() > 8) shown += ",...";
+      throw UsageError(
+          "--at: the operating point is not an equilibrium (zdot = [" + shown +
+          "], not 0): an LQR about it cannot hold the state there; give an equilibrium name "
+          "(upright, downward, ...) or `ipend linearize` for the linearization");
+    }
+  }
   const ipend::Linearization<double> lin = ipend::linearize(model, op.q, op.v, op.u);
   require_finite(lin.A, "A");
   const Eigen::MatrixXd Q = qd.asDiagonal();
@@ -395,8 +418,6 @@ void run_lqr(const LqrOptions& o) {
   Json j = point_json(op, model);
   ipend::Lqr<double> l;
   if (o.point.dt_opt->count()) {
-    const double dt = parse_number("--dt", o.point.dt);
-    if (!(dt > 0)) throw UsageError("--dt: must be > 0, got " + ipend::format_number(dt));
     const ipend::DiscreteSystem<double> d = ipend::c2d(lin, dt);
     l = ipend::dlqr(d.A, d.B, Q, R);
     j["dt"] = dt;
@@ -408,7 +429,7 @@ void run_lqr(const LqrOptions& o) {
   j["K"] = mat(l.K);
   j["closed_loop_eigenvalues"] = complex_list(l.closed_loop_eigenvalues);
   j["riccati_residual"] = l.residual;
-  std::cout << j.dump() << "\n";
+  std::cout << ipend::cli::json_text(j, o.point.pretty) << "\n";
 }
 
 const ipend::cli::Registration lqr_reg{
@@ -417,11 +438,13 @@ const ipend::cli::Registration lqr_reg{
        auto o = std::make_shared<LqrOptions>();
        app.footer(
            "Minimizes the integral of (z - z*)' Q (z - z*) + r (u - u*)^2 on the linearization "
-           "at --at (with --dt: the sum over samples of the zero-order-hold discretization, "
+           "at --at (with --sample-time: the sum over samples of the zero-order-hold "
+           "discretization, "
            "dlqr). Q = diag(--q-diag), default all 1; r default 1. Prints one JSON object "
            "{\"equilibrium\", \"q\", \"v\", \"u\", \"input\", [\"dt\"], \"q_diag\", \"r\", \"K\": "
            "[[...]], \"closed_loop_eigenvalues\": [[re, im], ...], \"riccati_residual\"} on one "
-           "line. A design that does not exist (e.g. the cart position not weighted: its mode "
+           "line. The operating point must be an equilibrium (zdot = 0), else exit 2. A design "
+           "that does not exist (e.g. the cart position not weighted: its mode "
            "lambda = 0 is then undetectable) is an error.\n"
            "Errors: one line on stderr, exit code 2.\n"
            "Example: ipend lqr examples/models/single.json --at upright --q-diag 10,100,1,1 --r "

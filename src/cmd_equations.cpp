@@ -79,7 +79,8 @@ const ipend::cli::Registration reg{
          opt.symbolic = o->symbolic;
          opt.standalone = o->standalone;
          opt.name = o->name;
-         const ipend::Model<double> model(ipend::load_model(o->model));
+         if (!o->output.empty()) ipend::cli::refuse_overwrite("-o", o->output, {o->model});
+         const ipend::Model<double> model(ipend::cli::load_model(o->model));
          const std::string text = ipend::equations(model, opt);
          if (o->output.empty())
            std::cout << text;

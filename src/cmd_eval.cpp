@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // `ipend eval`: M(q), h(q, v), q̈ = M⁻¹(Q − h), T and V of a model file at one state or many.
-#include <charconv>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -23,9 +23,10 @@ using Json = nlohmann::ordered_json;
 
 /// Option values; an option was given iff its CLI::Option counts it.
 struct Options {
-  std::string model, q, v, force, states;
-  CLI::Option *q_opt = nullptr, *v_opt = nullptr, *force_opt = nullptr, *states_opt = nullptr;
-  bool derivatives = false;
+  std::string model, q, v, force, states, fields;
+  CLI::Option *q_opt = nullptr, *v_opt = nullptr, *force_opt = nullptr, *states_opt = nullptr,
+              *fields_opt = nullptr;
+  bool derivatives = false, pretty = false;
   bool has_q() const { return q_opt->count() > 0; }
   bool has_v() const { return v_opt->count() > 0; }
   bool has_force() const { return force_opt->count() > 0; }
@@ -37,49 +38,9 @@ struct State {
   double force = 0.0;
 };
 
-/// "x and 2 angles" / "the rates of x and 1 angle": what a vector of n + 1 entries holds.
-std::string contents(int links, bool rates) {
-  return std::string(rates ? "the rates of x and " : "x and ") + std::to_string(links) +
-         (links == 1 ? " angle" : " angles");
-}
-
 [[noreturn]] void wrong_length(const std::string& name, int links, bool rates, std::size_t got) {
   throw UsageError(name + ": expected " + std::to_string(links + 1) + " numbers (" +
-                   contents(links, rates) + "), got " + std::to_string(got));
-}
-
-/// One command-line number, all of the text, finite.
-double parse_number(const std::string& name, std::string text) {
-  const std::size_t b = text.find_first_not_of(" \t"), e = text.find_last_not_of(" \t");
-  text = b == std::string::npos ? std::string() : text.substr(b, e - b + 1);
-  const std::string shown = ipend::detail::json_io::printable(text);
-  std::string digits = text;
-  if (!digits.empty() && digits[0] == '+') digits.erase(0, 1);
-  double x = 0.0;
-  const char* end = digits.data() + digits.size();
-  const std::from_chars_result r = std::from_chars(digits.data(), end, x);
-  if (r.ec == std::errc::result_out_of_range)
-    throw UsageError(name + ": '" + shown + "' is beyond the range of a double");
-  if (r.ec != std::errc() || r.ptr != end || digits.empty())
-    throw UsageError(name + ": '" + shown + "' is not a number");
-  if (!std::isfinite(x)) throw UsageError(name + ": '" + shown + "' is not a finite number");
-  return x;
-}
-
-/// A comma-separated list "0,0.1,-0.2" of n + 1 numbers.
-Eigen::VectorXd parse_list(const std::string& name, const std::string& text, int links,
-                           bool rates) {
-  std::vector<double> values;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = text.find(',', start);
-    values.push_back(parse_number(name, text.substr(start, comma - start)));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  if (values.size() != static_cast<std::size_t>(links + 1))
-    wrong_length(name, links, rates, values.size());
-  return Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
+                   ipend::cli::state_contents(links, rates) + "), got " + std::to_string(got));
 }
 
 /// A JSON array of n + 1 numbers.
@@ -97,15 +58,7 @@ Eigen::VectorXd json_vector(const nlohmann::json& j, const std::string& path, in
 
 /// The states file: [{"q": [...], "v": [...], "force": F}, ...]; v and force default to 0.
 std::vector<State> read_states(const std::string& path, int links) {
-  std::string text;
-  if (path == "-") {
-    text.assign(std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>());
-  } else {
-    std::ifstream in(path, std::ios::binary);
-    std::error_code ec;
-    if (!in || std::filesystem::is_directory(path, ec)) throw UsageError(path + ": cannot open");
-    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  }
+  const std::string text = ipend::cli::read_text(path);
   using namespace ipend::detail::json_io;
   std::vector<State> states;
   try {
@@ -151,11 +104,47 @@ Json matrix_json(const Matrix& m) {
   return rows;
 }
 
+/// The fields eval can print, in output order.
+const std::vector<std::string>& all_fields() {
+  static const std::vector<std::string> f{"M",         "h",       "qdd",     "kinetic",
+                                          "potential", "dqdd_dq", "dqdd_dv", "dqdd_du"};
+  return f;
+}
+
+/// Which fields to print: --fields, else M, h, qdd, kinetic, potential (and the derivatives with
+/// --derivatives).
+std::vector<bool> chosen_fields(const Options& o) {
+  const std::vector<std::string>& all = all_fields();
+  std::vector<bool> on(all.size(), false);
+  if (!o.fields_opt->count()) {
+    for (std::size_t i = 0; i < all.size(); ++i) on[i] = i < 5 || o.derivatives;
+    return on;
+  }
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = o.fields.find(',', start);
+    std::string name = o.fields.substr(start, comma == std::string::npos ? comma : comma - start);
+    const std::size_t b = name.find_first_not_of(" \t"), e = name.find_last_not_of(" \t");
+    name = b == std::string::npos ? std::string() : name.substr(b, e - b + 1);
+    const auto it = std::find(all.begin(), all.end(), name);
+    if (it == all.end()) {
+      std::string known;
+      for (const std::string& f : all) known += (known.empty() ? "" : ",") + f;
+      throw UsageError("--fields: '" + ipend::detail::json_io::printable(name) +
+                       "' is not a field (" + known + ")");
+    }
+    on[static_cast<std::size_t>(it - all.begin())] = true;
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return on;
+}
+
 Json evaluate(const ipend::Model<double>& model, ipend::Data<double>& data, const State& s,
-              bool derivatives) {
+              const std::vector<bool>& on) {
   Json out;
-  const Eigen::MatrixXd M = ipend::mass_matrix(model, data, s.q);
-  const Eigen::VectorXd h = ipend::bias_forces(model, data, s.q, s.v);
+  const Eigen::MatrixXd M = on[0] ? ipend::mass_matrix(model, data, s.q) : Eigen::MatrixXd();
+  const Eigen::VectorXd h = on[1] ? ipend::bias_forces(model, data, s.q, s.v) : Eigen::VectorXd();
   const Eigen::VectorXd qdd = ipend::forward_dynamics(model, data, s.q, s.v, s.force);
   const double T = ipend::kinetic_energy(model, data, s.q, s.v);
   const double V = ipend::potential_energy(model, data, s.q);
@@ -163,52 +152,64 @@ Json evaluate(const ipend::Model<double>& model, ipend::Data<double>& data, cons
   require_finite(h, "h");
   require_finite(qdd, "qdd");
   require_finite(Eigen::Vector2d(T, V), "energy");
-  out["M"] = matrix_json(M);
-  out["h"] = to_json(h);
-  out["qdd"] = to_json(qdd);
-  out["kinetic"] = T;
-  out["potential"] = V;
-  if (derivatives) {
+  if (on[0]) out["M"] = matrix_json(M);
+  if (on[1]) out["h"] = to_json(h);
+  if (on[2]) out["qdd"] = to_json(qdd);
+  if (on[3]) out["kinetic"] = T;
+  if (on[4]) out["potential"] = V;
+  if (on[5] || on[6] || on[7]) {
     ipend::forward_dynamics_derivatives(model, data, s.q, s.v, s.force);
     require_finite(data.dqdd_dq, "dqdd_dq");
     require_finite(data.dqdd_dv, "dqdd_dv");
     require_finite(data.dqdd_du, "dqdd_du");
-    out["dqdd_dq"] = matrix_json(data.dqdd_dq);
-    out["dqdd_dv"] = matrix_json(data.dqdd_dv);
-    out["dqdd_du"] = to_json(data.dqdd_du);
+    if (on[5]) out["dqdd_dq"] = matrix_json(data.dqdd_dq);
+    if (on[6]) out["dqdd_dv"] = matrix_json(data.dqdd_dv);
+    if (on[7]) out["dqdd_du"] = to_json(data.dqdd_du);
   }
   return out;
+}
+
+/// Prints the JSON text, warning first when it is large and stdout is a terminal.
+void print(const Json& j, const Options& o) {
+  const std::string text = ipend::cli::json_text(j, o.pretty);
+  ipend::cli::warn_large_output(
+      "eval", text.size(),
+      "--fields qdd,kinetic,potential leaves out the dense matrices (or redirect to a file)");
+  std::cout << text << "\n";
 }
 
 void run(const Options& o) {
   if (o.has_states() && (o.has_q() || o.has_v() || o.has_force()))
     throw UsageError(std::string(o.has_q()   ? "--q"
                                  : o.has_v() ? "--v"
-                                             : "--force") +
+                                             : "--u") +
                      ": cannot be combined with --states (put it in the states file)");
   if (!o.has_states() && !o.has_q())
     throw UsageError("eval: give the state with --q (and --v) or --states");
-  const ipend::Model<double> model(ipend::load_model(o.model));
-  ipend::Data<double> data(model);
+  const std::vector<bool> on = chosen_fields(o);
+  const ipend::Model<double> model(ipend::cli::load_model(o.model));
   const int n = model.links();
+  // Every argument is read and checked before the O(n^2) workspace is built.
   if (o.has_states()) {
     const std::vector<State> states = read_states(o.states, n);
+    ipend::Data<double> data(model);
     Json all = Json::array();
     for (std::size_t k = 0; k < states.size(); ++k) {
       try {
-        all.push_back(evaluate(model, data, states[k], o.derivatives));
+        all.push_back(evaluate(model, data, states[k], on));
       } catch (const std::exception& e) {
         throw UsageError(o.states + ": states[" + std::to_string(k) + "]: " + e.what());
       }
     }
-    std::cout << all.dump() << "\n";
+    print(all, o);
     return;
   }
   State s;
-  s.q = parse_list("--q", o.q, n, false);
-  s.v = o.has_v() ? parse_list("--v", o.v, n, true) : Eigen::VectorXd::Zero(n + 1);
-  if (o.has_force()) s.force = parse_number("--force", o.force);
-  std::cout << evaluate(model, data, s, o.derivatives).dump() << "\n";
+  s.q = ipend::cli::positions(model, "--q", o.q);
+  s.v = o.has_v() ? ipend::cli::rates(n, "--v", o.v) : Eigen::VectorXd::Zero(n + 1);
+  if (o.has_force()) s.force = ipend::cli::parse_number("--u", o.force);
+  ipend::Data<double> data(model);
+  print(evaluate(model, data, s, on), o);
 }
 
 const ipend::cli::Registration reg{
@@ -226,25 +227,35 @@ const ipend::cli::Registration reg{
            "model's frame.\n"
            "With --states, prints a JSON array with one such object per state. With "
            "--derivatives, each object also holds \"dqdd_dq\", \"dqdd_dv\" (rows: the gradient "
-           "of each qdd entry) and \"dqdd_du\", analytic (docs/DERIVATIVES.md).\n"
+           "of each qdd entry) and \"dqdd_du\", analytic (docs/DERIVATIVES.md). --fields picks "
+           "fields (M is (n+1)^2 numbers: 545 MB of text at 5000 links). Lists and names: "
+           "docs/CLI.md.\n"
            "Errors: one line on stderr, exit code 2.\n"
            "Example: ipend eval examples/models/double.json --q 0,0.1,-0.2 --v 0,0,0.5");
-       app.add_option("model", o->model, "model file (JSON, see docs/MODEL_FILES.md)")->required();
-       o->q_opt = app.add_option(
-           "--q", o->q, "positions x,theta_1,...,theta_n: n + 1 comma-separated numbers [m, rad]");
+       app.add_option("model", o->model,
+                      "model file (JSON, see docs/MODEL_FILES.md; - for standard input)")
+           ->required();
+       o->q_opt =
+           app.add_option("--q", o->q,
+                          "positions x,theta_1,...,theta_n: n + 1 numbers [m, rad] (pi, "
+                          "pi/2 allowed), or an equilibrium: upright, downward, up-down, ...");
        o->v_opt = app.add_option(
            "--v", o->v, "velocities xdot,thetadot_1,...,thetadot_n [m/s, rad/s]; default all 0");
        o->force_opt =
-           app.add_option("--force", o->force,
+           app.add_option("--u,--force", o->force,
                           "the input u, default 0: the cart force F [N], or for models with "
                           "\"input\": \"acceleration\" the cart acceleration [m/s^2]");
        o->states_opt =
            app.add_option("--states", o->states,
                           "JSON file (or - for stdin) holding an array of states "
                           "[{\"q\": [...], \"v\": [...], \"force\": u}, ...]; v and force default "
-                          "to 0; not with --q, --v, --force");
+                          "to 0; not with --q, --v, --u");
        app.add_flag("--derivatives", o->derivatives,
                     "add the derivatives of qdd with respect to q, v and u");
+       o->fields_opt = app.add_option(
+           "--fields", o->fields,
+           "print only these, comma-separated: M,h,qdd,kinetic,potential,dqdd_dq,dqdd_dv,dqdd_du");
+       app.add_flag("--pretty", o->pretty, "indented JSON (default: one line)");
        return [o]() { run(*o); };
      }}};
 

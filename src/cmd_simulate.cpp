@@ -29,7 +29,8 @@ using ipend::cli::UsageError;
 struct Options {
   std::string model;
   double t_end = 0.0, dt = 0.01;
-  std::vector<double> q0, v0, pulse, step, sine;
+  std::string q0, v0;
+  std::vector<std::string> pulse, step, sine;
   std::string stepper = "dopri5";
   double rtol = 1e-8, atol = 1e-10, h = 1e-3, rail = 0.0;
   std::string out;
@@ -40,16 +41,35 @@ struct Options {
   double u_max = std::numeric_limits<double>::infinity(), sample_time = 0.01, r = 1.0;
   CLI::Option *t_end_opt = nullptr, *q0_opt = nullptr, *v0_opt = nullptr, *q_diag_opt = nullptr,
               *dt_opt = nullptr, *u_max_opt = nullptr, *at_opt = nullptr, *r_opt = nullptr,
-              *sample_time_opt = nullptr, *rail_opt = nullptr;
+              *sample_time_opt = nullptr, *rail_opt = nullptr, *rtol_opt = nullptr,
+              *atol_opt = nullptr, *h_opt = nullptr;
 };
+
+/// The numbers of one --pulse/--step/--sine: exactly `count` of them.
+std::vector<double> input_numbers(const std::string& option, const std::string& text,
+                                  std::size_t count, const char* what) {
+  const Eigen::VectorXd v = ipend::cli::parse_number_list(option, text);
+  if (static_cast<std::size_t>(v.size()) != count)
+    throw UsageError(option + ": expected " + std::to_string(count) + " numbers (" + what +
+                     "), got " + std::to_string(v.size()) + " in '" + text + "'");
+  return std::vector<double>(v.data(), v.data() + v.size());
+}
 
 /// The inputs as given; the library names a bad value ("pulse.t_end: …").
 ipend::InputSignal make_input_signal(const Options& o) {
   std::vector<ipend::InputSignal> parts;
-  if (!o.pulse.empty())
-    parts.push_back(ipend::InputSignal::pulse(o.pulse[0], o.pulse[1], o.pulse[2]));
-  if (!o.step.empty()) parts.push_back(ipend::InputSignal::step(o.step[0], o.step[1]));
-  if (!o.sine.empty()) parts.push_back(ipend::InputSignal::sine(o.sine[0], o.sine[1]));
+  for (const std::string& text : o.pulse) {
+    const std::vector<double> p = input_numbers("--pulse", text, 3, "A,t_start,t_end");
+    parts.push_back(ipend::InputSignal::pulse(p[0], p[1], p[2]));
+  }
+  for (const std::string& text : o.step) {
+    const std::vector<double> p = input_numbers("--step", text, 2, "A,t0");
+    parts.push_back(ipend::InputSignal::step(p[0], p[1]));
+  }
+  for (const std::string& text : o.sine) {
+    const std::vector<double> p = input_numbers("--sine", text, 2, "A,freq_hz");
+    parts.push_back(ipend::InputSignal::sine(p[0], p[1]));
+  }
   if (parts.empty()) return ipend::InputSignal::zero();
   if (parts.size() == 1) return parts[0];
   std::vector<double> breakpoints;
@@ -77,14 +97,20 @@ ipend::InputSignal make_input(const Options& o) {
   }
 }
 
-/// Initial coordinates from --q0/--v0: all n + 1 values, or 0 when the option is absent.
-Eigen::VectorXd initial(const std::vector<double>& values, int nv, const char* option) {
-  if (values.empty()) return Eigen::VectorXd::Zero(nv);
-  if (static_cast<int>(values.size()) != nv)
-    throw ipend::cli::UsageError(std::string(option) + ": expected " + std::to_string(nv) +
-                                 " values (x and one angle per link), got " +
-                                 std::to_string(values.size()));
-  return Eigen::Map<const Eigen::VectorXd>(values.data(), nv);
+/// One line on stderr for each input that starts at or after the run's end (it does nothing).
+void warn_late_inputs(const Options& o, double t_end) {
+  const auto late = [&](const char* option, const std::string& text, double start) {
+    if (start >= t_end)
+      std::fprintf(stderr,
+                   "ipend simulate: warning: %s %s starts at t = %s s, not before the end of the "
+                   "run (%s s): it has no effect\n",
+                   option, text.c_str(), ipend::format_number(start).c_str(),
+                   ipend::format_number(t_end).c_str());
+  };
+  for (const std::string& text : o.pulse)
+    late("--pulse", text, input_numbers("--pulse", text, 3, "A,t_start,t_end")[1]);
+  for (const std::string& text : o.step)
+    late("--step", text, input_numbers("--step", text, 2, "A,t0")[1]);
 }
 
 /// Progress on stderr: a bar redrawn in place on a terminal, else a line every 5 s of wall time.
@@ -200,25 +226,12 @@ ipend::Plan lqr_plan(const ipend::Model<double>& model, const Options& o) {
   }
   Eigen::VectorXd w = Eigen::VectorXd::Ones(nz);
   if (o.q_diag_opt->count()) {
-    std::vector<double> values;
-    std::stringstream ss(o.q_diag);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) {
-      std::size_t used = 0;
-      double x = std::numeric_limits<double>::quiet_NaN();
-      try {
-        x = std::stod(cell, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used != cell.size() || !(x >= 0) || !std::isfinite(x))
-        throw UsageError("--q-diag: '" + cell + "' is not a number >= 0");
-      values.push_back(x);
-    }
-    if (static_cast<int>(values.size()) != nz)
-      throw UsageError("--q-diag: expected " + std::to_string(nz) + " weights, got " +
-                       std::to_string(values.size()));
-    w = Eigen::Map<const Eigen::VectorXd>(values.data(), nz);
+    w = ipend::cli::parse_number_list("--q-diag", o.q_diag);
+    ipend::cli::require_size("--q-diag", w, nz, "one weight >= 0 per state entry");
+    for (Eigen::Index i = 0; i < nz; ++i)
+      if (!(w(i) >= 0))
+        throw UsageError("--q-diag: entry " + std::to_string(i) + " must be >= 0, got " +
+                         ipend::format_number(w(i)));
   }
   if (!(o.r > 0) || !std::isfinite(o.r))
     throw UsageError("--r: must be > 0, got " + ipend::format_number(o.r));
@@ -245,7 +258,7 @@ ipend::Plan lqr_plan(const ipend::Model<double>& model, const Options& o) {
 }
 
 void run(const Options& o) {
-  const ipend::Description d = ipend::load_model(o.model);
+  const ipend::Description d = ipend::cli::load_model(o.model);
   const ipend::Model<double> model(d);
   if (!o.out.empty()) ipend::cli::refuse_overwrite("-o", o.out, {o.model, o.controller, o.u_table});
   const int modes = (o.controller.empty() ? 0 : 1) + (o.lqr ? 1 : 0) + (o.u_table.empty() ? 0 : 1);
@@ -263,9 +276,19 @@ void run(const Options& o) {
     throw UsageError(
         "--controller needs --u-max, the plan's input bound (U of `ipend swingup`; "
         "the plan file does not hold it)");
-  for (const CLI::Option* lqr_only : {o.at_opt, o.q_diag_opt, o.r_opt, o.sample_time_opt})
+  for (const CLI::Option* lqr_only : {o.q_diag_opt, o.r_opt, o.sample_time_opt})
     if (lqr_only->count() && !o.lqr)
       throw UsageError(lqr_only->get_name() + " sets up the LQR: give it with --lqr");
+  // The initial state: --q0 (numbers or a name), else --at's equilibrium, else the plan's start
+  // (--controller), else 0; --v0, else the plan's start, else 0.
+  const int nv = model.nv();
+  Eigen::VectorXd q0 = Eigen::VectorXd::Zero(nv), v0 = Eigen::VectorXd::Zero(nv);
+  if (o.at_opt->count() && !ipend::cli::is_equilibrium_name(o.at))
+    throw UsageError("--at: expected an equilibrium name (upright, downward, up-down, ...), got '" +
+                     ipend::detail::json_io::printable(o.at) + "'; give positions with --q0");
+  if (o.at_opt->count()) q0 = ipend::cli::positions(model, "--at", o.at);
+  if (o.q0_opt->count()) q0 = ipend::cli::positions(model, "--q0", o.q0);
+  if (o.v0_opt->count()) v0 = ipend::cli::rates(model.links(), "--v0", o.v0);
   std::unique_ptr<ipend::Plan> plan;
   if (!o.controller.empty())
     plan = std::make_unique<ipend::Plan>(load_plan(o.controller, model, o.u_max));
@@ -273,9 +296,8 @@ void run(const Options& o) {
   const bool from_plan = plan && !o.controller.empty();
   if (!o.t_end_opt->count() && !from_plan)
     throw UsageError("--t-end is required (except with --controller: then the plan's end)");
-  Eigen::VectorXd q0 = initial(o.q0, model.nv(), "--q0"), v0 = initial(o.v0, model.nv(), "--v0");
   if (from_plan) {  // start where the plan starts unless told otherwise
-    if (!o.q0_opt->count()) q0 = plan->z.col(0).head(model.nv());
+    if (!o.q0_opt->count() && !o.at_opt->count()) q0 = plan->z.col(0).head(model.nv());
     if (!o.v0_opt->count()) v0 = plan->z.col(0).tail(model.nv());
   }
   const Eigen::VectorXd z0 = ipend::state(q0, v0);
@@ -295,6 +317,15 @@ void run(const Options& o) {
                        ipend::format_number(o.dt));
   }
   so.stepper = ipend::parse_stepper(o.stepper, "--stepper");
+  const bool fixed_step = so.stepper == ipend::Stepper::rk4;
+  for (const CLI::Option* tolerance : {o.rtol_opt, o.atol_opt})
+    if (fixed_step && tolerance->count())
+      throw UsageError(tolerance->get_name() +
+                       ": is a tolerance of the adaptive steppers (dopri5, bulirsch_stoer); rk4 "
+                       "takes fixed steps of --h");
+  if (!fixed_step && o.h_opt->count())
+    throw UsageError("--h: is rk4's step; " + o.stepper +
+                     " chooses its own steps from --rtol and --atol");
   so.rtol = o.rtol;
   so.atol = o.atol;
   so.step = o.h;
@@ -317,6 +348,7 @@ void run(const Options& o) {
     throw ipend::cli::UsageError(option + what.substr(colon));
   }
   ipend::InputSignal input = make_input(o);
+  warn_late_inputs(o, so.t_end);
   if (!o.u_table.empty()) {
     std::vector<double> times, values;
     read_input_table(o.u_table, model.input() == ipend::Input::force, times, values);
@@ -329,7 +361,10 @@ void run(const Options& o) {
 
   Progress progress(so.t0, so.t_end, !o.quiet);
   so.on_step = [&progress](double t) { progress(t); };
-  double e0 = 0.0, drift = 0.0, peak_u = 0.0, peak_x = 0.0;
+  // --report: the energy balance E - E0 + dissipated - work, the integrator's error (the
+  // simplified model has none: its links do not act on the cart).
+  so.energy_balance = o.report && !d.simplified;
+  double e0 = 0.0, drift = 0.0, balance = 0.0, peak_u = 0.0, peak_x = 0.0;
   std::size_t k = 0;
   ipend::SimulationResult r;
   // To a temporary file renamed on success: a run that fails leaves no CSV (nor a partial one).
@@ -340,6 +375,7 @@ void run(const Options& o) {
       const double e = s.kinetic + s.potential;
       if (k++ == 0) e0 = e;
       drift = std::max(drift, std::abs(e - e0));
+      balance = std::max(balance, std::abs(e - e0 + s.dissipated - s.work));
       peak_x = std::max(peak_x, std::abs(s.z(0)));
       if (!plan) peak_u = std::max(peak_u, std::abs(input(s.t, s.z)));
     };
@@ -358,12 +394,22 @@ void run(const Options& o) {
     }
     progress.finish();
   };
-  if (o.out.empty()) {
-    write(std::cout);
-    std::cout.flush();
-    if (!std::cout) throw std::runtime_error("writing the CSV to standard output failed");
-  } else {
-    ipend::cli::write_file_atomically("-o", o.out, {o.model, o.controller, o.u_table}, write);
+  try {
+    if (o.out.empty()) {
+      write(std::cout);
+      std::cout.flush();
+      if (!std::cout) throw std::runtime_error("writing the CSV to standard output failed");
+    } else {
+      ipend::cli::write_file_atomically("-o", o.out, {o.model, o.controller, o.u_table}, write);
+    }
+  } catch (const ipend::SimulationError& e) {
+    // The library's hint is about error control; a fixed-step run has none.
+    std::string what = e.what();
+    const std::string hint = "tighten tolerances";
+    const std::size_t at = what.find(hint);
+    if (fixed_step && at != std::string::npos)
+      what.replace(at, hint.size(), "shorten the step --h");
+    throw UsageError(what);
   }
   if (r.stopped && !o.quiet)
     std::fprintf(stderr, "ipend simulate: stopped at t = %g s: |x| > %g m (--rail)\n", r.t_final,
@@ -382,12 +428,20 @@ void run(const Options& o) {
                                         : "plan",
                  r.t_final, peak_u, peak_x, target.c_str());
   }
-  if (o.report)
+  if (o.report) {
+    char tail[160];
+    if (d.simplified)
+      std::snprintf(tail, sizeof tail, "no energy balance (simplified model)");
+    else
+      std::snprintf(tail, sizeof tail,
+                    "energy balance max |E - E0 + dissipated - work| = %.3g J (integrator error)",
+                    balance);
     std::fprintf(stderr,
                  "ipend simulate: %zu samples, %zu steps, %zu evaluations, %.3f s wall time; "
-                 "max |E - E0| = %.3g J (%.3g of |E0|)\n",
+                 "max |E - E0| = %.3g J (%.3g of |E0|); %s\n",
                  r.samples, r.steps, r.evaluations, progress.elapsed(), drift,
-                 e0 != 0.0 ? drift / std::abs(e0) : 0.0);
+                 e0 != 0.0 ? drift / std::abs(e0) : 0.0, tail);
+  }
 }
 
 const ipend::cli::Registration registration{
@@ -396,38 +450,50 @@ const ipend::cli::Registration registration{
      "energies as CSV",
      [](CLI::App& app) {
        auto o = std::make_shared<Options>();
-       app.add_option("model", o->model, "model file (JSON, docs/MODEL.md section 7)")->required();
+       app.footer(
+           "Writes the CSV t,x,theta1..thetaN,x_dot,theta1_dot..,force,kinetic,potential: one row "
+           "at t0 + k dt (k = 0, 1, ...; times printed as the shortest decimal that reads back) "
+           "and one at --t-end. Open loop: --pulse, --step, --sine (each may be repeated; they "
+           "add up) or --u-table; they are cart forces [N], or cart accelerations [m/s^2] for "
+           "models with \"input\": \"acceleration\". Closed loop: --controller or --lqr. "
+           "Initial state: --q0 (numbers, pi allowed, or an equilibrium name), else --at's "
+           "equilibrium, else 0. Lists and names: docs/CLI.md.\n"
+           "Errors: one line on stderr, exit code 2; no CSV is left behind.\n"
+           "Example: ipend simulate examples/models/double.json --t-end 5 --at upright --pulse "
+           "0.2,0,0.1 -o run.csv");
+       app.add_option("model", o->model,
+                      "model file (JSON, docs/MODEL.md section 7; - for standard input)")
+           ->required();
        o->t_end_opt = app.add_option("--t-end", o->t_end,
                                      "horizon [s] (with --controller: default the plan's end)");
        o->dt_opt = app.add_option("--dt", o->dt,
                                   "output sample interval [s] (default 0.01; closed loop: the "
                                   "controller's sample time)");
-       o->q0_opt =
-           app.add_option("--q0", o->q0, "initial x, theta1..thetaN (model's frame; default 0)")
-               ->delimiter(',');
+       o->q0_opt = app.add_option("--q0", o->q0,
+                                  "initial x, theta1..thetaN (model's frame; pi allowed) or an "
+                                  "equilibrium name (upright, downward, up-down, ...); default "
+                                  "--at's equilibrium, else 0");
        o->v0_opt =
-           app.add_option("--v0", o->v0, "initial x_dot, theta1_dot..thetaN_dot (default 0)")
-               ->delimiter(',');
-       app.add_option("--pulse", o->pulse, "force pulse A,t_start,t_end: F = A on [t_start, t_end)")
-           ->delimiter(',')
-           ->expected(3)
+           app.add_option("--v0", o->v0, "initial x_dot, theta1_dot..thetaN_dot (default 0)");
+       app.add_option("--pulse", o->pulse,
+                      "input pulse A,t_start,t_end: u = A on [t_start, t_end); repeatable")
            ->allow_extra_args(false);
-       app.add_option("--step", o->step, "force step A,t0: F = A from t0 on")
-           ->delimiter(',')
-           ->expected(2)
+       app.add_option("--step", o->step, "input step A,t0: u = A from t0 on; repeatable")
            ->allow_extra_args(false);
-       app.add_option("--sine", o->sine, "sine force A,freq_hz: F = A sin(2 pi f t)")
-           ->delimiter(',')
-           ->expected(2)
+       app.add_option("--sine", o->sine, "sine input A,freq_hz: u = A sin(2 pi f t); repeatable")
            ->allow_extra_args(false);
        app.add_option("--stepper", o->stepper, "dopri5 (default), rk4 or bulirsch_stoer");
-       app.add_option("--rtol", o->rtol, "relative tolerance, adaptive steppers (default 1e-8)");
-       app.add_option("--atol", o->atol, "absolute tolerance, adaptive steppers (default 1e-10)");
-       app.add_option("--h", o->h, "rk4 step [s] (default 1e-3)");
+       o->rtol_opt = app.add_option("--rtol", o->rtol,
+                                    "relative tolerance, adaptive steppers (default 1e-8)");
+       o->atol_opt = app.add_option("--atol", o->atol,
+                                    "absolute tolerance, adaptive steppers (default 1e-10)");
+       o->h_opt = app.add_option("--h", o->h, "rk4 step [s] (default 1e-3)");
        o->rail_opt = app.add_option("--rail", o->rail, "stop once |x| exceeds this [m], > 0");
        app.add_option("-o,--output", o->out, "CSV file (default: standard output)");
        app.add_flag("-q,--quiet", o->quiet, "no progress on stderr");
-       app.add_flag("--report", o->report, "print steps, wall time and energy drift on stderr");
+       app.add_flag("--report", o->report,
+                    "print steps, wall time, the energy change and the energy balance (E - E0 + "
+                    "dissipated - work: the integrator's error) on stderr");
        app.add_option("--controller", o->controller,
                       "closed loop: replay a plan CSV of `ipend swingup` (u = clamp(u* - K (z - "
                       "z*), +-u_max) held over each of its samples); starts at its first state");
@@ -438,8 +504,9 @@ const ipend::cli::Registration registration{
                       "each value held until the next time");
        o->u_max_opt = app.add_option(
            "--u-max", o->u_max, "input bound of --controller (required) and --lqr (default none)");
-       o->at_opt =
-           app.add_option("--at", o->at, "--lqr: equilibrium (upright, downward, up-down, ...)");
+       o->at_opt = app.add_option("--at", o->at,
+                                  "equilibrium (upright, downward, up-down, ...): the initial "
+                                  "positions unless --q0, and --lqr's target (default upright)");
        o->q_diag_opt = app.add_option("--q-diag", o->q_diag,
                                       "--lqr: state weights, 2n + 2 numbers >= 0 (default all 1)");
        o->r_opt = app.add_option("--r", o->r, "--lqr: input weight > 0 (default 1)");

@@ -5,6 +5,8 @@
 #include <exception>
 #include <iostream>
 #include <memory>
+#include <new>
+#include <stdexcept>
 #include <string>
 
 #include "commands.hpp"
@@ -105,6 +107,14 @@ int main(int argc, char** argv) {
   try {
     for (auto& [sub, action] : actions)
       if (sub->parsed()) action();
+  } catch (const std::bad_alloc&) {
+    std::cerr << "ipend: out of memory: the model or an option is too large for this machine "
+                 "(docs/CLI.md, \"Model size\")\n";
+    return 2;
+  } catch (const std::length_error&) {
+    std::cerr << "ipend: out of memory: the model or an option is too large for this machine "
+                 "(docs/CLI.md, \"Model size\")\n";
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "ipend: " << e.what() << "\n";
     return 2;

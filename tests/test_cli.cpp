@@ -198,15 +198,15 @@ TEST_CASE("cli: eval on bad input exits 2 with one line on stderr") {
   check_error(m + " --q 0,0,0 --v 1",
               "--v: expected 3 numbers (the rates of x and 2 angles), got 1");
   check_error(m + " --q 0,abc,1", "--q: 'abc' is not a number");
-  check_error(m + " --q 0,,1", "--q: '' is not a number");
+  check_error(m + " --q 0,,1", "--q: empty item in '0,,1'");
   check_error(m + " --q 0,1.5x,1", "--q: '1.5x' is not a number");
   check_error(m + " --q 0,nan,1", "--q: 'nan' is not a finite number");
   check_error(m + " --q 0,1e400,1", "--q: '1e400' is beyond the range of a double");
-  check_error(m + " --q 0,0,0 --force abc", "--force: 'abc' is not a number");
+  check_error(m + " --q 0,0,0 --force abc", "--u: 'abc' is not a number");
   check_error(m + " --q 0,0,0 --v 1e300,1e300,1e300", "is not finite");
   check_error(m, "give the state with --q");
   check_error(m + " --q 0,0,0 --states x.json", "--q: cannot be combined with --states");
-  check_error(m + " --force 1 --states x.json", "--force: cannot be combined with --states");
+  check_error(m + " --force 1 --states x.json", "--u: cannot be combined with --states");
   check_error(m + " --states /nonexistent/states.json", "/nonexistent/states.json: cannot open");
   check_error("/nonexistent/model.json --q 0,0,0", "/nonexistent/model.json: cannot open");
   check_error(m + " --q 0,0,0 --colour red", "colour");

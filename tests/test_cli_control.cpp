@@ -203,7 +203,7 @@ TEST_CASE("cli: linearize --discretization rk4 and euler give the one-step maps 
   const double euler_gap = (matrix_of(e["A"]) - matrix_of(z["A"])).cwiseAbs().maxCoeff();
   CHECK(rk4_gap < 1e-5);
   CHECK(euler_gap > 100 * rk4_gap);
-  check_error("linearize " + doubles + " --discretization rk4", "--discretization: needs --dt");
+  check_error("linearize " + doubles + " --discretization rk4", "--discretization: needs --sample-time");
 }
 
 TEST_CASE("cli: eval --derivatives prints the library's analytic derivatives") {
@@ -231,7 +231,7 @@ TEST_CASE("cli: control commands reject bad input with one line and exit code 2"
   check_error("linearize " + single + " --at 0,1,2",
               "--at: expected 2 numbers (x and 1 angle), got 3");
   check_error("linearize " + single + " --at 0,nan", "--at: 'nan' is not a finite number");
-  check_error("linearize " + single + " --dt 0", "--dt: must be > 0, got 0");
+  check_error("linearize " + single + " --dt 0", "--sample-time: must be > 0, got 0");
   check_error("linearize " + single + " --measure 0,9", "measured[1]: must be in [0, 3], got 9");
   check_error("lqr " + single + " --q-diag 1,1,1", "--q-diag: expected 4 numbers");
   check_error("lqr " + single + " --q-diag 1,-1,1,1", "--q-diag: entry 1 must be >= 0, got -1");

@@ -205,8 +205,8 @@ TEST_CASE("cli: swingup and simulate closed loops refuse bad input with one line
           "--controller needs --u-max");
   refused(ipend_cli("simulate " + quote(model) + " --t-end 1 --u-max 5"),
           "give it with --controller or --lqr");
-  refused(ipend_cli("simulate " + quote(model) + " --t-end 1 --at upright"),
-          "--at sets up the LQR");
+  refused(ipend_cli("simulate " + quote(model) + " --t-end 1 --q-diag 1,1,1,1"),
+          "--q-diag sets up the LQR");
   refused(ipend_cli("simulate " + quote(model) + " --lqr --t-end 1 --dt 0.003"),
           "--dt: must divide the controller's sample time 0.01");
   refused(

@@ -25,6 +25,11 @@ struct Sizes {
   static constexpr int NV = N == Eigen::Dynamic ? Eigen::Dynamic : N + 1;
 };
 
+/// The most links a Model takes. Its Data holds dense (n+1)×(n+1) matrices (M, the links' block,
+/// the derivative Jacobians): `ipend eval` peaks at 257 MB for 2000 links and 1.6 GB for 5000
+/// (about 64 (n+1)² bytes; docs/CLI.md, "Model size").
+inline constexpr int max_model_links = 5000;
+
 /// The immutable model: a validated Description turned into the canonical chain's parameters.
 ///
 /// Internally the chain uses joint angles ψ (ψ_1 = φ_1, ψ_i = φ_i − φ_{i−1}, clockwise), so the
@@ -42,6 +47,10 @@ class Model {
   /// Validates d (throws InvalidArgument naming the field) and builds the model.
   explicit Model(const Description& d) : desc_(d) {
     validate(d);
+    if (d.links.size() > static_cast<std::size_t>(max_model_links))
+      detail::fail("links", "at most " + std::to_string(max_model_links) +
+                                " links (Data holds dense (n+1)^2 matrices), got " +
+                                std::to_string(d.links.size()));
     if (N != Eigen::Dynamic && static_cast<int>(d.links.size()) != N)
       detail::fail("links", "this Model is built for " + std::to_string(N) + " links, got " +
                                 std::to_string(d.links.size()));

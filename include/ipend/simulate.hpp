@@ -185,7 +185,32 @@ struct Sample {
   double force;      ///< cart force F [N] (for acceleration input: the F that gives ẍ = u)
   double kinetic;    ///< T [J], the whole system
   double potential;  ///< V [J], zero at the pivot height
+  /// With SimulationOptions::energy_balance: W(t) = ∫_t0^t F ẋ dt, the work done on the cart [J].
+  double work = 0.0;
+  /// With SimulationOptions::energy_balance: ∫_t0^t 2D(v) dt, the energy the friction took [J].
+  double dissipated = 0.0;
 };
+
+/// The power 2D(v) the friction takes (docs/MODEL.md §4), D the Rayleigh function:
+/// 2D = δ_0 ẋ² + Σ δ_i r_i², r_i the rate the friction of link i acts on: the joint rate
+/// ψ̇_i = φ̇_i − φ̇_{i−1} (relative friction) or the absolute rate φ̇_i (absolute friction), from
+/// q̇ by the model's angle convention (signs and the reference drop out of the squares).
+template <typename Scalar, int N, typename V>
+Scalar friction_power(const Model<Scalar, N>& model, const V& v) {
+  const int n = model.links();
+  const auto& d = model.damping();
+  Scalar p = d(0) * v(0) * v(0), absolute(0), previous(0);
+  for (int i = 1; i <= n; ++i) {
+    // absolute rate φ̇_i and joint rate ψ̇_i (up to one sign for all links)
+    const Scalar phi_rate = model.absolute_angles() ? Scalar(v(i)) : absolute + v(i);
+    const Scalar joint_rate = phi_rate - previous;
+    const Scalar r = model.absolute_friction() ? phi_rate : joint_rate;
+    p += d(i) * r * r;
+    absolute = phi_rate;
+    previous = phi_rate;
+  }
+  return p;
+}
 
 struct SimulationOptions {
   double t0 = 0.0;
@@ -202,6 +227,10 @@ struct SimulationOptions {
   std::function<bool(double t, const StateRef& z)> stop;
   /// Called after every internal step with the time reached (progress reports).
   std::function<void(double t)> on_step;
+  /// Fill Sample::work and Sample::dissipated: the power F ẋ and 2D(v) integrated along the run
+  /// (3-point Gauss–Legendre on every step, from the stepper's interpolant, or a cubic Hermite
+  /// one for rk4), so that E(t) − E(t0) + dissipated − work is the integrator's error.
+  bool energy_balance = false;
 };
 
 /// What a run did.
@@ -295,6 +324,23 @@ class OdeSystem {
 
 namespace detail {
 
+/// t0 + k·dt on the decimal grid: when t0 and dt are short decimals m0/10^e and m/10^e as read
+/// (e ≤ 15, integers below 2^53), the double nearest (m0 + k·m)/10^e, so sample 3 of dt = 0.1
+/// is 0.3 and not 0.30000000000000004; otherwise t0 + k·dt.
+inline double grid_time(double t0, std::size_t k, double dt) {
+  constexpr double exact = 9007199254740992.0;  // 2^53
+  double scale = 1.0;
+  for (int e = 0; e <= 15; ++e, scale *= 10.0) {
+    const double m = std::round(dt * scale), m0 = std::round(t0 * scale);
+    if (m / scale == dt && m0 / scale == t0 && std::abs(m) < exact && std::abs(m0) < exact) {
+      const double km = static_cast<double>(k) * m;
+      if (km < exact && std::abs(m0 + km) < exact) return (m0 + km) / scale;
+      break;
+    }
+  }
+  return t0 + static_cast<double>(k) * dt;
+}
+
 inline void check_options(const SimulationOptions& o) {
   require_finite("t0", o.t0);
   require_finite("t_end", o.t_end);
@@ -337,16 +383,16 @@ class Driver {
     // Sample k at t0 + k dt; the last one at t_end (kept when t_end is off the grid).
     const double count = std::floor((o.t_end - o.t0) / o.dt * (1.0 + 1e-12));
     last_k_ = static_cast<std::size_t>(count);
-    if (o.t0 + static_cast<double>(last_k_) * o.dt <
-        o.t_end - 1e-12 * std::max(1.0, std::abs(o.t_end)))
+    if (grid_time(o.t0, last_k_, o.dt) < o.t_end - 1e-12 * std::max(1.0, std::abs(o.t_end)))
       ++last_k_;
+    step_start_ = o.t0;
   }
 
   OdeSystem<N>& system() { return sys_; }
   SimulationResult& result() { return result_; }
 
   double sample_time(std::size_t k) const {
-    return k >= last_k_ ? o_.t_end : std::min(o_.t_end, o_.t0 + static_cast<double>(k) * o_.dt);
+    return k >= last_k_ ? o_.t_end : std::min(o_.t_end, grid_time(o_.t0, k, o_.dt));
   }
   bool done() const { return finished_; }
   /// Next sample time (t_end once all are taken).
@@ -366,10 +412,26 @@ class Driver {
   void emit_until(double t, StateAt&& state_at) {
     while (!finished_ && sample_time(k_) <= t) {
       const double ts = sample_time(k_);
+      double work = work_, dissipated = dissipated_;
+      if (o_.energy_balance && ts > step_start_)
+        add_power(step_start_, ts, state_at, work, dissipated);
       state_at(ts, zs_);
-      emit(ts);
+      emit(ts, work, dissipated);
     }
   }
+
+  /// The step [step_start, t1] is done: its power integrals join the totals.
+  template <typename StateAt>
+  void end_step(double t1, StateAt&& state_at) {
+    if (o_.energy_balance && t1 > step_start_)
+      add_power(step_start_, t1, state_at, work_, dissipated_);
+    step_start_ = t1;
+  }
+  /// A new segment starts at t (the integrals go on from the totals).
+  void start_segment(double t) { step_start_ = t; }
+  bool energy_balance() const { return o_.energy_balance; }
+  /// Right-hand-side evaluations made for the energy balance, not for the motion.
+  void count_extra_evaluations(std::size_t n) { extra_evaluations_ += n; }
 
   void count_step(double t, const State& z) {
     ++result_.steps;
@@ -389,7 +451,7 @@ class Driver {
   }
 
   void finish() {
-    result_.evaluations = sys_.evaluations();
+    result_.evaluations = sys_.evaluations() - extra_evaluations_;
     finished_ = true;
   }
 
@@ -399,7 +461,24 @@ class Driver {
                           "; the motion diverged: tighten tolerances or check the model");
   }
 
-  void emit(double ts) {
+  /// Adds ∫_a^b F ẋ dt to work and ∫_a^b 2D(v) dt to dissipated, 3-point Gauss–Legendre on
+  /// the states state_at(t) gives.
+  template <typename StateAt>
+  void add_power(double a, double b, StateAt& state_at, double& work, double& dissipated) {
+    const double c = 0.5 * (a + b), r = 0.5 * (b - a), x = std::sqrt(0.6);
+    const double nodes[3] = {c - r * x, c, c + r * x}, weights[3] = {5.0 / 9, 8.0 / 9, 5.0 / 9};
+    for (int i = 0; i < 3; ++i) {
+      state_at(nodes[i], zp_);
+      zv_ = Eigen::Map<const Eigen::VectorXd>(zp_.data(), 2 * nv_);
+      const Eigen::VectorXd& zv = zv_;
+      const double u = input_(nodes[i], zv);
+      forward_dynamics(model_, data_, zv.head(nv_), zv.tail(nv_), u);
+      work += r * weights[i] * data_.force * zv(nv_);
+      dissipated += r * weights[i] * friction_power(model_, zv.tail(nv_));
+    }
+  }
+
+  void emit(double ts, double work, double dissipated) {
     zv_ = Eigen::Map<const Eigen::VectorXd>(zs_.data(), 2 * nv_);
     const Eigen::VectorXd& zv = zv_;
     // The cart force and the energies are only for the observer: without one, samples are free.
@@ -408,7 +487,7 @@ class Driver {
       forward_dynamics(model_, data_, zv.head(nv_), zv.tail(nv_), u);
       const double T = kinetic_energy(model_, data_, zv.head(nv_), zv.tail(nv_));
       const double V = potential_energy(model_, data_, zv.head(nv_));
-      observer_(Sample{ts, zv, data_.force, T, V});
+      observer_(Sample{ts, zv, data_.force, T, V, work, dissipated});
     }
     ++result_.samples;
     result_.t_final = ts;
@@ -428,10 +507,11 @@ class Driver {
   const std::function<void(const Sample&)>& observer_;
   OdeSystem<N> sys_;
   Data<double, N> data_;
-  State zs_;
+  State zs_, zp_ = zs_;
   Eigen::VectorXd zv_;
   int nv_;
-  std::size_t k_ = 0, last_k_ = 0;
+  std::size_t k_ = 0, last_k_ = 0, extra_evaluations_ = 0;
+  double step_start_ = 0.0, work_ = 0.0, dissipated_ = 0.0;
   bool finished_ = false;
   SimulationResult result_;
 };
@@ -448,6 +528,7 @@ void run_dense(Driver<N>& drv, Dense& stepper, OdeState<N> z, const SimulationOp
     const double eps = 1e-13 * std::max(1.0, std::abs(b));
     sys.set_segment_end(s + 1 < ends.size() ? b : std::numeric_limits<double>::infinity());
     stepper.initialize(z, a, std::min(o.initial_step, b - a));
+    drv.start_segment(a);
     drv.emit_until(a, [&](double, OdeState<N>& out) { out = stepper.current_state(); });
     while (!drv.done() && stepper.current_time() < b - eps) {
       const double t = stepper.current_time();
@@ -462,8 +543,9 @@ void run_dense(Driver<N>& drv, Dense& stepper, OdeState<N> z, const SimulationOp
       }
       const double t1 = stepper.current_time();
       drv.count_step(t1, stepper.current_state());
-      drv.emit_until(std::min(t1, b - eps),
-                     [&](double ts, OdeState<N>& out) { stepper.calc_state(ts, out); });
+      const auto interpolant = [&](double ts, OdeState<N>& out) { stepper.calc_state(ts, out); };
+      drv.emit_until(std::min(t1, b - eps), interpolant);
+      drv.end_step(t1, interpolant);
     }
     z = stepper.current_state();
     a = b;
@@ -490,8 +572,27 @@ void run_rk4(Driver<N>& drv, OdeState<N> z, const SimulationOptions& o) {
       const double h = (stop - a) / static_cast<double>(m);
       for (long k = 0; k < m; ++k) {
         const double t = a + static_cast<double>(k) * h;
-        stepper.do_step(std::ref(sys), z, t, h);
-        drv.count_step(t + h, z);
+        if (drv.energy_balance()) {
+          // A cubic Hermite interpolant of the step from z and ż at both ends.
+          OdeState<N> z0 = z, f0 = z, f1 = z;
+          sys(z0, f0, t);
+          stepper.do_step(std::ref(sys), z, t, h);
+          drv.count_step(t + h, z);
+          sys(z, f1, t + h);
+          drv.count_extra_evaluations(2);
+          const auto hermite = [&](double ts, OdeState<N>& out) {
+            const double s = (ts - t) / h, s2 = s * s, s3 = s2 * s;
+            const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s, h01 = -2 * s3 + 3 * s2,
+                         h11 = s3 - s2;
+            for (std::size_t i = 0; i < out.size(); ++i)
+              out[i] = h00 * z0[i] + h10 * h * f0[i] + h01 * z[i] + h11 * h * f1[i];
+          };
+          drv.end_step(t + h, hermite);
+        } else {
+          stepper.do_step(std::ref(sys), z, t, h);
+          drv.count_step(t + h, z);
+          drv.start_segment(t + h);
+        }
       }
       a = stop;
       drv.emit_until(a, [&](double, OdeState<N>& out) { out = z; });
@@ -564,10 +665,13 @@ SimulationResult simulate_sampled(
   double u = 0.0;
   const InputSignal hold([&u](double, const StateRef&) { return u; });
   Eigen::VectorXd z = z0;
+  double work = 0.0, dissipated = 0.0;
   for (long k = 0; k < intervals; ++k) {
-    const double a = options.t0 + static_cast<double>(k) * period;
-    const double b =
-        k + 1 == intervals ? options.t_end : options.t0 + static_cast<double>(k + 1) * period;
+    double seg_work = 0.0, seg_dissipated = 0.0;
+    const double a = detail::grid_time(options.t0, static_cast<std::size_t>(k), period);
+    const double b = k + 1 == intervals
+                         ? options.t_end
+                         : detail::grid_time(options.t0, static_cast<std::size_t>(k + 1), period);
     u = controller(a, z);
     if (!std::isfinite(u))
       throw SimulationError("simulate: the controller's input is not finite at t = " +
@@ -580,8 +684,16 @@ SimulationResult simulate_sampled(
     const bool last = k + 1 == intervals;
     const SimulationResult r = simulate(model, z, hold, seg, [&](const Sample& s) {
       // The interval's end is the next interval's start: shown there, with its new u.
+      seg_work = s.work;  // the interval's last sample is at b: its integrals span [a, b]
+      seg_dissipated = s.dissipated;
       if (total.stopped || (!last && s.t >= b)) return;
-      if (observer) observer(s);
+      if (observer) {
+        if (options.energy_balance)  // the integrals from t0, not from this interval's start
+          observer(Sample{s.t, s.z, s.force, s.kinetic, s.potential, work + s.work,
+                          dissipated + s.dissipated});
+        else
+          observer(s);
+      }
       ++total.samples;
       total.t_final = s.t;
       total.z_final = s.z;
@@ -589,6 +701,8 @@ SimulationResult simulate_sampled(
     });
     total.steps += r.steps;
     total.evaluations += r.evaluations;
+    work += seg_work;
+    dissipated += seg_dissipated;
     if (total.stopped) break;
     z = r.z_final;
     total.t_final = r.t_final;
