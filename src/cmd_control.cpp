@@ -411,8 +411,10 @@ void run_lqr(const LqrOptions& o) {
           "(upright, downward, ...) or `ipend linearize` for the linearization");
     }
   }
+  stage(o.point, model.links(), 200, "lqr: linearization");
   const ipend::Linearization<double> lin = ipend::linearize(model, op.q, op.v, op.u);
   require_finite(lin.A, "A");
+  stage(o.point, model.links(), 200, "lqr: Riccati equation (O(n^3))");
   const Eigen::MatrixXd Q = qd.asDiagonal();
   const Eigen::MatrixXd R = Eigen::MatrixXd::Constant(1, 1, r);
   Json j = point_json(op, model);

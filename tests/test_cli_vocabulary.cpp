@@ -343,6 +343,11 @@ TEST_CASE(
   CHECK(staged.err.find("zoh discretization") != std::string::npos);
   CHECK(staged.err.find("eigenvalues and controllability") != std::string::npos);
   CHECK(staged.out == quiet.out);
+  const std::string single = quote(model_path("single.json"));
+  const Result lqr = ipend_cli("lqr " + single + " --progress");
+  REQUIRE(lqr.code == 0);
+  CHECK(lqr.err.find("ipend: lqr: Riccati equation") != std::string::npos);
+  CHECK(ipend_cli("lqr " + single).err.empty());
   std::filesystem::remove(mid);
 }
 
