@@ -30,7 +30,7 @@ namespace {
 using namespace ipend;
 
 const std::vector<int> kSizes = {1, 2, 3, 5, 10, 20, 50, 100, 200, 500, 1000};
-/// MuJoCo's XML parser refuses nesting deeper than 100 levels (~97 links).
+/// MuJoCo's XML parser refuses nesting deeper than 100 levels (more than 95 links).
 constexpr int kMujocoMaxLinks = 50;
 
 /// A varied n-link chain (non-uniform masses, lengths, CoGs, inertias, damping; the same

@@ -1,10 +1,7 @@
 // SPDX-License-Identifier: MIT
 // `ipend animate RUN.csv --model MODEL.json -o run.gif`: an animated GIF of a recorded run, drawn
 // by gnuplot's `gif animate` terminal from the script ipend/animation.hpp writes.
-#include <fcntl.h>
-#include <spawn.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -22,105 +19,16 @@
 #include <vector>
 
 #include "commands.hpp"
-
-extern char** environ;
+#include "gnuplot.hpp"
 
 namespace {
+
+using namespace ipend::cli::gnuplot;
 
 struct Options {
   std::string run, model, output;
   ipend::AnimationOptions animation;
 };
-
-/// A file created with mkstemp from `folder/prefixXXXXXX`, removed on destruction unless kept.
-class TempFile {
- public:
-  TempFile(const std::filesystem::path& folder, const std::string& prefix,
-           const std::string& what) {
-    std::string pattern = (folder / (prefix + "XXXXXX")).string();
-    std::vector<char> buf(pattern.begin(), pattern.end());
-    buf.push_back('\0');
-    const int fd = mkstemp(buf.data());
-    if (fd < 0)
-      throw ipend::cli::UsageError(what + ": cannot write (" + std::strerror(errno) + ")");
-    ::close(fd);
-    path_ = buf.data();
-  }
-  TempFile(const TempFile&) = delete;
-  TempFile& operator=(const TempFile&) = delete;
-  ~TempFile() {
-    if (!path_.empty()) std::remove(path_.c_str());
-  }
-  const std::string& path() const { return path_; }
-  void release() { path_.clear(); }
-
- private:
-  std::string path_;
-};
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-/// Whether a and b name the same file (an existing one, or the same path once normalised).
-bool same_file(const std::string& a, const std::string& b) {
-  std::error_code ec;
-  if (std::filesystem::equivalent(a, b, ec)) return true;
-  const std::filesystem::path pa = std::filesystem::weakly_canonical(a, ec);
-  if (ec) return false;
-  const std::filesystem::path pb = std::filesystem::weakly_canonical(b, ec);
-  return !ec && pa == pb;
-}
-
-/// The last non-empty line of text ("" if none).
-std::string last_line(const std::string& text) {
-  std::size_t end = text.find_last_not_of("\r\n \t");
-  if (end == std::string::npos) return "";
-  const std::size_t start = text.rfind('\n', end);
-  return text.substr(start == std::string::npos ? 0 : start + 1,
-                     end + 1 - (start == std::string::npos ? 0 : start + 1));
-}
-
-/// Runs `gnuplot script` with standard output and error into `log`; throws on a missing gnuplot
-/// or a failed run, naming the output the run was for.
-void run_gnuplot(const std::string& script, const std::string& log, const std::string& output) {
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_TRUNC, 0);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-  std::vector<std::string> args{"gnuplot", script};
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  const int err = posix_spawnp(&pid, "gnuplot", &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (err == ENOENT)
-    throw ipend::cli::UsageError(output +
-                                 ": gnuplot not found on PATH (install it, e.g. Debian's "
-                                 "gnuplot-nox)");
-  if (err != 0)
-    throw ipend::cli::UsageError(output + ": cannot run gnuplot (" + std::strerror(err) + ")");
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0)
-    if (errno != EINTR)
-      throw ipend::cli::UsageError(output + ": waiting for gnuplot failed (" +
-                                   std::strerror(errno) + ")");
-  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return;
-  const std::string how = WIFEXITED(status)
-                              ? "exit code " + std::to_string(WEXITSTATUS(status))
-                              : "killed by signal " + std::to_string(WTERMSIG(status));
-  const std::string said = last_line(slurp(log));
-  // gnuplot exits 127 when exec failed after the fork (posix_spawnp may report it that way).
-  if (WIFEXITED(status) && WEXITSTATUS(status) == 127 && said.empty())
-    throw ipend::cli::UsageError(output +
-                                 ": gnuplot not found on PATH (install it, e.g. Debian's "
-                                 "gnuplot-nox)");
-  throw ipend::cli::UsageError(output + ": gnuplot failed (" + how + ")" +
-                               (said.empty() ? "" : ": " + said));
-}
 
 void run(const Options& o) {
   try {
@@ -134,8 +42,7 @@ void run(const Options& o) {
   if (same_file(o.output, o.run))
     throw ipend::cli::UsageError("-o: " + o.output + " is the run CSV; refusing to overwrite it");
   const ipend::Model<double> model(ipend::cli::load_model(o.model));
-  std::ifstream in(o.run);
-  if (!in) throw ipend::cli::UsageError(o.run + ": cannot read (" + std::strerror(errno) + ")");
+  std::istringstream in(ipend::cli::read_text(o.run));
   const ipend::Motion motion = ipend::read_motion(in, model.links(), o.run);
 
   const std::filesystem::path target(o.output);

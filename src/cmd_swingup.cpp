@@ -59,7 +59,7 @@ void run(const Options& o) {
     const char* option = field == "t_final"          ? "--t-final"
                          : field == "u_max"          ? "--u-max"
                          : field == "x_max"          ? "--x-max"
-                         : field == "dt"             ? "--dt"
+                         : field == "dt"             ? "--sample-time"
                          : field == "hold"           ? "--hold"
                          : field == "margin"         ? "--margin"
                          : field == "z_target[0]"    ? "--to"
@@ -109,12 +109,16 @@ const ipend::cli::Registration registration{
            "When no motion is found: one line with the best final-state error, exit code 2, "
            "no file.\n"
            "Errors: one line on stderr, exit code 2.\n"
-           "Example: ipend swingup examples/models/quanser_ip02.json --t-final 3 --dt 0.02 "
+           "Example: ipend swingup examples/models/quanser_ip02.json --t-final 3 --sample-time "
+           "0.02 "
            "--u-max 8.6 --x-max 0.35 -o plan.csv");
        app.add_option("model", o->model, "model file (JSON, see docs/MODEL_FILES.md)")->required();
-       app.add_option("--t-final", o->t_final, "maneuver time T [s], a whole number of --dt")
+       app.add_option("--t-final", o->t_final,
+                      "maneuver time T [s], a whole number of --sample-time")
            ->required();
-       app.add_option("--dt", o->dt, "sample time [s] (default 0.01)");
+       app.add_option(
+           "--sample-time,--dt", o->dt,
+           "zero-order-hold sample time of the plan [s] (default 0.01; --dt is an alias)");
        app.add_option("--u-max", o->u_max,
                       "input bound U > 0: cart force [N] (acceleration [m/s^2] for \"input\": "
                       "\"acceleration\" models)")

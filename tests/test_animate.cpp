@@ -472,7 +472,7 @@ TEST_CASE("animate cli: bad input exits 2 with one line on stderr and writes not
 
   check_one_line_error(ipend_cli("animate " + quote((dir / "missing.csv").string()) + " --model " +
                                  single_model + to),
-                       "missing.csv: cannot read (No such file or directory)");
+                       "missing.csv: cannot open: No such file or directory");
   check_one_line_error(ipend_cli("animate " + quote(csv) + " --model " + quote(double_model) + to),
                        csv + ": expected the header to start with t,x,theta1,theta2");
   const std::string nan_csv = (dir / "nan.csv").string();

@@ -234,7 +234,7 @@ TEST_CASE("plot cli: bad input exits 2 with one line on stderr and writes nothin
   const auto plot = [](const std::string& args) { return ipend::test::ipend_cli("plot " + args); };
 
   check_one_line_error(plot(quote(dir / "missing.csv") + to),
-                       "missing.csv: cannot read (No such file or directory)");
+                       "missing.csv: cannot open: No such file or directory");
   check_one_line_error(plot(quote(no_t) + to), no_t + ": no column t in the header");
   check_one_line_error(plot(quote(binary) + to),
                        binary +

@@ -67,7 +67,7 @@ int lines(const std::string& s) {
   return n;
 }
 
-const char* kSingle = "--t-final 3 --dt 0.02 --u-max 8.6 --x-max 0.35";
+const char* kSingle = "--t-final 3 --sample-time 0.02 --u-max 8.6 --x-max 0.35";
 
 }  // namespace
 
@@ -167,6 +167,12 @@ TEST_CASE("cli: swingup and simulate closed loops refuse bad input with one line
   CHECK_FALSE(std::filesystem::exists(plan + ".partial"));
   refused(ipend_cli("swingup " + quote(model) + " --t-final 0 --u-max 8.6 --x-max 0.35"),
           "--t-final: must be > 0");
+  // The sample time has the CLI's one name (docs/CLI.md), --dt kept as its alias.
+  refused(ipend_cli("swingup " + quote(model) +
+                    " --t-final 3 --sample-time 0 --u-max 8.6 --x-max 0.35"),
+          "--sample-time: must be > 0");
+  refused(ipend_cli("swingup " + quote(model) + " --t-final 3 --dt -1 --u-max 8.6 --x-max 0.35"),
+          "--sample-time: must be > 0");
   refused(ipend_cli("swingup " + quote(model) + " --t-final 3 --dt 0.02 --u-max -1 --x-max 0.35"),
           "--u-max: must be > 0, got -1");
   refused(ipend_cli("swingup " + quote(model) + " --t-final 3 --dt 0.02 --u-max 8.6 --x-max nan"),

@@ -52,7 +52,8 @@ inline MjcfBody mjcf_body(const LinkSpec& l) {
 ///    (inertiafromgeom = false), angles in radians.
 /// The simplified model (no reaction of the links on the cart) and absolute friction with
 /// non-zero joint damping have no MJCF equivalent: they throw. MuJoCo's XML parser (tinyxml2)
-/// refuses elements nested deeper than 100 levels, so MuJoCo itself reads chains up to ~97 links.
+/// refuses elements nested deeper than 100 levels: MuJoCo 2.2.2 reads chains of up to 95 links
+/// and refuses 96 (measured; `ipend export-mjcf` warns beyond 95).
 inline std::string to_mjcf(const Description& d, const std::string& name = "ipend") {
   validate(d);
   if (name.empty() || name.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
