@@ -15,7 +15,7 @@ option(IPEND_BUILD_EXAMPLES "Build the ipend example programs" ${IPEND_TOP_LEVEL
 option(IPEND_BUILD_BENCHMARKS "Build the ipend benchmarks (needs Google Benchmark)" OFF)
 option(IPEND_SANITIZE "Build our own targets with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(IPEND_INSTALL "Generate the install target" ${IPEND_TOP_LEVEL})
-option(IPEND_UNITY_TESTS "Compile the test files in a few unity batches (faster full builds)" ON)
+option(IPEND_UNITY_TESTS "Compile the tests and the CLI in a few unity batches (faster full builds)" ON)
 option(IPEND_BUILD_PYTHON "Build the Python package (pybind11 + numpy; skipped when they are missing)" ${IPEND_TOP_LEVEL})
 option(IPEND_REQUIRE_ALL_TESTS
        "A test dependency that is missing (the CLI, MuJoCo) is a configure error, not a skipped test" OFF)

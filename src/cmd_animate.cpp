@@ -21,6 +21,8 @@
 #include "commands.hpp"
 #include "gnuplot.hpp"
 
+// Named around the anonymous namespace: the CLI compiles as unity TUs (src/CMakeLists.txt).
+namespace ipend_cmd_animate {
 namespace {
 
 using namespace ipend::cli::gnuplot;
@@ -97,3 +99,4 @@ const ipend::cli::Registration reg{
      }}};
 
 }  // namespace
+}  // namespace ipend_cmd_animate

@@ -20,6 +20,8 @@
 
 #include "commands.hpp"
 
+// Named around the anonymous namespace: the CLI compiles as unity TUs (src/CMakeLists.txt).
+namespace ipend_cmd_control {
 namespace {
 
 using ipend::cli::UsageError;
@@ -461,3 +463,4 @@ const ipend::cli::Registration lqr_reg{
      }}};
 
 }  // namespace
+}  // namespace ipend_cmd_control

@@ -17,6 +17,8 @@
 
 #include "commands.hpp"
 
+// Named around the anonymous namespace: the CLI compiles as unity TUs (src/CMakeLists.txt).
+namespace ipend_cmd_equations {
 namespace {
 
 struct Options {
@@ -90,3 +92,4 @@ const ipend::cli::Registration reg{
      }}};
 
 }  // namespace
+}  // namespace ipend_cmd_equations

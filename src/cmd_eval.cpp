@@ -16,6 +16,8 @@
 
 #include "commands.hpp"
 
+// Named around the anonymous namespace: the CLI compiles as unity TUs (src/CMakeLists.txt).
+namespace ipend_cmd_eval {
 namespace {
 
 using ipend::cli::UsageError;
@@ -260,3 +262,4 @@ const ipend::cli::Registration reg{
      }}};
 
 }  // namespace
+}  // namespace ipend_cmd_eval

@@ -10,6 +10,8 @@
 
 #include "commands.hpp"
 
+// Named around the anonymous namespace: the CLI compiles as unity TUs (src/CMakeLists.txt).
+namespace ipend_cmd_export_mjcf {
 namespace {
 
 struct Options {
@@ -70,3 +72,4 @@ const ipend::cli::Registration reg{
      }}};
 
 }  // namespace
+}  // namespace ipend_cmd_export_mjcf

@@ -21,6 +21,8 @@
 #include "commands.hpp"
 #include "gnuplot.hpp"
 
+// Named around the anonymous namespace: the CLI compiles as unity TUs (src/CMakeLists.txt).
+namespace ipend_cmd_plot {
 namespace {
 
 using ipend::cli::UsageError;
@@ -108,3 +110,4 @@ const ipend::cli::Registration reg{
      }}};
 
 }  // namespace
+}  // namespace ipend_cmd_plot

@@ -22,6 +22,8 @@
 
 #include "commands.hpp"
 
+// Named around the anonymous namespace: the CLI compiles as unity TUs (src/CMakeLists.txt).
+namespace ipend_cmd_simulate {
 namespace {
 
 using ipend::cli::UsageError;
@@ -516,3 +518,4 @@ const ipend::cli::Registration registration{
      }}};
 
 }  // namespace
+}  // namespace ipend_cmd_simulate

@@ -12,6 +12,8 @@
 
 #include "commands.hpp"
 
+// Named around the anonymous namespace: the CLI compiles as unity TUs (src/CMakeLists.txt).
+namespace ipend_cmd_swingup {
 namespace {
 
 using ipend::cli::UsageError;
@@ -137,3 +139,4 @@ const ipend::cli::Registration registration{
      }}};
 
 }  // namespace
+}  // namespace ipend_cmd_swingup

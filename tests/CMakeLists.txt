@@ -37,12 +37,23 @@ set_source_files_properties(main.cpp TARGET_DIRECTORY ipend_tests PROPERTIES SKI
                                                                   SKIP_UNITY_BUILD_INCLUSION ON)
 # Unity build: the test files instantiate the same algorithms for the same scalar types, and one
 # TU compiles each instantiation once (five of them measured: 123 s of CPU apart, 71 s as one).
-# Four batches keep both cores busy. Helpers in a test file's anonymous namespace therefore need
-# names of their own across files. The CLI tests (test_cli*.cpp) stay separate TUs for now.
-set_target_properties(ipend_tests PROPERTIES UNITY_BUILD ${IPEND_UNITY_TESTS} UNITY_BUILD_BATCH_SIZE 7)
-file(GLOB IPEND_CLI_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_cli*.cpp)
-set_source_files_properties(${IPEND_CLI_TEST_SOURCES} TARGET_DIRECTORY ipend_tests PROPERTIES
-                            SKIP_UNITY_BUILD_INCLUSION ON)
+# Helpers in a test file's anonymous namespace therefore need names of their own across files;
+# the CLI tests, whose helpers share names, wrap each file in a namespace named for it and form
+# their own two groups. Six groups in all keep both cores busy to the end.
+set_target_properties(ipend_tests PROPERTIES UNITY_BUILD ${IPEND_UNITY_TESTS} UNITY_BUILD_MODE GROUP)
+set(index 0)
+foreach(source ${IPEND_TEST_SOURCES})
+  get_filename_component(name ${source} NAME)
+  if(name MATCHES "^test_cli")
+    math(EXPR group "${index} % 2")
+    set(group cli_${group})
+  else()
+    math(EXPR group "${index} % 4")
+    set(group library_${group})
+  endif()
+  set_source_files_properties(${source} TARGET_DIRECTORY ipend_tests PROPERTIES UNITY_GROUP ${group})
+  math(EXPR index "${index} + 1")
+endforeach()
 doctest_discover_tests(ipend_tests PROPERTIES SKIP_RETURN_CODE ${IPEND_SKIP_RETURN_CODE})
 # The swing-up tests solve trajectory optimizations and replay each plan four times: built -O0
 # under the sanitizers they take ~3 min, at -O1 ~20 s (the sanitizers check -O1 code as well).

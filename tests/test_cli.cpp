@@ -24,6 +24,10 @@ TEST_CASE("cli: not built") { ipend::test::skip_test("IPEND_BUILD_CLI is off: no
 #include <string>
 #include <utility>
 
+// Everything in a namespace named for the file: the CLI tests compile as unity TUs
+// (tests/CMakeLists.txt), where helpers of the same name in two files would clash.
+namespace ipend_test_cli {
+
 using namespace ipend;
 using namespace ipend::test;
 using nlohmann::json;
@@ -251,3 +255,5 @@ TEST_CASE("cli: eval --help exits 0 and documents the options") {
 }
 
 #endif
+
+}  // namespace ipend_test_cli

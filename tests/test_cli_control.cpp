@@ -26,6 +26,10 @@ TEST_CASE("cli control: not built") {
 #include <iterator>
 #include <string>
 
+// Everything in a namespace named for the file: the CLI tests compile as unity TUs
+// (tests/CMakeLists.txt), where helpers of the same name in two files would clash.
+namespace ipend_test_cli_control {
+
 using namespace ipend;
 using namespace ipend::test;
 using nlohmann::json;
@@ -242,3 +246,5 @@ TEST_CASE("cli: control commands reject bad input with one line and exit code 2"
 }
 
 #endif
+
+}  // namespace ipend_test_cli_control

@@ -16,6 +16,10 @@ TEST_CASE("cli main: not built") {
 #include <sstream>
 #include <string>
 
+// Everything in a namespace named for the file: the CLI tests compile as unity TUs
+// (tests/CMakeLists.txt), where helpers of the same name in two files would clash.
+namespace ipend_test_cli_main {
+
 using namespace ipend::test;
 
 namespace {
@@ -81,3 +85,5 @@ TEST_CASE("cli: simulate --rail 0 is refused as its message says") {
 }
 
 #endif
+
+}  // namespace ipend_test_cli_main

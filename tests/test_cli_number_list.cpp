@@ -7,6 +7,10 @@
 
 #include "../src/number_list.hpp"
 
+// Everything in a namespace named for the file: the CLI tests compile as unity TUs
+// (tests/CMakeLists.txt), where helpers of the same name in two files would clash.
+namespace ipend_test_cli_number_list {
+
 namespace {
 
 using ipend::cli::parse_number;
@@ -77,3 +81,5 @@ TEST_CASE("number list: every bad item is one line naming the option and the tex
   CHECK(e.size() < 100);
   CHECK(e.find('\n') == std::string::npos);
 }
+
+}  // namespace ipend_test_cli_number_list

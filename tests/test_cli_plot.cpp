@@ -18,6 +18,10 @@
 #include "cli_runner.hpp"
 #include "support.hpp"
 
+// Everything in a namespace named for the file: the CLI tests compile as unity TUs
+// (tests/CMakeLists.txt), where helpers of the same name in two files would clash.
+namespace ipend_test_cli_plot {
+
 using namespace ipend;
 
 namespace {
@@ -277,3 +281,5 @@ TEST_CASE("plot cli: a missing or failing gnuplot is one error line and leaves n
 }
 
 #endif
+
+}  // namespace ipend_test_cli_plot

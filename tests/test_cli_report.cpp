@@ -14,6 +14,10 @@
 #include "lagrangian.hpp"
 #include "support.hpp"
 
+// Everything in a namespace named for the file: the CLI tests compile as unity TUs
+// (tests/CMakeLists.txt), where helpers of the same name in two files would clash.
+namespace ipend_test_cli_report {
+
 using namespace ipend;
 using namespace ipend::test;
 
@@ -133,3 +137,5 @@ TEST_CASE("cli: simulate --report gives the energy balance next to the energy ch
   std::filesystem::remove(simplified);
 }
 #endif
+
+}  // namespace ipend_test_cli_report

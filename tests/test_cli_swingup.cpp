@@ -23,6 +23,10 @@ TEST_CASE("cli swingup: not built") {
 #include <string>
 #include <vector>
 
+// Everything in a namespace named for the file: the CLI tests compile as unity TUs
+// (tests/CMakeLists.txt), where helpers of the same name in two files would clash.
+namespace ipend_test_cli_swingup {
+
 using namespace ipend;
 using namespace ipend::test;
 
@@ -237,3 +241,5 @@ TEST_CASE("cli: swingup and simulate closed loops refuse bad input with one line
 }
 
 #endif
+
+}  // namespace ipend_test_cli_swingup

@@ -27,6 +27,10 @@ TEST_CASE("cli vocabulary: not built") {
 
 #ifdef IPEND_HAVE_MUJOCO
 #include <mujoco/mujoco.h>
+
+// Everything in a namespace named for the file: the CLI tests compile as unity TUs
+// (tests/CMakeLists.txt), where helpers of the same name in two files would clash.
+namespace ipend_test_cli_vocabulary {
 #endif
 
 using namespace ipend::test;
@@ -422,3 +426,5 @@ TEST_CASE(
 }
 
 #endif
+
+}  // namespace ipend_test_cli_vocabulary
