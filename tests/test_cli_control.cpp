@@ -207,7 +207,8 @@ TEST_CASE("cli: linearize --discretization rk4 and euler give the one-step maps 
   const double euler_gap = (matrix_of(e["A"]) - matrix_of(z["A"])).cwiseAbs().maxCoeff();
   CHECK(rk4_gap < 1e-5);
   CHECK(euler_gap > 100 * rk4_gap);
-  check_error("linearize " + doubles + " --discretization rk4", "--discretization: needs --sample-time");
+  check_error("linearize " + doubles + " --discretization rk4",
+              "--discretization: needs --sample-time");
 }
 
 TEST_CASE("cli: eval --derivatives prints the library's analytic derivatives") {
