@@ -147,7 +147,9 @@ if(Python3_Interpreter_FOUND)
   add_test(NAME docs_links_and_citations
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_docs.py ${PROJECT_SOURCE_DIR})
   # The outputs the docs show are what the built CLI prints (marked blocks; --update rewrites them).
-  if(TARGET ipend)
+  # A check of the docs, not of the code: the optimized build runs it (under the sanitizers the
+  # stepper table's 300 000-step runs take 35 s; their output was compared equal once, by hand).
+  if(TARGET ipend AND NOT IPEND_SANITIZE)
     add_test(NAME docs_outputs_match_the_cli
              COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_outputs.py
                      --cli $<TARGET_FILE:ipend> --root ${PROJECT_SOURCE_DIR})

@@ -243,11 +243,17 @@ TEST_CASE("cli: file errors name the reason the same way in every subcommand - m
 }
 
 TEST_CASE("cli: a model beyond the link limit is one clear line - never bad_alloc") {
+  // One past the limit in every command that loads a model; 100 000 links (the size that used to
+  // print std::bad_alloc) in eval only: parsing it thrice costs ~8 s under the sanitizers.
   for (int n : {5001, 100000}) {
     CAPTURE(n);
     const std::string big = chain_file(n, "big.json");
-    for (const std::string& command : {"eval " + quote(big) + " --q 0,0", "linearize " + quote(big),
-                                       "simulate " + quote(big) + " --t-end 1"}) {
+    std::vector<std::string> commands{"eval " + quote(big) + " --q 0,0"};
+    if (n == 5001) {
+      commands.push_back("linearize " + quote(big));
+      commands.push_back("simulate " + quote(big) + " --t-end 1");
+    }
+    for (const std::string& command : commands) {
       const Result r = ipend_cli(command);
       refused(r, "at most 5000");
       CHECK(r.err.find("bad_alloc") == std::string::npos);
@@ -315,8 +321,9 @@ TEST_CASE("cli: eval --fields prints only the chosen fields with the full output
 
 TEST_CASE(
     "cli: eval warns before printing megabytes to a terminal and linearize shows its stages") {
-  // 1000 links: M alone is 1001^2 numbers, more than 4 MB of text.
-  const std::string chain = chain_file(1000, "chain1000.json");
+  // 600 links: M alone is 601^2 numbers, 7 MB of text, beyond the 4 MB warning threshold (and
+  // a third of 1000 links' printing time under the sanitizers).
+  const std::string chain = chain_file(600, "chain600.json");
   const std::string typescript = temp_path("typescript");
   // script(1) runs the command on a pseudo-terminal: stdout is a terminal there.
   const std::string command = "script -qec " +
