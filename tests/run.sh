@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
 # The test command: installs what is missing (Debian packages), builds the library's tests, the
-# CLI and the README's quickstart example, and runs every test twice: an optimized GCC build, then
-# a Clang build under AddressSanitizer + UndefinedBehaviorSanitizer. Two compilers see every line
+# CLI, the Python package and the README's quickstart example, and runs every test twice: an
+# optimized GCC build (with the pytest files and the doc-output check), then a Clang build under
+# AddressSanitizer + UndefinedBehaviorSanitizer (with short libFuzzer runs; no Python package:
+# an instrumented extension needs the ASan runtime preloaded into the interpreter). Two compilers see every line
 # (Clang's run found an in-place aliasing bug that GCC's code happened to hide), and Clang builds
 # the instrumented tests in about half GCC's time. (The other example programs are the main job's,
 # examples/run.sh; their experiment code is tested through examples/paper_experiments.hpp.)
@@ -38,8 +40,8 @@ IPEND_TEST_RECORD_DIR="$PWD/build-test/executed-cases" ctest --test-dir build-te
 
 # Debug keeps Eigen's own assertions on (sizes, autodiff coherence); -O0 with line tables only
 # (-g1, enough for the sanitizers' stack traces) halves the instrumented build against -O1 -g (the
-# instrumented suite then runs in ~40 s with ctest -j2, against ~7 s optimized). On the 2-core
-# development VM the whole command took 707 s: GCC build 394 s, Clang build 265 s.
+# instrumented suite then runs in ~2.5 min with ctest -j2, against ~25 s optimized). The tests and
+# the CLI compile as unity groups in both builds (tests/CMakeLists.txt, src/CMakeLists.txt).
 echo "== sanitizer build (build-sanitize/, Clang) [${SECONDS} s]"
 cmake -S . -B build-sanitize -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug \
   -DCMAKE_CXX_FLAGS_DEBUG="-O0 -g1" -DIPEND_SANITIZE=ON -DIPEND_BUILD_EXAMPLES=OFF \
