@@ -104,9 +104,10 @@ void stage(const Point& p, int model_links, int links, const std::string& what) 
 }
 
 void add_point_options(CLI::App& app, Point& p) {
-  app.add_option("--at", p.at,
-                 "operating point: upright (default), downward, a mixed equilibrium like "
-                 "up-down (links from the cart outward), or positions x,theta_1,...,theta_n");
+  app.add_option(
+      "--at,--q", p.at,
+      "operating point (--q is an alias): upright (default), downward, a mixed equilibrium like "
+      "up-down (links from the cart outward), or positions x,theta_1,...,theta_n");
   p.v_opt = app.add_option("--v", p.v, "velocities xdot,thetadot_1,...; default all 0");
   p.u_opt = app.add_option("--u", p.u,
                            "input at the operating point, default 0: cart force F [N] (cart "

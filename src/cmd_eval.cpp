@@ -237,10 +237,10 @@ const ipend::cli::Registration reg{
        app.add_option("model", o->model,
                       "model file (JSON, see docs/MODEL_FILES.md; - for standard input)")
            ->required();
-       o->q_opt =
-           app.add_option("--q", o->q,
-                          "positions x,theta_1,...,theta_n: n + 1 numbers [m, rad] (pi, "
-                          "pi/2 allowed), or an equilibrium: upright, downward, up-down, ...");
+       o->q_opt = app.add_option(
+           "--q,--at", o->q,
+           "positions (--at is an alias) x,theta_1,...,theta_n: n + 1 numbers [m, rad] (pi, "
+           "pi/2 allowed), or an equilibrium: upright, downward, up-down, ...");
        o->v_opt = app.add_option(
            "--v", o->v, "velocities xdot,thetadot_1,...,thetadot_n [m/s, rad/s]; default all 0");
        o->force_opt =

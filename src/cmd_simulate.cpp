@@ -471,12 +471,14 @@ const ipend::cli::Registration registration{
        o->dt_opt = app.add_option("--dt", o->dt,
                                   "output sample interval [s] (default 0.01; closed loop: the "
                                   "controller's sample time)");
-       o->q0_opt = app.add_option("--q0", o->q0,
-                                  "initial x, theta1..thetaN (model's frame; pi allowed) or an "
-                                  "equilibrium name (upright, downward, up-down, ...); default "
-                                  "--at's equilibrium, else 0");
+       o->q0_opt = app.add_option(
+           "--q0,--q", o->q0,
+           "initial (--q is an alias) x, theta1..thetaN (model's frame; pi allowed) or an "
+           "equilibrium name (upright, downward, up-down, ...); default "
+           "--at's equilibrium, else 0");
        o->v0_opt =
-           app.add_option("--v0", o->v0, "initial x_dot, theta1_dot..thetaN_dot (default 0)");
+           app.add_option("--v0,--v", o->v0,
+                          "initial (--v is an alias) x_dot, theta1_dot..thetaN_dot (default 0)");
        app.add_option("--pulse", o->pulse,
                       "input pulse A,t_start,t_end: u = A on [t_start, t_end); repeatable")
            ->allow_extra_args(false);

@@ -155,6 +155,26 @@ TEST_CASE("cli: old option spellings are aliases of the new ones") {
   CHECK(spaces.out == u.out);
 }
 
+TEST_CASE("cli: --q and --v name a state in every command that takes one") {
+  const std::string single = quote(model_path("single.json"));
+  // eval: --at is --q.
+  const Result q = ipend_cli("eval " + single + " --q downward");
+  REQUIRE(q.code == 0);
+  CHECK(q.out == ipend_cli("eval " + single + " --at downward").out);
+  CHECK(q.out != ipend_cli("eval " + single + " --q upright").out);
+  // linearize: --q is --at.
+  const Result at = ipend_cli("linearize " + single + " --at downward");
+  REQUIRE(at.code == 0);
+  CHECK(at.out == ipend_cli("linearize " + single + " --q downward").out);
+  CHECK(at.out != ipend_cli("linearize " + single).out);
+  // simulate: --q and --v are --q0 and --v0.
+  const std::string run = " --t-end 0.2 --dt 0.1 -q";
+  const Result q0 = ipend_cli("simulate " + single + run + " --q0 0,0.1 --v0 0.2,0");
+  REQUIRE(q0.code == 0);
+  CHECK(q0.out == ipend_cli("simulate " + single + run + " --q 0,0.1 --v 0.2,0").out);
+  CHECK(q0.out != ipend_cli("simulate " + single + run + " --q 0,0.1").out);
+}
+
 TEST_CASE("cli: simulate refuses options that do not apply and warns about inputs after the end") {
   const std::string single = quote(model_path("single.json"));
   refused(ipend_cli("simulate " + single + " --t-end 1 --stepper rk4 --rtol 1e-6"), "--rtol");
