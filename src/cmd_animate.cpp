@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: MIT
 // `ipend animate RUN.csv --model MODEL.json -o run.gif`: an animated GIF of a recorded run, drawn
 // by gnuplot's `gif animate` terminal from the script ipend/animation.hpp writes.
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -66,13 +65,7 @@ void run(const Options& o) {
     throw ipend::cli::UsageError(o.output +
                                  ": gnuplot wrote no GIF (does it have the gif "
                                  "terminal? `echo 'set terminal' | gnuplot`)");
-  // mkstemp made the file private (0600); give it the mode a plain open would (0666 & ~umask).
-  const mode_t mask = umask(0);
-  umask(mask);
-  chmod(gif.path().c_str(), 0666 & ~mask);
-  if (std::rename(gif.path().c_str(), o.output.c_str()) != 0)
-    throw ipend::cli::UsageError(o.output + ": cannot write (" + std::strerror(errno) + ")");
-  gif.release();
+  gif.publish(o.output);
 }
 
 const ipend::cli::Registration reg{

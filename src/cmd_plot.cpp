@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: MIT
 // `ipend plot RUN.csv -o run.png [--model MODEL.json]`: a PNG of a run CSV in two panels, x(t)
 // and the angles θ_i(t), drawn by gnuplot from the script ipend/plot.hpp writes.
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -79,13 +78,7 @@ void run(Options o) {
     throw UsageError(o.output +
                      ": gnuplot wrote no PNG (does it have the pngcairo or png terminal? "
                      "`echo 'set terminal' | gnuplot`)");
-  // mkstemp made the file private (0600); give it the mode a plain open would (0666 & ~umask).
-  const mode_t mask = umask(0);
-  umask(mask);
-  chmod(png.path().c_str(), 0666 & ~mask);
-  if (std::rename(png.path().c_str(), o.output.c_str()) != 0)
-    throw UsageError(o.output + ": cannot write (" + std::strerror(errno) + ")");
-  png.release();
+  png.publish(o.output);
 }
 
 const ipend::cli::Registration reg{

@@ -4,6 +4,7 @@
 /// same-file test for -o, and running `gnuplot script` with its output in a log.
 #include <fcntl.h>
 #include <spawn.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -23,7 +24,7 @@ extern char** environ;
 
 namespace ipend::cli::gnuplot {
 
-/// A file created with mkstemp from `folder/prefixXXXXXX`, removed on destruction unless kept.
+/// A file created with mkstemp from `folder/prefixXXXXXX`, removed on destruction unless published.
 class TempFile {
  public:
   TempFile(const std::filesystem::path& folder, const std::string& prefix,
@@ -42,7 +43,16 @@ class TempFile {
     if (!path_.empty()) std::remove(path_.c_str());
   }
   const std::string& path() const { return path_; }
-  void release() { path_.clear(); }
+  /// Moves the file to `target` (mode 0666 & ~umask, as a plain open gives; mkstemp made it
+  /// 0600); it is then no longer removed. Throws naming `target` if the rename fails.
+  void publish(const std::string& target) {
+    const mode_t mask = umask(0);
+    umask(mask);
+    chmod(path_.c_str(), 0666 & ~mask);
+    if (std::rename(path_.c_str(), target.c_str()) != 0)
+      throw UsageError(target + ": cannot write (" + std::strerror(errno) + ")");
+    path_.clear();
+  }
 
  private:
   std::string path_;
