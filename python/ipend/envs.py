@@ -30,16 +30,10 @@ try:  # pragma: no cover - depends on the machine
 except ImportError:
     HAVE_GYMNASIUM = False
 
-    class Box:
-        """A box of R^shape between low and high (Gymnasium's Box, the parts ipend needs)."""
+    class _Space:
+        """What Box and Discrete share: a seeded generator (Gymnasium's Space.seed, np_random)."""
 
-        def __init__(self, low, high, shape=None, dtype=np.float32, seed=None):
-            self.dtype = np.dtype(dtype)
-            if shape is None:
-                shape = np.shape(low) if np.ndim(low) else np.shape(high)
-            self.shape = tuple(int(s) for s in shape)
-            self.low = np.broadcast_to(np.asarray(low, self.dtype), self.shape).copy()
-            self.high = np.broadcast_to(np.asarray(high, self.dtype), self.shape).copy()
+        def __init__(self, seed=None):
             self._np_random = np.random.default_rng(seed)
 
         def seed(self, seed=None):
@@ -49,6 +43,18 @@ except ImportError:
         @property
         def np_random(self):
             return self._np_random
+
+    class Box(_Space):
+        """A box of R^shape between low and high (Gymnasium's Box, the parts ipend needs)."""
+
+        def __init__(self, low, high, shape=None, dtype=np.float32, seed=None):
+            super().__init__(seed)
+            self.dtype = np.dtype(dtype)
+            if shape is None:
+                shape = np.shape(low) if np.ndim(low) else np.shape(high)
+            self.shape = tuple(int(s) for s in shape)
+            self.low = np.broadcast_to(np.asarray(low, self.dtype), self.shape).copy()
+            self.high = np.broadcast_to(np.asarray(high, self.dtype), self.shape).copy()
 
         def sample(self):
             """Uniform where both bounds are finite, normal where neither, exponential beside
@@ -80,23 +86,15 @@ except ImportError:
         def __repr__(self):
             return f"Box({self.low.min()}, {self.high.max()}, {self.shape}, {self.dtype})"
 
-    class Discrete:
+    class Discrete(_Space):
         """{start, ..., start + n - 1} (Gymnasium's Discrete)."""
 
         def __init__(self, n, seed=None, start=0):
+            super().__init__(seed)
             self.n = int(n)
             self.start = int(start)
             self.shape = ()
             self.dtype = np.dtype(np.int64)
-            self._np_random = np.random.default_rng(seed)
-
-        def seed(self, seed=None):
-            self._np_random = np.random.default_rng(seed)
-            return [seed]
-
-        @property
-        def np_random(self):
-            return self._np_random
 
         def sample(self):
             return np.int64(self.start + self._np_random.integers(self.n))
