@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -45,6 +46,15 @@ inline Result ipend_cli(const std::string& args, const std::string& env = "") {
   std::filesystem::remove(out);
   std::filesystem::remove(err);
   return r;
+}
+
+/// Exit code 2, exactly one line on stderr that contains `part`, nothing on stdout.
+inline void check_one_line_error(const Result& r, const std::string& part) {
+  INFO("stderr: " << r.err);
+  CHECK(r.code == 2);
+  CHECK(r.out.empty());
+  CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+  CHECK(r.err.find(part) != std::string::npos);
 }
 
 }  // namespace ipend::test

@@ -405,15 +405,6 @@ std::vector<std::string> listing(const std::filesystem::path& folder) {
   return names;
 }
 
-/// Exit code 2, exactly one line on stderr that contains `part`, nothing on stdout.
-void check_one_line_error(const Result& r, const std::string& part) {
-  INFO("stderr: " << r.err);
-  CHECK(r.code == 2);
-  CHECK(r.out.empty());
-  CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
-  CHECK(r.err.find(part) != std::string::npos);
-}
-
 }  // namespace
 
 TEST_CASE("animate cli: a simulated 5 s double pendulum becomes a GIF89a of 126 frames") {

@@ -122,6 +122,7 @@ TEST_CASE("plot cli: not built") {
 namespace {
 
 using ipend::test::quote;
+using ipend::test::check_one_line_error;
 using ipend::test::Result;
 
 /// A fresh empty folder, removed with its contents at the end of the test case.
@@ -181,15 +182,6 @@ PngInfo parse_png(const std::string& b) {
   p.height = u32(20);
   if (b.compare(b.size() - 8, 4, "IEND") != 0) p.error = "last chunk is not IEND";
   return p;
-}
-
-/// Exit code 2, exactly one line on stderr that contains `part`, nothing on stdout.
-void check_one_line_error(const Result& r, const std::string& part) {
-  INFO("stderr: " << r.err);
-  CHECK(r.code == 2);
-  CHECK(r.out.empty());
-  CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
-  CHECK(r.err.find(part) != std::string::npos);
 }
 
 }  // namespace
