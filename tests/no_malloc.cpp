@@ -42,6 +42,7 @@ inline void eigen_assertion_failed(const char* what, const char* file, int line)
 #endif
 #include <doctest/doctest.h>
 
+#include <ipend/batch.hpp>
 #include <ipend/ipend.hpp>
 #include <ipend/simulate.hpp>
 #include <ipend/step.hpp>
@@ -163,6 +164,11 @@ void run_without_malloc(const Description& d) {
   StepData<Scalar, N> step(model);
   typename StepData<Scalar, N>::VectorZ z(2 * model.nv());
   z << q, v;
+  // Five rows for step_rows: one lane group and a partial one (W = 4), or one by one (n > 2).
+  std::vector<double> rows;
+  for (int r = 0; r < 5; ++r)
+    for (Eigen::Index k = 0; k < z.size(); ++k) rows.push_back(value_of(z(k)) + 0.01 * r);
+  const double inputs[5] = {0.5, -0.5, 1.0, 0.0, 2.0};
   const Counts c = during([&] {
     crba(model, data, q);
     mass_matrix(model, data, q);
@@ -184,6 +190,8 @@ void run_without_malloc(const Description& d) {
     kinetic_energy(model, data, q, v);
     potential_energy(model, data, q);
     positions(model, data, q);
+    if constexpr (std::is_same_v<Scalar, double>)
+      step_rows(model, step, rows.data(), inputs, 0, 5, 0.01, 2, StepMethod::rk4);
   });
   CHECK(c.heap == 0);
   CHECK(c.eigen == 0);

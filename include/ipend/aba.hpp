@@ -9,14 +9,15 @@ namespace ipend {
 namespace detail {
 
 /// s_i = sin(a_i + k·π/2), c_i = cos(a_i + k·π/2) for i < count: two lanes at a time for
-/// double, one by one otherwise.
+/// double, one by one otherwise. True (every argument is in range; see the Lanes overload).
 template <typename Scalar>
-IPEND_ALWAYS_INLINE void sin_cos_n(const Scalar* a, int count, int k, Scalar* s, Scalar* c) {
+IPEND_ALWAYS_INLINE bool sin_cos_n(const Scalar* a, int count, int k, Scalar* s, Scalar* c) {
   if constexpr (std::is_same_v<Scalar, double>) {
     sin_cos_double_array(a, count, k, s, c);
   } else {
     for (int i = 0; i < count; ++i) sin_cos_quarter(a[i], k, s[i], c[i]);
   }
+  return true;
 }
 
 /// sin and cos of every link's absolute angle into data.sin_phi/cos_phi (index i = link i):

@@ -25,7 +25,15 @@ class AutoDiffScalar;
 #define IPEND_COLD __attribute__((cold, noinline))
 /// A pointer that no other pointer in its scope aliases (lets row loops vectorize unchecked).
 #define IPEND_RESTRICT __restrict__
+/// Unrolls the next loop of compile-time length completely, at -O2 too (the lane kernels keep
+/// their arrays in registers only when unrolled).
+#if defined(__clang__)
+#define IPEND_UNROLL _Pragma("unroll")
 #else
+#define IPEND_UNROLL _Pragma("GCC unroll 16")
+#endif
+#else
+#define IPEND_UNROLL
 #define IPEND_RESTRICT
 #define IPEND_ALWAYS_INLINE inline
 #define IPEND_COLD

@@ -12,23 +12,26 @@ inline constexpr int closed_form_max_links = 2;
 
 namespace detail {
 
-/// closed_form_unchecked for n = L links, L a compile-time constant (1 or 2).
-template <int L, typename Scalar, int N, typename DQ, typename DV>
-IPEND_ALWAYS_INLINE const typename Data<Scalar, N>::VectorV& closed_form_links(
-    const Model<Scalar, N>& model, Data<Scalar, N>& data, const Eigen::MatrixBase<DQ>& q,
-    const Eigen::MatrixBase<DV>& v, const Scalar& u) {
-  static_assert(L == 1 || L == 2, "closed_form_links covers 1 or 2 links");
+/// The closed form for n = L links (L = 1 or 2, a compile-time constant) on values of type
+/// Scalar: the model's scalar, or Lanes<W> of W states at once (the model's constants then
+/// apply to every lane). q(i), v(i) read the state, qdd(i) receives q̈ and `force` the cart
+/// force. Returns sin_cos_n's verdict: true for scalars; for Lanes, the mask of lanes whose
+/// sin/cos arguments were in the kernel's range (the others' results are meaningless).
+template <int L, typename Scalar, typename ModelScalar, int N, typename Q, typename V, typename Out>
+IPEND_ALWAYS_INLINE auto closed_form_values(const Model<ModelScalar, N>& model, const Q& q,
+                                            const V& v, const Scalar& u, Out& qdd, Scalar& force) {
+  static_assert(L == 1 || L == 2, "closed_form_values covers 1 or 2 links");
   constexpr int n = L;
-  const typename Model<Scalar, N>::ClosedFormConstants& K = model.closed_form_constants();
-  const typename Data<Scalar, N>::VectorV &alpha = model.alpha(), &damping = model.damping();
-  const Scalar& m = model.total_mass();
+  const typename Model<ModelScalar, N>::ClosedFormConstants& K = model.closed_form_constants();
+  const typename Data<ModelScalar, N>::VectorV &alpha = model.alpha(), &damping = model.damping();
+  const ModelScalar& m = model.total_mass();
   const bool absolute = model.absolute_angles();
   const bool known_xdd = model.input() == Input::acceleration || model.simplified();
   // Raw angles a_j and rates ȧ_j: a_1 = θ_1, a_2 = θ_2 (absolute) or θ_1 + θ_2 (relative).
-  const Scalar a[2] = {q(1), n == 1 || absolute ? Scalar(q(n)) : Scalar(q(1) + q(2))};
+  const Scalar a[2] = {Scalar(q(1)), n == 1 || absolute ? Scalar(q(n)) : Scalar(q(1) + q(2))};
   const Scalar w1 = v(1), w2 = n == 1 || absolute ? Scalar(v(n)) : Scalar(v(1) + v(2));
   Scalar S[2], C[2];
-  detail::sin_cos_n(a, n, K.quarter, S, C);
+  const auto in_range = detail::sin_cos_n(a, n, K.quarter, S, C);
   const Scalar w1sq = w1 * w1, w2sq = w2 * w2;
   const Scalar damping_force = damping(0) * v(0);
   // r0 = u − δ_0 ẋ − h_x, r_j = (s Q − s h)_j.
@@ -91,19 +94,28 @@ IPEND_ALWAYS_INLINE const typename Data<Scalar, N>::VectorV& closed_form_links(
   }
   const Scalar add1 = n1 * inv_det;
   Scalar b_add = b1 * add1;  // b·ä
-  data.qdd(0) = xdd;
-  data.qdd(1) = add1;
+  qdd(0) = xdd;
+  qdd(1) = add1;
   if constexpr (n == 2) {
     const Scalar add2 = n2 * inv_det;
-    data.qdd(2) = absolute ? add2 : Scalar((n2 - n1) * inv_det);
+    qdd(2) = absolute ? add2 : Scalar((n2 - n1) * inv_det);
     b_add += b2 * add2;
   }
   if (model.input() == Input::force)
-    data.force = u;
+    force = u;
   else if (model.simplified())
-    data.force = m * xdd;
+    force = m * xdd;
   else
-    data.force = ((m * xdd + b_add) + hx) + damping_force;
+    force = ((m * xdd + b_add) + hx) + damping_force;
+  return in_range;
+}
+
+/// closed_form_unchecked for n = L links, L a compile-time constant (1 or 2).
+template <int L, typename Scalar, int N, typename DQ, typename DV>
+IPEND_ALWAYS_INLINE const typename Data<Scalar, N>::VectorV& closed_form_links(
+    const Model<Scalar, N>& model, Data<Scalar, N>& data, const Eigen::MatrixBase<DQ>& q,
+    const Eigen::MatrixBase<DV>& v, const Scalar& u) {
+  closed_form_values<L>(model, q, v, u, data.qdd, data.force);
   return data.qdd;
 }
 

@@ -53,7 +53,7 @@ void quarter_turn(int k, const Scalar& sa, const Scalar& ca, Scalar& s, Scalar& 
 /// The kernel of sin_cos_double for one lane type (V = double, B = std::uint64_t) or two
 /// (V = Double2, B = Bits2): valid for |a| < 8e5.
 template <typename V, typename B>
-IPEND_ALWAYS_INLINE void sin_cos_kernel(V a, std::uint64_t k, V& s, V& c) {
+IPEND_ALWAYS_INLINE void sin_cos_kernel(const V& a, std::uint64_t k, V& s, V& c) {
   constexpr double two_over_pi = 6.36619772367581382433e-01;
   constexpr double p1 = 1.57079632673412561417e+00, p2 = 6.07710050630396597660e-11,
                    p3 = 2.02226624871116645580e-21;
@@ -128,6 +128,91 @@ IPEND_ALWAYS_INLINE void sin_cos_double_array(const double* a, int count, int k,
 #endif
   for (; i < count; ++i) sin_cos_double(a[i], k, s[i], c[i]);
 }
+
+#ifdef IPEND_HAVE_VECTOR_EXTENSIONS
+/// Which of W lanes a condition holds for (all bits set there), as a class: a plain vector type
+/// would change the calling convention between AVX and non-AVX code.
+template <int W>
+struct LaneMask {
+  typedef std::int64_t Vec __attribute__((vector_size(8 * W)));
+  Vec m;
+  IPEND_ALWAYS_INLINE LaneMask& operator&=(const LaneMask& o) {
+    m &= o.m;
+    return *this;
+  }
+  /// Whether every lane is set.
+  IPEND_ALWAYS_INLINE bool all() const {
+    std::int64_t lane[W], every = -1;
+    std::memcpy(lane, &m, sizeof m);
+    for (int l = 0; l < W; ++l) every &= lane[l];
+    return every == -1;
+  }
+};
+
+/// W doubles handled as one value, every operation lane by lane (GCC/Clang vector extensions, one
+/// or two SIMD registers): the value type of the row-batched kernels (ipend/batch.hpp), which
+/// step W states at once. A double converts to every lane; each lane's result has the bits the
+/// same operations give on a double.
+template <int W>
+struct Lanes {
+  typedef double Vec __attribute__((vector_size(8 * W)));
+  typedef std::uint64_t Bits __attribute__((vector_size(8 * W)));
+  Vec x;
+
+  using Mask = LaneMask<W>;
+
+  Lanes() = default;                                     // uninitialized, as a double
+  IPEND_ALWAYS_INLINE Lanes(double a) : x(Vec{} + a) {}  // NOLINT(google-explicit-constructor)
+  IPEND_ALWAYS_INLINE explicit Lanes(const Vec& v) : x(v) {}
+
+  IPEND_ALWAYS_INLINE friend Lanes operator+(const Lanes& a, const Lanes& b) {
+    return Lanes(a.x + b.x);
+  }
+  IPEND_ALWAYS_INLINE friend Lanes operator-(const Lanes& a, const Lanes& b) {
+    return Lanes(a.x - b.x);
+  }
+  IPEND_ALWAYS_INLINE friend Lanes operator*(const Lanes& a, const Lanes& b) {
+    return Lanes(a.x * b.x);
+  }
+  IPEND_ALWAYS_INLINE friend Lanes operator/(const Lanes& a, const Lanes& b) {
+    return Lanes(a.x / b.x);
+  }
+  IPEND_ALWAYS_INLINE friend Lanes operator-(const Lanes& a) { return Lanes(-a.x); }
+  IPEND_ALWAYS_INLINE Lanes& operator+=(const Lanes& b) {
+    x += b.x;
+    return *this;
+  }
+  IPEND_ALWAYS_INLINE Lanes& operator-=(const Lanes& b) {
+    x -= b.x;
+    return *this;
+  }
+  IPEND_ALWAYS_INLINE Lanes& operator*=(const Lanes& b) {
+    x *= b.x;
+    return *this;
+  }
+};
+
+/// The lanes whose value is finite (x − x is 0 for finite x, NaN for ±∞ and NaN).
+template <int W>
+IPEND_ALWAYS_INLINE typename Lanes<W>::Mask finite_lanes(const Lanes<W>& a) {
+  return {(a.x - a.x) == 0.0};
+}
+
+/// sin_cos_kernel on every lane of a[i], i < count. Returns the lanes inside the kernel's range
+/// |a| < 8e5 (a² < 6.4e11: rounding never lets a larger |a| or a NaN pass); the caller takes
+/// sin_cos_double where a lane is outside, and discards these results.
+template <int W>
+IPEND_ALWAYS_INLINE typename Lanes<W>::Mask sin_cos_n(const Lanes<W>* a, int count, int k,
+                                                      Lanes<W>* s, Lanes<W>* c) {
+  typename Lanes<W>::Mask in_range = {a[0].x * a[0].x < 6.4e11};
+  for (int i = 0; i < count; ++i) {
+    if (i > 0) in_range &= {a[i].x * a[i].x < 6.4e11};
+    sin_cos_kernel<typename Lanes<W>::Vec, typename Lanes<W>::Bits>(
+        a[i].x, static_cast<std::uint64_t>(k), s[i].x, c[i].x);
+  }
+  return in_range;
+}
+#endif
 
 /// s = sin(a + k·π/2), c = cos(a + k·π/2), the quarter turn k exact: the inline kernel for double
 /// and float, std::sin/std::cos and a quadrant swap otherwise (long double, autodiff).
