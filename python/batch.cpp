@@ -1,45 +1,42 @@
 // SPDX-License-Identifier: MIT
 // Batched evaluation without the GIL (forward_dynamics_batch, step_batch), the step of the
-// environments (CartPendulum, CartPendulumVector) and Gymnasium's CartPole equations
-// (docs/PYTHON.md). Rows are split into `threads` contiguous chunks, one std::thread and one
-// workspace each; every row is computed by the same code whatever the split, so any thread count
-// gives the same bits. One- and two-link models run as Model<double, 1> and Model<double, 2>.
+// environments (CartPendulum's _env_step, CartPendulumVector's _VectorEnvCore) and Gymnasium's
+// CartPole equations (docs/PYTHON.md). Rows are split into `threads` contiguous parts, run on the
+// process's ThreadPool with one workspace each; every row is computed by the same code whatever
+// the split, so any thread count gives the same bits. One- and two-link models run as
+// Model<double, 1> and Model<double, 2>, and their steps by ipend::step_rows in SIMD lanes.
 #include <cmath>
 #include <exception>
+#include <ipend/batch.hpp>
 #include <limits>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "common.hpp"
+#include "thread_pool.hpp"
 
 namespace ipend::python {
 namespace {
 
-/// Runs body(begin, end) over [0, rows) in `threads` contiguous chunks. An error is raised
-/// after every thread has finished, the one of the lowest chunk first: the error threads = 1
-/// would give.
+/// Runs body(part, begin, end) over [0, rows) in `parts` contiguous parts on the thread pool. An
+/// error is raised after every part has finished, the one of the lowest part first: the error
+/// parts = 1 would give.
 template <typename Body>
-void run_rows(py::ssize_t rows, int threads, const Body& body) {
-  if (threads <= 1 || rows < 2) {
-    body(py::ssize_t(0), rows);
+void run_rows(py::ssize_t rows, int parts, const Body& body) {
+  if (parts <= 1 || rows < 2) {
+    body(0, py::ssize_t(0), rows);
     return;
   }
-  const py::ssize_t chunk = (rows + threads - 1) / threads;
-  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(threads));
-  std::vector<std::thread> pool;
-  pool.reserve(static_cast<std::size_t>(threads));
-  for (int t = 0; t < threads; ++t) {
+  const py::ssize_t chunk = (rows + parts - 1) / parts;
+  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(parts));
+  ThreadPool::instance().run(parts, [&](int t) {
     const py::ssize_t b = std::min(rows, t * chunk), e = std::min(rows, (t + 1) * chunk);
-    pool.emplace_back([&body, &errors, t, b, e] {
-      try {
-        body(b, e);
-      } catch (...) {
-        errors[static_cast<std::size_t>(t)] = std::current_exception();
-      }
-    });
-  }
-  for (std::thread& th : pool) th.join();
+    try {
+      body(t, b, e);
+    } catch (...) {
+      errors[static_cast<std::size_t>(t)] = std::current_exception();
+    }
+  });
   for (const std::exception_ptr& e : errors)
     if (e) std::rethrow_exception(e);
 }
@@ -59,64 +56,238 @@ void dispatch(const PyModel& p, const F& f) {
   throw InvalidArgument("row " + std::to_string(row) + ": " + e.what());
 }
 
-enum class Method { rk4, euler };
-
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-Method parse_method(const std::string& s) {
-  if (s == "rk4") return Method::rk4;
-  if (s == "euler") return Method::euler;
+StepMethod parse_method(const std::string& s) {
+  if (s == "rk4") return StepMethod::rk4;
+  if (s == "euler") return StepMethod::semi_implicit_euler;
   fail("method", "unknown value '" + s + "' (expected one of rk4, euler)");
-}
-
-/// z ← Φ(z, u; dt) `substeps` times with dt/substeps (RK4 or semi-implicit Euler).
-template <int N, typename Z>
-void advance(const Model<double, N>& m, StepData<double, N>& sd, Z& z, double u, double h,
-             int substeps, Method method) {
-  for (int s = 0; s < substeps; ++s)
-    z = method == Method::rk4 ? rk4_step(m, sd, z, u, h) : semi_implicit_euler_step(m, sd, z, u, h);
 }
 
 /// The environments' step parameters.
 struct EnvParams {
   double dt = 0.02;
   int substeps = 1;
-  Method method = Method::rk4;
+  StepMethod method = StepMethod::rk4;
   double x_threshold = 2.4;
   double theta_threshold = 0.2;
   std::vector<double> q_up;  ///< the upright state's angles q_1..q_n (index 0 unused)
 };
 
-/// One environment step of rows [b, e) of Z (in place) under inputs U; terminated[i] when the
-/// cart leaves |x| ≤ x_threshold, an angle leaves |wrap(θ_i − θ_i^up)| ≤ theta_threshold, or the
-/// state is no longer finite.
-template <int N>
-void env_rows(const Model<double, N>& m, const EnvParams& ep, double* Z, const double* U,
-              bool* terminated, py::ssize_t b, py::ssize_t e) {
-  using VectorZ = typename StepData<double, N>::VectorZ;
-  StepData<double, N> sd(m);
-  const int nv = m.nv(), nz = 2 * nv;
-  const double h = ep.dt / ep.substeps;
-  VectorZ z(nz);
-  for (py::ssize_t i = b; i < e; ++i) {
-    Eigen::Map<VectorZ> row(Z + i * nz, nz);
-    z = row;
-    try {
-      advance(m, sd, z, U[i], h, ep.substeps, ep.method);
-    } catch (const InvalidArgument& err) {
-      fail_row(i, err);
-    }
-    row = z;
-    bool out = !(std::abs(z(0)) <= ep.x_threshold);
-    for (int k = 1; k < nv && !out && ep.theta_threshold < kInf; ++k) {
-      const double d = z(k) - ep.q_up[static_cast<std::size_t>(k)];
-      // Wrapping into [−π, π] (std::remainder, ~20 ns) only matters beyond the threshold.
-      out = !(std::abs(d) <= ep.theta_threshold) &&
-            !(std::abs(std::remainder(d, 2 * EIGEN_PI)) <= ep.theta_threshold);
-    }
-    terminated[i] = out || !detail::all_finite(z);
+/// Whether an environment whose state is z (nz = 2 nv values) has ended: the cart left
+/// |x| ≤ x_threshold, an angle left |wrap(θ_i − θ_i^up)| ≤ theta_threshold, or z is no longer
+/// finite. NZ: nz when known at compile time (the loop then unrolls), else Eigen::Dynamic.
+template <int NZ>
+IPEND_ALWAYS_INLINE bool ended(const EnvParams& ep, const double* z, int nz) {
+  const int n = NZ == Eigen::Dynamic ? nz : NZ;
+  bool finite = true;  // |z_k| ≤ DBL_MAX fails for ±∞ and NaN; & (not &&): no branch per entry
+  for (int k = 0; k < n; ++k) finite &= std::abs(z[k]) <= std::numeric_limits<double>::max();
+  bool out = !finite || !(std::abs(z[0]) <= ep.x_threshold);
+  for (int k = 1; k < n / 2 && !out && ep.theta_threshold < kInf; ++k) {
+    const double d = z[k] - ep.q_up[static_cast<std::size_t>(k)];
+    // Wrapping into [−π, π] (std::remainder, ~20 ns) only matters beyond the threshold.
+    out = !(std::abs(d) <= ep.theta_threshold) &&
+          !(std::abs(std::remainder(d, 2 * EIGEN_PI)) <= ep.theta_threshold);
   }
+  return out;
 }
+
+/// One environment step of rows [b, e) of Z (in place) under inputs U (dt in `substeps` steps
+/// of step_rows); terminated[i] = ended(row i).
+template <int N>
+void env_rows(const Model<double, N>& m, StepData<double, N>& sd, const EnvParams& ep, double* Z,
+              const double* U, bool* terminated, py::ssize_t b, py::ssize_t e) {
+  constexpr int NZ = StepData<double, N>::NZ;
+  const int nz = 2 * m.nv();
+  step_rows(m, sd, Z, U, b, e, ep.dt / ep.substeps, ep.substeps, ep.method);
+  for (py::ssize_t i = b; i < e; ++i) terminated[i] = ended<NZ>(ep, Z + i * nz, nz);
+}
+
+/// The model inputs of the environments' actions: u = ±force_mag for the discrete actions 1/0,
+/// or the continuous action clipped to ±force_mag. The messages are CartPendulum's.
+std::vector<double> env_inputs(py::handle actions, bool discrete, double force_mag,
+                               py::ssize_t count) {
+  py::array a = py::array::ensure(actions);
+  if (!a) PyErr_Clear();
+  const char kind = a ? a.dtype().kind() : 'O';
+  const auto repr = [&] { return std::string(py::repr(actions)); };  // only for a message
+  std::vector<double> u(static_cast<std::size_t>(count));
+  if (discrete) {
+    if ((kind != 'i' && kind != 'u') || a.ndim() > 1 || a.size() != count)
+      fail("action", "expected " + std::to_string(count) + " integer(s) in {0, 1}, got " + repr());
+    const auto ints =
+        py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(a);
+    const std::int64_t* p = ints.data();
+    for (py::ssize_t i = 0; i < count; ++i) {
+      if (p[i] != 0 && p[i] != 1)
+        fail("action",
+             "expected " + std::to_string(count) + " integer(s) in {0, 1}, got " + repr());
+      u[static_cast<std::size_t>(i)] = p[i] == 1 ? force_mag : -force_mag;
+    }
+    return u;
+  }
+  if ((kind != 'f' && kind != 'i' && kind != 'u') || a.size() != count)
+    fail("action", "expected " + std::to_string(count) + " real number(s), got " + repr());
+  const auto reals = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+  const double* p = reals.data();
+  for (py::ssize_t i = 0; i < count; ++i) {
+    if (!std::isfinite(p[i])) fail("action", "must be finite, got " + repr());
+    u[static_cast<std::size_t>(i)] = std::min(std::max(p[i], -force_mag), force_mag);
+  }
+  return u;
+}
+
+/// Per-part workspaces of the model's size.
+struct Workspaces {
+  std::vector<StepData<double, 1>> one;
+  std::vector<StepData<double, 2>> two;
+  std::vector<StepData<double>> any;
+  template <int N>
+  StepData<double, N>& get(int part) {
+    if constexpr (N == 1)
+      return one[static_cast<std::size_t>(part)];
+    else if constexpr (N == 2)
+      return two[static_cast<std::size_t>(part)];
+    else
+      return any[static_cast<std::size_t>(part)];
+  }
+};
+
+/// CartPendulumVector's state and step (python/ipend/envs.py keeps the spaces, the random
+/// generator and the start states): the rows z, the steps since each copy's reset, and which
+/// copies reset at the next step (Gymnasium's next-step autoreset).
+class VectorEnvCore {
+ public:
+  VectorEnvCore(py::object model, py::ssize_t num_envs, EnvParams ep, bool discrete,
+                double force_mag, std::int64_t max_episode_steps, int threads)
+      : model_obj_(std::move(model)),
+        model_(model_obj_.cast<const PyModel&>()),
+        num_envs_(num_envs),
+        nz_(2 * model_.model.nv()),
+        ep_(std::move(ep)),
+        discrete_(discrete),
+        force_mag_(force_mag),
+        max_episode_steps_(max_episode_steps),
+        parts_(worker_count(threads, num_envs)),
+        z_(static_cast<std::size_t>(num_envs * nz_)),
+        steps_(static_cast<std::size_t>(num_envs)),
+        fresh_row_(static_cast<std::size_t>(num_envs), -1),
+        autoreset_(static_cast<std::size_t>(num_envs)) {
+    if (num_envs < 1) fail("num_envs", "must be >= 1, got " + std::to_string(num_envs));
+    for (int t = 0; t < parts_; ++t) {
+      if (model_.fixed1)
+        ws_.one.emplace_back(*model_.fixed1);
+      else if (model_.fixed2)
+        ws_.two.emplace_back(*model_.fixed2);
+      else
+        ws_.any.emplace_back(model_.model);
+    }
+  }
+
+  /// Every copy starts at states (num_envs, 2n+2); returns the observations.
+  py::array_t<double> reset(py::handle states) {
+    const ArrayArg s("states", states, {num_envs_, nz_});
+    std::memcpy(z_.data(), s.data(), z_.size() * sizeof(double));
+    std::fill(steps_.begin(), steps_.end(), 0);
+    std::fill(autoreset_.begin(), autoreset_.end(), false);
+    pending_ = 0;
+    return observations();
+  }
+
+  /// The copies that reset at the next step.
+  py::ssize_t pending() const { return pending_; }
+
+  /// One step of every copy: (observations, rewards, terminated, truncated). The copies that
+  /// ended at the last step start from fresh (pending() rows, in row order) instead, with
+  /// reward 0 and terminated = truncated = False.
+  py::tuple step(py::handle actions, py::handle fresh) {
+    std::vector<double> u = env_inputs(actions, discrete_, force_mag_, num_envs_);
+    if (pending_ > 0) {
+      const ArrayArg f("fresh", fresh, {pending_, nz_});
+      place_fresh(f.data());
+    }
+    py::array_t<double> obs({num_envs_, static_cast<py::ssize_t>(nz_)});
+    py::array_t<double> reward(num_envs_);
+    py::array_t<bool> terminated(num_envs_), truncated(num_envs_);
+    double* o = obs.mutable_data();
+    double* r = reward.mutable_data();
+    bool *te = terminated.mutable_data(), *tr = truncated.mutable_data();
+    {
+      py::gil_scoped_release release;
+      dispatch(model_, [&](const auto& mod) {
+        using M = std::decay_t<decltype(mod)>;
+        run_rows(num_envs_, parts_, [&](int part, py::ssize_t b, py::ssize_t e) {
+          env_rows(mod, ws_.get<M::Links>(part), ep_, z_.data(), u.data(), te, b, e);
+          finish_rows(o, r, te, tr, b, e);
+        });
+      });
+    }
+    pending_ = 0;
+    for (py::ssize_t i = 0; i < num_envs_; ++i) pending_ += autoreset_[static_cast<std::size_t>(i)];
+    return py::make_tuple(obs, reward, terminated, truncated);
+  }
+
+  /// A copy of the rows z (num_envs, 2n+2).
+  py::array_t<double> observations() const {
+    py::array_t<double> obs({num_envs_, static_cast<py::ssize_t>(nz_)});
+    std::memcpy(obs.mutable_data(), z_.data(), z_.size() * sizeof(double));
+    return obs;
+  }
+
+ private:
+  /// Rows to reset get the fresh states (kept in fresh_, and which one in fresh_row_, to be
+  /// returned after the step); fresh_row_[i] = −1 for the other rows.
+  void place_fresh(const double* f) {
+    fresh_.assign(f, f + pending_ * nz_);
+    std::int64_t k = 0;
+    for (py::ssize_t i = 0; i < num_envs_; ++i) {
+      const std::size_t s = static_cast<std::size_t>(i);
+      fresh_row_[s] = autoreset_[s] ? k++ : -1;
+      if (fresh_row_[s] >= 0)
+        std::memcpy(&z_[s * static_cast<std::size_t>(nz_)], f + fresh_row_[s] * nz_,
+                    static_cast<std::size_t>(nz_) * sizeof(double));
+    }
+  }
+
+  /// After the physics step of rows [b, e): a reset copy returns its start state (not a step
+  /// from it) with reward 0 and neither flag; the others count the step and truncate at
+  /// max_episode_steps. Observations are copied out.
+  void finish_rows(double* o, double* r, bool* te, bool* tr, py::ssize_t b, py::ssize_t e) {
+    for (py::ssize_t i = b; i < e; ++i) {
+      const std::size_t s = static_cast<std::size_t>(i);
+      if (pending_ > 0 && fresh_row_[s] >= 0) {
+        std::memcpy(&z_[s * static_cast<std::size_t>(nz_)],
+                    &fresh_[static_cast<std::size_t>(fresh_row_[s] * nz_)],
+                    static_cast<std::size_t>(nz_) * sizeof(double));
+        steps_[s] = 0;
+        te[i] = tr[i] = false;
+        r[i] = 0.0;
+      } else {
+        ++steps_[s];
+        tr[i] = max_episode_steps_ > 0 && steps_[s] >= max_episode_steps_;
+        r[i] = 1.0;
+      }
+      autoreset_[s] = te[i] || tr[i];
+    }
+    std::memcpy(o + b * nz_, &z_[static_cast<std::size_t>(b * nz_)],
+                static_cast<std::size_t>((e - b) * nz_) * sizeof(double));
+  }
+
+  py::object model_obj_;  ///< keeps the Python Model alive
+  const PyModel& model_;
+  py::ssize_t num_envs_;
+  int nz_;
+  EnvParams ep_;
+  bool discrete_;
+  double force_mag_;
+  std::int64_t max_episode_steps_;  ///< ≤ 0: never truncate
+  int parts_;
+  Workspaces ws_;
+  std::vector<double> z_, fresh_;
+  std::vector<std::int64_t> steps_, fresh_row_;
+  std::vector<char> autoreset_;  ///< not vector<bool>: parts write neighbouring entries
+  py::ssize_t pending_ = 0;
+};
 
 /// A writable float64 C-contiguous array of the given shape (the environments' own state).
 double* writable(const char* name, py::array& a, std::initializer_list<py::ssize_t> shape) {
@@ -145,7 +316,7 @@ void bind_batch(py::module_& m, py::class_<PyModel>& model) {
         dispatch(p, [&](const auto& mod) {
           using M = std::decay_t<decltype(mod)>;
           using Vec = typename Data<double, M::Links>::VectorV;
-          run_rows(rows, workers, [&](py::ssize_t b, py::ssize_t e) {
+          run_rows(rows, workers, [&](int, py::ssize_t b, py::ssize_t e) {
             Data<double, M::Links> data(mod);
             for (py::ssize_t i = b; i < e; ++i) {
               try {
@@ -169,7 +340,9 @@ void bind_batch(py::module_& m, py::class_<PyModel>& model) {
          int threads) {
         const int nz = 2 * p.model.nv();
         const double h = scalar_arg("dt", dt);
-        const Method me = parse_method(method);
+        const StepMethod me = parse_method(method);
+        if (!(h > 0 && std::isfinite(h)))
+          fail("dt", "must be > 0 and finite, got " + format_number(h));
         const ArrayArg za("z", z, {-1, nz});
         const py::ssize_t rows = za.rows();
         const ArrayArg ua("u", u, {rows});
@@ -181,20 +354,9 @@ void bind_batch(py::module_& m, py::class_<PyModel>& model) {
         py::gil_scoped_release release;
         dispatch(p, [&](const auto& mod) {
           using M = std::decay_t<decltype(mod)>;
-          using VectorZ = typename StepData<double, M::Links>::VectorZ;
-          run_rows(rows, workers, [&](py::ssize_t b, py::ssize_t e) {
+          run_rows(rows, workers, [&](int, py::ssize_t b, py::ssize_t e) {
             StepData<double, M::Links> sd(mod);
-            VectorZ zz(nz);
-            for (py::ssize_t i = b; i < e; ++i) {
-              Eigen::Map<VectorZ> row(o + i * nz, nz);
-              zz = row;
-              try {
-                advance(mod, sd, zz, U[i], h, 1, me);
-              } catch (const InvalidArgument& err) {
-                fail_row(i, err);
-              }
-              row = zz;
-            }
+            step_rows(mod, sd, o, U, b, e, h, 1, me);
           });
         });
         return out;
@@ -229,13 +391,46 @@ void bind_batch(py::module_& m, py::class_<PyModel>& model) {
         const int workers = worker_count(threads, rows);
         py::gil_scoped_release release;
         dispatch(p, [&](const auto& mod) {
-          run_rows(rows, workers,
-                   [&](py::ssize_t b, py::ssize_t e) { env_rows(mod, ep, Z, U, T, b, e); });
+          using M = std::decay_t<decltype(mod)>;
+          run_rows(rows, workers, [&](int, py::ssize_t b, py::ssize_t e) {
+            StepData<double, M::Links> sd(mod);
+            env_rows(mod, sd, ep, Z, U, T, b, e);
+          });
         });
       },
       py::arg("model"), py::arg("z"), py::arg("u"), py::arg("terminated"), py::arg("dt"),
       py::arg("substeps"), py::arg("method"), py::arg("x_threshold"), py::arg("theta_threshold"),
       py::arg("q_up"), py::arg("threads"));
+
+  py::class_<VectorEnvCore>(m, "_VectorEnvCore")
+      .def(py::init([](py::object model, py::ssize_t num_envs, double dt, int substeps,
+                       const std::string& method, bool discrete, double force_mag,
+                       double x_threshold, double theta_threshold, py::handle q_up,
+                       std::int64_t max_episode_steps, int threads) {
+             const PyModel& p = model.cast<const PyModel&>();
+             const int nv = p.model.nv();
+             const ArrayArg up("q_up", q_up, {nv});
+             EnvParams ep;
+             ep.dt = dt;
+             ep.substeps = substeps;
+             ep.method = parse_method(method);
+             ep.x_threshold = x_threshold;
+             ep.theta_threshold = theta_threshold;
+             ep.q_up.assign(up.data(), up.data() + nv);
+             if (!(dt > 0 && std::isfinite(dt)))
+               fail("dt", "must be > 0, got " + format_number(dt));
+             if (substeps < 1) fail("substeps", "must be >= 1, got " + std::to_string(substeps));
+             return new VectorEnvCore(std::move(model), num_envs, std::move(ep), discrete,
+                                      force_mag, max_episode_steps, threads);
+           }),
+           py::arg("model"), py::arg("num_envs"), py::arg("dt"), py::arg("substeps"),
+           py::arg("method"), py::arg("discrete"), py::arg("force_mag"), py::arg("x_threshold"),
+           py::arg("theta_threshold"), py::arg("q_up"), py::arg("max_episode_steps"),
+           py::arg("threads"))
+      .def("reset", &VectorEnvCore::reset, py::arg("states"))
+      .def("step", &VectorEnvCore::step, py::arg("actions"), py::arg("fresh"))
+      .def_property_readonly("pending", &VectorEnvCore::pending)
+      .def("observations", &VectorEnvCore::observations);
 
   m.def(
       "_cartpole_step",

@@ -466,10 +466,10 @@ class CartPendulumVector(_CartPendulumBase):
             self.action_space = MultiDiscrete(np.full(num_envs, 2))
         else:
             self.action_space = Box(-self.force_mag, self.force_mag, shape=(num_envs, 1), dtype=np.float32)
-        self._z = np.zeros((num_envs, nz))
-        self._terminated = np.zeros(num_envs, dtype=bool)
-        self._steps = np.zeros(num_envs, dtype=np.int64)
-        self._autoreset = np.zeros(num_envs, dtype=bool)
+        self._core = _ipend._VectorEnvCore(
+            self.model, num_envs, self.dt, self.substeps, self.integrator, action == "discrete",
+            self.force_mag, self.x_threshold, self.theta_threshold, self._q_up,
+            0 if max_episode_steps is None else max_episode_steps, threads)
         self._rng = np.random.default_rng()
         self._started = False
 
@@ -477,38 +477,28 @@ class CartPendulumVector(_CartPendulumBase):
     def np_random(self):
         return self._rng
 
+    @property
+    def _z(self):
+        """The copies' states (num_envs, 2n+2), a copy."""
+        return self._core.observations()
+
     def reset(self, *, seed=None, options=None):
         if seed is not None:
             self._rng = np.random.default_rng(seed)
-        self._z[:] = self._sample_states(self._rng, self.num_envs, options)
-        self._steps[:] = 0
-        self._autoreset[:] = False
+        obs = self._core.reset(self._sample_states(self._rng, self.num_envs, options))
         self._started = True
-        return self._z.copy(), {}
+        return obs, {}
 
     def step(self, actions):
+        """One C++ call steps every copy (the actions mapped to inputs, the physics, the
+        termination and truncation flags, the rewards and the autoreset bookkeeping); only the
+        start states of the copies that reset are drawn here, from np_random."""
         if not self._started:
             raise InvalidArgument("step: call reset() before step()")
-        u = self._inputs(actions, self.num_envs)
-        again = self._autoreset
-        fresh = None
-        if again.any():
-            fresh = self._sample_states(self._rng, int(again.sum()), None)
-            self._z[again] = fresh
-        self._step_rows(self._z, u, self._terminated, self.threads)
-        terminated = self._terminated.copy()
-        self._steps += 1
-        truncated = (self._steps >= self.max_episode_steps) if self.max_episode_steps is not None \
-            else np.zeros(self.num_envs, dtype=bool)
-        reward = np.ones(self.num_envs)
-        if fresh is not None:
-            self._z[again] = fresh  # a reset step returns the start state, not a step from it
-            self._steps[again] = 0
-            terminated[again] = False
-            truncated[again] = False
-            reward[again] = 0.0
-        self._autoreset = terminated | truncated
-        return self._z.copy(), reward, terminated, truncated, {}
+        pending = self._core.pending
+        fresh = self._sample_states(self._rng, pending, None) if pending else None
+        obs, reward, terminated, truncated = self._core.step(actions, fresh)
+        return obs, reward, terminated, truncated, {}
 
     def render(self):
         """The first sub-environment, as CartPendulum.render."""

@@ -82,3 +82,44 @@ def test_the_gil_is_released():
         sys.setswitchinterval(interval)
     # Most calls: on a loaded machine the counter may wait the whole half for a core.
     assert sum(n > 0 for n in inside) >= 3, inside
+
+
+def test_lane_kernel_rows_equal_the_one_state_step():
+    """step_batch runs one- and two-link models four rows at a time in SIMD lanes
+    (ipend::step_rows): every row of every remainder of 4 still has model.step's bits, and a
+    row far beyond the lane kernel's sin/cos range (1e6 rad) too."""
+    for name in ("single.json", "double.json"):
+        model = ipend.Model.from_file(os.path.join(MODELS, name))
+        Q, V, U = states(model, 11, 5)
+        Q[6, 1] = 1.0e6
+        Z = np.concatenate([Q, V], axis=1)
+        for rows in range(1, 12):
+            for method in ("rk4", "euler"):
+                out = model.step_batch(Z[:rows], U[:rows], 0.01, method=method, threads=1)
+                for i in range(rows):
+                    assert np.array_equal(out[i], model.step(Z[i], U[i], 0.01, method=method)), (name, rows, i)
+
+
+def test_threads_work_in_a_forked_child():
+    """The thread pool survives fork (multiprocessing's default start method on Linux): a child
+    forked after threaded calls gets a pool of its own and finishes a threaded call."""
+    if not hasattr(os, "fork"):
+        pytest.skip("no fork here")
+    model = ipend.Model.from_file(os.path.join(MODELS, "double.json"))
+    Q, V, U = states(model, 4096, 9)
+    Z = np.concatenate([Q, V], axis=1)
+    expected = model.step_batch(Z, U, 0.01, threads=2)
+    pid = os.fork()
+    if pid == 0:  # the child: exit code 0 only if the threaded call finishes with the same bits
+        ok = np.array_equal(model.step_batch(Z, U, 0.01, threads=2), expected)
+        os._exit(0 if ok else 3)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        done, status = os.waitpid(pid, os.WNOHANG)
+        if done:
+            assert os.WIFEXITED(status) and os.WEXITSTATUS(status) == 0, status
+            return
+        time.sleep(0.05)
+    os.kill(pid, 9)
+    os.waitpid(pid, 0)
+    pytest.fail("the forked child hung in a threaded call")

@@ -182,6 +182,28 @@ def test_vector_env_autoreset_next_step():
     assert [k for k, f in enumerate(flags) if f] == [39, 80]
 
 
+def test_vector_env_bad_actions():
+    """The vector env checks its actions in C++ with CartPendulum's messages; nothing is
+    stepped by a refused call."""
+    vec = envs.CartPendulumVector(4, model=DOUBLE)
+    z, _ = vec.reset(seed=2)
+    for bad in (np.array([0, 1, 2, 0]), np.zeros(3, dtype=int), np.zeros(4), np.zeros((2, 2), dtype=int), "left"):
+        with pytest.raises(ipend.InvalidArgument, match=r"^action: expected 4 integer\(s\) in \{0, 1\}"):
+            vec.step(bad)
+    assert np.array_equal(vec._z, z), "a refused step leaves the states alone"
+    other = envs.CartPendulumVector(4, model=DOUBLE)
+    other.reset(seed=2)
+    # Any integer dtype is an action: int32 and uint8 step as int64 does.
+    assert np.array_equal(vec.step(np.array([0, 1, 1, 0], dtype=np.int32))[0],
+                          other.step(np.array([0, 1, 1, 0], dtype=np.uint8))[0])
+    cont = envs.CartPendulumVector(2, model=DOUBLE, action="continuous")
+    cont.reset(seed=0)
+    with pytest.raises(ipend.InvalidArgument, match="^action: must be finite"):
+        cont.step(np.array([0.0, np.nan]))
+    with pytest.raises(ipend.InvalidArgument, match=r"^action: expected 2 real number\(s\)"):
+        cont.step(np.array(["a", "b"]))
+
+
 def test_vector_env_continuous():
     vec = envs.CartPendulumVector(3, model=DOUBLE, action="continuous", force_mag=2.0, dt=0.01)
     z, _ = vec.reset(seed=0)
