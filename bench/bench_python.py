@@ -164,7 +164,12 @@ def main():
         print(f"CartPendulumVector, {label:11s}     {steps * N / w:14,.0f} env-steps/s "
               f"(CPU {steps * N / c:,.0f}/CPU-s), {results[threads] / rate_np:5.1f}x numpy")
     kb = model.step_batch
-    w, c = timed(lambda: [kb(z0, u, 0.01, threads=0) for _ in range(steps)], rep)
+
+    def batch_run():
+        for _ in range(steps):  # each result dropped, as the env's: memory is reused, not new
+            kb(z0, u, 0.01, threads=0)
+
+    w, c = timed(batch_run, rep)
     print(f"model.step_batch, every core         {steps * N / w:14,.0f} steps/s, {steps * N / w / rate_np:5.1f}x numpy")
     print(f"\nload average after: {os.getloadavg()}")
 
