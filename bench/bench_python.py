@@ -163,6 +163,9 @@ def main():
         label = "every core" if threads == 0 else f"{threads} thread"
         print(f"CartPendulumVector, {label:11s}     {steps * N / w:14,.0f} env-steps/s "
               f"(CPU {steps * N / c:,.0f}/CPU-s), {results[threads] / rate_np:5.1f}x numpy")
+        # Against our own forward dynamics in this run (an RK4 step evaluates it four times).
+        print(f"  CPU per env step = {c / (steps * N) / t_row:4.2f} x forward_dynamics per state "
+              f"({t_row * 1e9:.0f} ns, batch, 1 thread)")
     kb = model.step_batch
 
     def batch_run():
