@@ -74,6 +74,21 @@ struct EnvParams {
   std::vector<double> q_up;  ///< the upright state's angles q_1..q_n (index 0 unused)
 };
 
+/// The step parameters, checked (the Python classes check them first, with their own names).
+EnvParams env_params(double dt, int substeps, const std::string& method, double x_threshold,
+                     double theta_threshold, const double* q_up, int nv) {
+  if (!(dt > 0 && std::isfinite(dt))) fail("dt", "must be > 0, got " + format_number(dt));
+  if (substeps < 1) fail("substeps", "must be >= 1, got " + std::to_string(substeps));
+  EnvParams ep;
+  ep.dt = dt;
+  ep.substeps = substeps;
+  ep.method = parse_method(method);
+  ep.x_threshold = x_threshold;
+  ep.theta_threshold = theta_threshold;
+  ep.q_up.assign(q_up, q_up + nv);
+  return ep;
+}
+
 /// Whether an environment whose state is z (nz = 2 nv values) has ended: the cart left
 /// |x| ≤ x_threshold, an angle left |wrap(θ_i − θ_i^up)| ≤ theta_threshold, or z is no longer
 /// finite. NZ: nz when known at compile time (the loop then unrolls), else Eigen::Dynamic.
@@ -378,15 +393,8 @@ void bind_batch(py::module_& m, py::class_<PyModel>& model) {
             !(terminated.flags() & py::array::c_style))
           fail("terminated", "expected a writable bool array of shape (B,)");
         bool* T = static_cast<bool*>(terminated.mutable_data());
-        EnvParams ep;
-        ep.dt = dt;
-        ep.substeps = substeps;
-        ep.method = parse_method(method);
-        ep.x_threshold = x_threshold;
-        ep.theta_threshold = theta_threshold;
-        ep.q_up.assign(up.data(), up.data() + nv);
-        if (!(dt > 0 && std::isfinite(dt))) fail("dt", "must be > 0, got " + format_number(dt));
-        if (substeps < 1) fail("substeps", "must be >= 1, got " + std::to_string(substeps));
+        const EnvParams ep =
+            env_params(dt, substeps, method, x_threshold, theta_threshold, up.data(), nv);
         const double* U = ua.data();
         const int workers = worker_count(threads, rows);
         py::gil_scoped_release release;
@@ -410,16 +418,8 @@ void bind_batch(py::module_& m, py::class_<PyModel>& model) {
              const PyModel& p = model.cast<const PyModel&>();
              const int nv = p.model.nv();
              const ArrayArg up("q_up", q_up, {nv});
-             EnvParams ep;
-             ep.dt = dt;
-             ep.substeps = substeps;
-             ep.method = parse_method(method);
-             ep.x_threshold = x_threshold;
-             ep.theta_threshold = theta_threshold;
-             ep.q_up.assign(up.data(), up.data() + nv);
-             if (!(dt > 0 && std::isfinite(dt)))
-               fail("dt", "must be > 0, got " + format_number(dt));
-             if (substeps < 1) fail("substeps", "must be >= 1, got " + std::to_string(substeps));
+             EnvParams ep =
+                 env_params(dt, substeps, method, x_threshold, theta_threshold, up.data(), nv);
              return new VectorEnvCore(std::move(model), num_envs, std::move(ep), discrete,
                                       force_mag, max_episode_steps, threads);
            }),
