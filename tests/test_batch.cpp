@@ -68,8 +68,10 @@ std::vector<double> batched(const Model<double, N>& model, const Rows& r, double
   const auto rows = static_cast<std::ptrdiff_t>(r.u.size());
   if (kernel == "public") {
     step_rows(model, sd, out.data(), r.u.data(), 0, rows, dt, substeps, method);
+#ifdef IPEND_HAVE_VECTOR_EXTENSIONS
   } else if (kernel == "sse2") {
     detail::step_rows_lanes<L, 2>(model, sd, out.data(), r.u.data(), 0, rows, dt, substeps, method);
+#endif
   } else {
 #ifdef IPEND_HAVE_AVX2_DISPATCH
     REQUIRE(detail::have_avx2());
@@ -80,7 +82,10 @@ std::vector<double> batched(const Model<double, N>& model, const Rows& r, double
 }
 
 std::vector<std::string> kernels() {
-  std::vector<std::string> k = {"public", "sse2"};
+  std::vector<std::string> k = {"public"};
+#ifdef IPEND_HAVE_VECTOR_EXTENSIONS
+  k.push_back("sse2");
+#endif
 #ifdef IPEND_HAVE_AVX2_DISPATCH
   if (detail::have_avx2()) k.push_back("avx2");
 #endif

@@ -31,6 +31,27 @@ struct ValueSpan {
   IPEND_ALWAYS_INLINE T& operator()(int i) const { return p[i]; }
 };
 
+/// rows [begin, end) one at a time by rk4_step / semi_implicit_euler_step; an error names the
+/// row.
+template <int N>
+void step_rows_one_by_one(const Model<double, N>& model, StepData<double, N>& sd, double* z,
+                          const double* u, std::ptrdiff_t begin, std::ptrdiff_t end, double dt,
+                          int substeps, StepMethod method) {
+  using VectorZ = typename StepData<double, N>::VectorZ;
+  const int nz = 2 * model.nv();
+  for (std::ptrdiff_t r = begin; r < end; ++r) {
+    Eigen::Map<VectorZ> row(z + r * nz, nz);
+    try {
+      for (int s = 0; s < substeps; ++s)
+        row = method == StepMethod::rk4 ? rk4_step(model, sd, row, u[r], dt)
+                                        : semi_implicit_euler_step(model, sd, row, u[r], dt);
+    } catch (const InvalidArgument& e) {
+      throw InvalidArgument("row " + std::to_string(r) + ": " + e.what());
+    }
+  }
+}
+
+#ifdef IPEND_HAVE_VECTOR_EXTENSIONS
 /// One step of W states in lanes, z (2L + 2 values) in place: rk4_step's or
 /// semi_implicit_euler_step's operations in their order. Returns the lanes whose every stage
 /// stayed in the sin/cos kernel's range (the others' z is meaningless).
@@ -76,27 +97,6 @@ IPEND_ALWAYS_INLINE typename Lanes<W>::Mask step_lanes(const Model<double, N>& m
   return ok;
 }
 
-/// rows [begin, end) one at a time by rk4_step / semi_implicit_euler_step; an error names the
-/// row.
-template <int N>
-void step_rows_one_by_one(const Model<double, N>& model, StepData<double, N>& sd, double* z,
-                          const double* u, std::ptrdiff_t begin, std::ptrdiff_t end, double dt,
-                          int substeps, StepMethod method) {
-  using VectorZ = typename StepData<double, N>::VectorZ;
-  const int nz = 2 * model.nv();
-  for (std::ptrdiff_t r = begin; r < end; ++r) {
-    Eigen::Map<VectorZ> row(z + r * nz, nz);
-    try {
-      for (int s = 0; s < substeps; ++s)
-        row = method == StepMethod::rk4 ? rk4_step(model, sd, row, u[r], dt)
-                                        : semi_implicit_euler_step(model, sd, row, u[r], dt);
-    } catch (const InvalidArgument& e) {
-      throw InvalidArgument("row " + std::to_string(r) + ": " + e.what());
-    }
-  }
-}
-
-#ifdef IPEND_HAVE_VECTOR_EXTENSIONS
 /// step_rows for n = L ≤ 2 links, W rows at a time in Lanes<W> (the last group padded with
 /// copies of its last row).
 template <int L, int W, int N>
