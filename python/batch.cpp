@@ -52,6 +52,19 @@ void dispatch(const PyModel& p, const F& f) {
     f(p.model);
 }
 
+/// body(model, sd, begin, end) for the parts of [0, rows) (run_rows), with the model's
+/// fixed-size twin and a workspace of its own for each part.
+template <typename Body>
+void step_parts(const PyModel& p, py::ssize_t rows, int parts, const Body& body) {
+  dispatch(p, [&](const auto& mod) {
+    using M = std::decay_t<decltype(mod)>;
+    run_rows(rows, parts, [&](int, py::ssize_t b, py::ssize_t e) {
+      StepData<double, M::Links> sd(mod);
+      body(mod, sd, b, e);
+    });
+  });
+}
+
 [[noreturn]] void fail_row(py::ssize_t row, const InvalidArgument& e) {
   throw InvalidArgument("row " + std::to_string(row) + ": " + e.what());
 }
@@ -188,7 +201,6 @@ class VectorEnvCore {
         steps_(static_cast<std::size_t>(num_envs)),
         fresh_row_(static_cast<std::size_t>(num_envs), -1),
         autoreset_(static_cast<std::size_t>(num_envs)) {
-    if (num_envs < 1) fail("num_envs", "must be >= 1, got " + std::to_string(num_envs));
     for (int t = 0; t < parts_; ++t) {
       if (model_.fixed1)
         ws_.one.emplace_back(*model_.fixed1);
@@ -367,12 +379,8 @@ void bind_batch(py::module_& m, py::class_<PyModel>& model) {
         const double* U = ua.data();
         const int workers = worker_count(threads, rows);
         py::gil_scoped_release release;
-        dispatch(p, [&](const auto& mod) {
-          using M = std::decay_t<decltype(mod)>;
-          run_rows(rows, workers, [&](int, py::ssize_t b, py::ssize_t e) {
-            StepData<double, M::Links> sd(mod);
-            step_rows(mod, sd, o, U, b, e, h, 1, me);
-          });
+        step_parts(p, rows, workers, [&](const auto& mod, auto& sd, py::ssize_t b, py::ssize_t e) {
+          step_rows(mod, sd, o, U, b, e, h, 1, me);
         });
         return out;
       },
@@ -398,12 +406,8 @@ void bind_batch(py::module_& m, py::class_<PyModel>& model) {
         const double* U = ua.data();
         const int workers = worker_count(threads, rows);
         py::gil_scoped_release release;
-        dispatch(p, [&](const auto& mod) {
-          using M = std::decay_t<decltype(mod)>;
-          run_rows(rows, workers, [&](int, py::ssize_t b, py::ssize_t e) {
-            StepData<double, M::Links> sd(mod);
-            env_rows(mod, sd, ep, Z, U, T, b, e);
-          });
+        step_parts(p, rows, workers, [&](const auto& mod, auto& sd, py::ssize_t b, py::ssize_t e) {
+          env_rows(mod, sd, ep, Z, U, T, b, e);
         });
       },
       py::arg("model"), py::arg("z"), py::arg("u"), py::arg("terminated"), py::arg("dt"),
@@ -415,6 +419,7 @@ void bind_batch(py::module_& m, py::class_<PyModel>& model) {
                        const std::string& method, bool discrete, double force_mag,
                        double x_threshold, double theta_threshold, py::handle q_up,
                        std::int64_t max_episode_steps, int threads) {
+             if (num_envs < 1) fail("num_envs", "must be >= 1, got " + std::to_string(num_envs));
              const PyModel& p = model.cast<const PyModel&>();
              const int nv = p.model.nv();
              const ArrayArg up("q_up", q_up, {nv});
