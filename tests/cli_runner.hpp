@@ -13,6 +13,8 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <system_error>
+#include <vector>
 
 #include "support.hpp"
 
@@ -35,8 +37,8 @@ inline std::string quote(const std::string& s) { return "'" + s + "'"; }
 /// `env` (shell assignments such as "PATH=/nonexistent") applies to that run only.
 inline Result ipend_cli(const std::string& args, const std::string& env = "") {
   const std::string out = temp_path("out"), err = temp_path("err");
-  const std::string command = (env.empty() ? "" : env + " ") + quote(IPEND_CLI) + " " + args + " >" + quote(out) + " 2>" +
-                              quote(err) +
+  const std::string command = (env.empty() ? "" : env + " ") + quote(IPEND_CLI) + " " + args +
+                              " >" + quote(out) + " 2>" + quote(err) +
                               (args.find('<') == std::string::npos ? " </dev/null" : "");
   const int status = std::system(command.c_str());
   Result r;
@@ -55,6 +57,35 @@ inline void check_one_line_error(const Result& r, const std::string& part) {
   CHECK(r.out.empty());
   CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
   CHECK(r.err.find(part) != std::string::npos);
+}
+
+/// A fresh empty folder (the tests check that nothing but their outputs is left in it), removed
+/// with its contents at the end of the test case, also when a REQUIRE ends it early.
+class Folder {
+ public:
+  explicit Folder(const std::string& name) : path_(temp_path(name)) {
+    std::filesystem::create_directories(path_);
+  }
+  Folder(const Folder&) = delete;
+  Folder& operator=(const Folder&) = delete;
+  ~Folder() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+/// The names in a folder, sorted.
+inline std::vector<std::string> listing(const std::filesystem::path& folder) {
+  std::vector<std::string> names;
+  for (const std::filesystem::directory_entry& e : std::filesystem::directory_iterator(folder))
+    names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
 }
 
 }  // namespace ipend::test

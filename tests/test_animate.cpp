@@ -377,34 +377,6 @@ std::string model_path(const char* name) {
   return std::string(IPEND_SOURCE_DIR) + "/examples/models/" + name;
 }
 
-/// A fresh empty folder (the test checks that nothing but the GIF is left in it), removed with
-/// its contents at the end of the test case, also when a REQUIRE ends it early.
-class Folder {
- public:
-  explicit Folder(const std::string& name) : path_(temp_path(name)) {
-    std::filesystem::create_directories(path_);
-  }
-  Folder(const Folder&) = delete;
-  Folder& operator=(const Folder&) = delete;
-  ~Folder() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
-
-std::vector<std::string> listing(const std::filesystem::path& folder) {
-  std::vector<std::string> names;
-  for (const std::filesystem::directory_entry& e : std::filesystem::directory_iterator(folder))
-    names.push_back(e.path().filename().string());
-  std::sort(names.begin(), names.end());
-  return names;
-}
-
 }  // namespace
 
 TEST_CASE("animate cli: a simulated 5 s double pendulum becomes a GIF89a of 126 frames") {

@@ -121,36 +121,11 @@ TEST_CASE("plot cli: not built") {
 
 namespace {
 
-using ipend::test::quote;
 using ipend::test::check_one_line_error;
+using ipend::test::Folder;
+using ipend::test::listing;
+using ipend::test::quote;
 using ipend::test::Result;
-
-/// A fresh empty folder, removed with its contents at the end of the test case.
-class Folder {
- public:
-  explicit Folder(const std::string& name) : path_(ipend::test::temp_path(name)) {
-    std::filesystem::create_directories(path_);
-  }
-  Folder(const Folder&) = delete;
-  Folder& operator=(const Folder&) = delete;
-  ~Folder() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  std::string operator/(const std::string& name) const { return (path_ / name).string(); }
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
-
-std::vector<std::string> listing(const std::filesystem::path& folder) {
-  std::vector<std::string> names;
-  for (const std::filesystem::directory_entry& e : std::filesystem::directory_iterator(folder))
-    names.push_back(e.path().filename().string());
-  std::sort(names.begin(), names.end());
-  return names;
-}
 
 std::string model_path(const char* name) {
   return std::string(IPEND_SOURCE_DIR) + "/examples/models/" + name;
@@ -188,7 +163,7 @@ PngInfo parse_png(const std::string& b) {
 
 TEST_CASE("plot cli: a simulated double pendulum becomes a PNG of the asked size") {
   const Folder dir("plot_double");
-  const std::string csv = dir / "run.csv", png = dir / "run.png";
+  const std::string csv = (dir / "run.csv").string(), png = (dir / "run.png").string();
   const std::string model = quote(model_path("double.json"));
   const Result sim = ipend::test::ipend_cli("simulate " + model +
                                             " --t-end 5 --pulse 0.2,0,0.1 -q -o " + quote(csv));
@@ -220,16 +195,16 @@ TEST_CASE("plot cli: a simulated double pendulum becomes a PNG of the asked size
 
 TEST_CASE("plot cli: bad input exits 2 with one line on stderr and writes nothing") {
   const Folder dir("plot_bad");
-  const std::string csv = dir / "run.csv", png = dir / "out.png";
+  const std::string csv = (dir / "run.csv").string(), png = (dir / "out.png").string();
   std::ofstream(csv) << "t,x,theta1\n0,0,0\n0.1,0.01,0.02\n";
-  const std::string no_t = dir / "no_t.csv";
+  const std::string no_t = (dir / "no_t.csv").string();
   std::ofstream(no_t) << "time,x,theta1\n0,0,0\n";
-  const std::string binary = dir / "picture.png";
+  const std::string binary = (dir / "picture.png").string();
   std::ofstream(binary, std::ios::binary) << std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 16);
   const std::string to = " -o " + quote(png);
   const auto plot = [](const std::string& args) { return ipend::test::ipend_cli("plot " + args); };
 
-  check_one_line_error(plot(quote(dir / "missing.csv") + to),
+  check_one_line_error(plot(quote((dir / "missing.csv").string()) + to),
                        "missing.csv: cannot open: No such file or directory");
   check_one_line_error(plot(quote(no_t) + to), no_t + ": no column t in the header");
   check_one_line_error(plot(quote(binary) + to),
@@ -238,14 +213,14 @@ TEST_CASE("plot cli: bad input exits 2 with one line on stderr and writes nothin
                            "t,x,theta1,...), got \"\\x89PNG\"");
   check_one_line_error(plot(quote(csv) + " -o " + quote(csv)),
                        "-o: " + csv + " is the run CSV; refusing to overwrite it");
-  check_one_line_error(plot(quote(csv) + " -o " + quote(dir / "./run.csv")),
+  check_one_line_error(plot(quote(csv) + " -o " + quote((dir / "./run.csv").string())),
                        "is the run CSV; refusing to overwrite it");
   check_one_line_error(
       plot(quote(csv) + " --model " + quote(model_path("double.json")) + to),
       csv + ": expected 2 angle columns theta1..theta2 (the model's links), got 1");
   check_one_line_error(plot(quote(csv) + to + " --width 10"),
                        "--width: must be in [64, 4096] pixels, got 10");
-  check_one_line_error(plot(quote(csv) + " -o " + quote(dir / "no/x.png")),
+  check_one_line_error(plot(quote(csv) + " -o " + quote((dir / "no/x.png").string())),
                        "x.png: cannot write (No such file or directory)");
   check_one_line_error(plot(quote(csv)), "--output is required");
   CHECK(listing(dir.path()) == std::vector<std::string>{"no_t.csv", "picture.png", "run.csv"});
@@ -254,12 +229,12 @@ TEST_CASE("plot cli: bad input exits 2 with one line on stderr and writes nothin
 
 TEST_CASE("plot cli: a missing or failing gnuplot is one error line and leaves no file") {
   const Folder dir("plot_gnuplot");
-  const std::string csv = dir / "run.csv", png = dir / "out.png";
+  const std::string csv = (dir / "run.csv").string(), png = (dir / "out.png").string();
   std::ofstream(csv) << "t,x,theta1\n0,0,0\n0.1,0.01,0.02\n";
   const std::string args = "plot " + quote(csv) + " -o " + quote(png);
-  check_one_line_error(ipend::test::ipend_cli(args, "PATH=" + quote(dir / "empty")),
+  check_one_line_error(ipend::test::ipend_cli(args, "PATH=" + quote((dir / "empty").string())),
                        "out.png: gnuplot not found on PATH");
-  const std::string bin = dir / "bin";
+  const std::string bin = (dir / "bin").string();
   std::filesystem::create_directories(bin);
   const std::string fake = bin + "/gnuplot";
   std::ofstream(fake) << "#!/bin/sh\necho '\"x.gp\" line 3: boom' >&2\nexit 1\n";
