@@ -61,14 +61,14 @@ inline void check_one_line_error(const Result& r, const std::string& part) {
 
 /// A fresh empty folder (the tests check that nothing but their outputs is left in it), removed
 /// with its contents at the end of the test case, also when a REQUIRE ends it early.
-class Folder {
+class ScratchFolder {
  public:
-  explicit Folder(const std::string& name) : path_(temp_path(name)) {
+  explicit ScratchFolder(const std::string& name) : path_(temp_path(name)) {
     std::filesystem::create_directories(path_);
   }
-  Folder(const Folder&) = delete;
-  Folder& operator=(const Folder&) = delete;
-  ~Folder() {
+  ScratchFolder(const ScratchFolder&) = delete;
+  ScratchFolder& operator=(const ScratchFolder&) = delete;
+  ~ScratchFolder() {
     std::error_code ec;
     std::filesystem::remove_all(path_, ec);
   }

@@ -384,7 +384,7 @@ TEST_CASE("animate cli: a simulated 5 s double pendulum becomes a GIF89a of 126 
     skip_test("gnuplot with the gif terminal is not installed");
     return;
   }
-  const Folder dir("animate_double");
+  const ScratchFolder dir("animate_double");
   const std::string csv = (dir / "run.csv").string(), gif = (dir / "run.gif").string();
   const std::string model = quote(model_path("double.json"));
   const Result sim =
@@ -425,7 +425,7 @@ TEST_CASE("animate cli: a simulated 5 s double pendulum becomes a GIF89a of 126 
 }
 
 TEST_CASE("animate cli: bad input exits 2 with one line on stderr and writes nothing") {
-  const Folder dir("animate_bad");
+  const ScratchFolder dir("animate_bad");
   const std::string single_model = quote(model_path("single.json"));
   const std::string double_model = model_path("double.json");
   const std::string gif = (dir / "out.gif").string();
@@ -464,7 +464,7 @@ TEST_CASE("animate cli: bad input exits 2 with one line on stderr and writes not
 }
 
 TEST_CASE("animate cli: a missing or failing gnuplot is one error line and leaves no file") {
-  const Folder dir("animate_gnuplot");
+  const ScratchFolder dir("animate_gnuplot");
   const std::string csv = (dir / "run.csv").string(), gif = (dir / "out.gif").string();
   std::ofstream(csv) << single_csv(0.0, 1.0, 0.1);
   const std::string args = "animate " + quote(csv) + " --model " +

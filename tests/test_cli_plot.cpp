@@ -122,7 +122,7 @@ TEST_CASE("plot cli: not built") {
 namespace {
 
 using ipend::test::check_one_line_error;
-using ipend::test::Folder;
+using ipend::test::ScratchFolder;
 using ipend::test::listing;
 using ipend::test::quote;
 using ipend::test::Result;
@@ -162,7 +162,7 @@ PngInfo parse_png(const std::string& b) {
 }  // namespace
 
 TEST_CASE("plot cli: a simulated double pendulum becomes a PNG of the asked size") {
-  const Folder dir("plot_double");
+  const ScratchFolder dir("plot_double");
   const std::string csv = (dir / "run.csv").string(), png = (dir / "run.png").string();
   const std::string model = quote(model_path("double.json"));
   const Result sim = ipend::test::ipend_cli("simulate " + model +
@@ -194,7 +194,7 @@ TEST_CASE("plot cli: a simulated double pendulum becomes a PNG of the asked size
 }
 
 TEST_CASE("plot cli: bad input exits 2 with one line on stderr and writes nothing") {
-  const Folder dir("plot_bad");
+  const ScratchFolder dir("plot_bad");
   const std::string csv = (dir / "run.csv").string(), png = (dir / "out.png").string();
   std::ofstream(csv) << "t,x,theta1\n0,0,0\n0.1,0.01,0.02\n";
   const std::string no_t = (dir / "no_t.csv").string();
@@ -228,7 +228,7 @@ TEST_CASE("plot cli: bad input exits 2 with one line on stderr and writes nothin
 }
 
 TEST_CASE("plot cli: a missing or failing gnuplot is one error line and leaves no file") {
-  const Folder dir("plot_gnuplot");
+  const ScratchFolder dir("plot_gnuplot");
   const std::string csv = (dir / "run.csv").string(), png = (dir / "out.png").string();
   std::ofstream(csv) << "t,x,theta1\n0,0,0\n0.1,0.01,0.02\n";
   const std::string args = "plot " + quote(csv) + " -o " + quote(png);
