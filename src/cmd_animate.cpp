@@ -37,35 +37,15 @@ void run(const Options& o) {
   } catch (const ipend::InvalidArgument& e) {
     throw ipend::cli::UsageError(std::string("--") + e.what());  // "fps: …" → "--fps: …"
   }
-  if (same_file(o.output, o.model))
-    throw ipend::cli::UsageError("-o: " + o.output +
-                                 " is the model file; refusing to overwrite it");
-  if (same_file(o.output, o.run))
-    throw ipend::cli::UsageError("-o: " + o.output + " is the run CSV; refusing to overwrite it");
+  ipend::cli::check_output("-o", o.output, {o.model, o.run});
   const ipend::Model<double> model(ipend::cli::load_model(o.model));
-  std::istringstream in(ipend::cli::read_text(o.run));
+  ipend::cli::TextStream in(ipend::cli::read_text(o.run, ipend::cli::FileKind::csv));
   const ipend::Motion motion = ipend::read_motion(in, model.links(), o.run);
 
-  const std::filesystem::path target(o.output);
-  const std::filesystem::path folder =
-      target.has_parent_path() ? target.parent_path() : std::filesystem::path(".");
-  TempFile gif(folder, "." + target.filename().string() + ".", o.output);
-  const std::string script_text = ipend::gnuplot_animation(model, motion, o.animation, gif.path());
-  const std::filesystem::path tmp = std::filesystem::temp_directory_path();
-  TempFile script(tmp, "ipend_animate_", "the gnuplot script in " + tmp.string());
-  TempFile log(tmp, "ipend_animate_log_", "the gnuplot log in " + tmp.string());
-  {
-    std::ofstream s(script.path(), std::ios::binary);
-    s << script_text;
-    s.flush();
-    if (!s) throw ipend::cli::UsageError(script.path() + ": cannot write the gnuplot script");
-  }
-  run_gnuplot(script.path(), log.path(), o.output);
-  if (slurp(gif.path()).compare(0, 6, "GIF89a") != 0)
-    throw ipend::cli::UsageError(o.output +
-                                 ": gnuplot wrote no GIF (does it have the gif "
-                                 "terminal? `echo 'set terminal' | gnuplot`)");
-  gif.publish(o.output);
+  // The script writes the GIF to gnuplot's standard output: no file name reaches gnuplot.
+  render(ipend::gnuplot_animation(model, motion, o.animation, ""), o.output, "ipend_animate_",
+         "GIF89a",
+         "gnuplot wrote no GIF (does it have the gif terminal? `echo 'set terminal' | gnuplot`)");
 }
 
 const ipend::cli::Registration reg{
@@ -83,11 +63,15 @@ const ipend::cli::Registration reg{
        app.add_option("run", o->run, "run CSV (header t,x,theta1..thetaN,...)")->required();
        app.add_option("--model", o->model, "model file (JSON) the run is of")->required();
        app.add_option("-o,--output", o->output, "GIF file to write")->required();
-       app.add_option("--fps", o->animation.fps, "frames per second, 0.01 to 50 (default 25)");
-       app.add_option("--width", o->animation.width, "width [pixels] (default 640)");
-       app.add_option("--height", o->animation.height, "height [pixels] (default 360)");
-       app.add_option("--speed", o->animation.speed,
-                      "run seconds per second of playback (default 1: real time)");
+       ipend::cli::real(
+           app.add_option("--fps", o->animation.fps, "frames per second, 0.01 to 50 (default 25)"));
+       ipend::cli::whole(
+           app.add_option("--width", o->animation.width, "width [pixels] (default 640)"));
+       ipend::cli::whole(
+           app.add_option("--height", o->animation.height, "height [pixels] (default 360)"));
+       ipend::cli::real(
+           app.add_option("--speed", o->animation.speed,
+                          "run seconds per second of playback (default 1: real time)"));
        return [o]() { run(*o); };
      }}};
 

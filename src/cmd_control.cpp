@@ -218,22 +218,39 @@ void run_linearize(const LinearizeOptions& o) {
   if (discrete) {
     stage(o.point, n, 200, "linearize: " + o.discretization + " discretization");
     if (o.discretization == "zoh") {
-      const ipend::DiscreteSystem<double> d = ipend::c2d(A, B, dt);
-      A = d.A;
-      B = d.B;
+      try {
+        const ipend::DiscreteSystem<double> d = ipend::c2d(A, B, dt);
+        A = d.A;
+        B = d.B;
+      } catch (const ipend::InvalidArgument& e) {
+        throw ipend::cli::option_error(e, {{"dt", "--sample-time"}});
+      }
     } else {
       // One step of the integrator from z* with u* held: z⁺ ≈ Φ(z*, u*) + A δz + B δu.
       ipend::StepData<double> step(model);
       Eigen::VectorXd z(nz);
       z << op.q, op.v;
-      if (o.discretization == "rk4")
-        ipend::rk4_step_derivatives(model, step, z, op.u, dt);
-      else
-        ipend::semi_implicit_euler_step_derivatives(model, step, z, op.u, dt);
+      try {
+        if (o.discretization == "rk4")
+          ipend::rk4_step_derivatives(model, step, z, op.u, dt);
+        else
+          ipend::semi_implicit_euler_step_derivatives(model, step, z, op.u, dt);
+      } catch (const ipend::InvalidArgument& e) {
+        // An inner stage of the step left double precision ("v[0]: must be finite, got nan").
+        throw UsageError("--sample-time: one " + o.discretization + " step of " +
+                         ipend::format_number(dt) +
+                         " s from the operating point (--at, --v, --u) leaves the range of a "
+                         "double (" +
+                         e.what() + "); give a smaller --u, --v or sample time");
+      }
       A = step.A;
       B = step.B;
     }
-    require_finite(A, "Ad");
+    if (!A.allFinite() || !B.allFinite())
+      throw UsageError("--sample-time: one " + o.discretization + " step of " +
+                       ipend::format_number(dt) +
+                       " s from the operating point (--at, --v, --u) leaves the range of a "
+                       "double; give a smaller --u, --v or sample time");
     j["dt"] = dt;
     j["discretization"] = o.discretization;
   }
@@ -423,7 +440,12 @@ void run_lqr(const LqrOptions& o) {
   Json j = point_json(op, model);
   ipend::Lqr<double> l;
   if (o.point.dt_opt->count()) {
-    const ipend::DiscreteSystem<double> d = ipend::c2d(lin, dt);
+    ipend::DiscreteSystem<double> d;
+    try {
+      d = ipend::c2d(lin, dt);
+    } catch (const ipend::InvalidArgument& e) {
+      throw ipend::cli::option_error(e, {{"dt", "--sample-time"}});
+    }
     l = ipend::dlqr(d.A, d.B, Q, R);
     j["dt"] = dt;
   } else {

@@ -26,37 +26,6 @@ struct Options {
   bool symbolic = false, standalone = false;
 };
 
-/// Writes text to path through a temporary file in the same folder and a rename: on failure the
-/// temporary file is removed and path is left as it was.
-void write_atomically(const std::string& path, const std::string& text) {
-  const std::filesystem::path target(path);
-  const std::filesystem::path folder =
-      target.has_parent_path() ? target.parent_path() : std::filesystem::path(".");
-  std::string pattern = (folder / ("." + target.filename().string() + ".XXXXXX")).string();
-  std::vector<char> buf(pattern.begin(), pattern.end());
-  buf.push_back('\0');
-  const int fd = mkstemp(buf.data());
-  if (fd < 0) throw ipend::cli::UsageError(path + ": cannot write (" + std::strerror(errno) + ")");
-  const std::string tmp(buf.data());
-  // mkstemp makes the file private (0600); give it the mode a plain open would (0666 & ~umask).
-  const mode_t mask = umask(0);
-  umask(mask);
-  bool ok = fchmod(fd, 0666 & ~mask) == 0;
-  std::size_t done = 0;
-  while (ok && done < text.size()) {
-    const ssize_t w = ::write(fd, text.data() + done, text.size() - done);
-    ok = w > 0;
-    if (ok) done += static_cast<std::size_t>(w);
-  }
-  ok = ::close(fd) == 0 && ok;
-  if (ok) ok = std::rename(tmp.c_str(), path.c_str()) == 0;
-  if (!ok) {
-    const std::string why = std::strerror(errno);
-    std::remove(tmp.c_str());
-    throw ipend::cli::UsageError(path + ": cannot write (" + why + ")");
-  }
-}
-
 const ipend::cli::Registration reg{
     {"equations", "Print the motion equations as text, LaTeX, MATLAB/Octave, C or Python",
      [](CLI::App& app) {
@@ -81,13 +50,19 @@ const ipend::cli::Registration reg{
          opt.symbolic = o->symbolic;
          opt.standalone = o->standalone;
          opt.name = o->name;
-         if (!o->output.empty()) ipend::cli::refuse_overwrite("-o", o->output, {o->model});
+         if (!o->output.empty()) ipend::cli::check_output("-o", o->output, {o->model});
          const ipend::Model<double> model(ipend::cli::load_model(o->model));
-         const std::string text = ipend::equations(model, opt);
+         std::string text;
+         try {
+           text = ipend::equations(model, opt);
+         } catch (const ipend::InvalidArgument& e) {
+           throw ipend::cli::option_error(e, {{"name", "--name"}});
+         }
          if (o->output.empty())
            std::cout << text;
          else
-           write_atomically(o->output, text);
+           ipend::cli::write_file_atomically("-o", o->output, {o->model},
+                                             [&](std::ostream& out) { out << text; });
        };
      }}};
 

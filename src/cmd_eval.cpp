@@ -60,7 +60,7 @@ Eigen::VectorXd json_vector(const nlohmann::json& j, const std::string& path, in
 
 /// The states file: [{"q": [...], "v": [...], "force": F}, ...]; v and force default to 0.
 std::vector<State> read_states(const std::string& path, int links) {
-  const std::string text = ipend::cli::read_text(path);
+  const std::string text = ipend::cli::read_text(path, ipend::cli::FileKind::states);
   using namespace ipend::detail::json_io;
   std::vector<State> states;
   try {
@@ -188,6 +188,8 @@ void run(const Options& o) {
                      ": cannot be combined with --states (put it in the states file)");
   if (!o.has_states() && !o.has_q())
     throw UsageError("eval: give the state with --q (and --v) or --states");
+  if (o.has_states())
+    ipend::cli::one_standard_input({{"the model", o.model}, {"--states", o.states}});
   const std::vector<bool> on = chosen_fields(o);
   const ipend::Model<double> model(ipend::cli::load_model(o.model));
   const int n = model.links();

@@ -25,7 +25,7 @@ constexpr std::size_t mujoco_max_links = 95;
 
 void run(const Options& o) {
   const ipend::Description d = ipend::cli::load_model(o.model);
-  if (!o.output.empty()) ipend::cli::refuse_overwrite("-o", o.output, {o.model});
+  if (!o.output.empty()) ipend::cli::check_output("-o", o.output, {o.model});
   std::string xml;
   try {
     xml = ipend::to_mjcf(d, o.name);

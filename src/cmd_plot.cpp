@@ -38,10 +38,7 @@ void run(Options o) {
   } catch (const ipend::InvalidArgument& e) {
     throw UsageError(std::string("--") + e.what());  // "width: …" → "--width: …"
   }
-  if (same_file(o.output, o.run))
-    throw UsageError("-o: " + o.output + " is the run CSV; refusing to overwrite it");
-  if (!o.model.empty() && same_file(o.output, o.model))
-    throw UsageError("-o: " + o.output + " is the model file; refusing to overwrite it");
+  ipend::cli::check_output("-o", o.output, {o.model, o.run});
   int links = -1;
   std::string frame;
   if (!o.model.empty()) {
@@ -50,7 +47,7 @@ void run(Options o) {
     frame = std::string(ipend::to_string(d.frame.reference)) + "/" +
             ipend::to_string(d.frame.direction) + ", " + ipend::to_string(d.angles);
   }
-  std::istringstream in(ipend::cli::read_text(o.run));
+  ipend::cli::TextStream in(ipend::cli::read_text(o.run, ipend::cli::FileKind::csv));
   const ipend::RunSeries series = ipend::read_run_series(in, o.run, links);
   const std::string name = std::filesystem::path(o.run).filename().string();
   o.plot.title = !o.title.empty() ? o.title
@@ -59,26 +56,10 @@ void run(Options o) {
                      : name + " (" + std::filesystem::path(o.model).filename().string() + ")";
   o.plot.angle_label = frame.empty() ? "angle [rad]" : "angle [rad] (" + frame + ")";
 
-  const std::filesystem::path target(o.output);
-  const std::filesystem::path folder =
-      target.has_parent_path() ? target.parent_path() : std::filesystem::path(".");
-  TempFile png(folder, "." + target.filename().string() + ".", o.output);
-  const std::string script_text = ipend::gnuplot_run_plot(series, o.plot, png.path());
-  const std::filesystem::path tmp = std::filesystem::temp_directory_path();
-  TempFile script(tmp, "ipend_plot_", "the gnuplot script in " + tmp.string());
-  TempFile log(tmp, "ipend_plot_log_", "the gnuplot log in " + tmp.string());
-  {
-    std::ofstream s(script.path(), std::ios::binary);
-    s << script_text;
-    s.flush();
-    if (!s) throw UsageError(script.path() + ": cannot write the gnuplot script");
-  }
-  run_gnuplot(script.path(), log.path(), o.output);
-  if (slurp(png.path()).compare(0, 8, "\x89PNG\r\n\x1a\n") != 0)
-    throw UsageError(o.output +
-                     ": gnuplot wrote no PNG (does it have the pngcairo or png terminal? "
-                     "`echo 'set terminal' | gnuplot`)");
-  png.publish(o.output);
+  // The script writes the PNG to gnuplot's standard output: no file name reaches gnuplot.
+  render(ipend::gnuplot_run_plot(series, o.plot, ""), o.output, "ipend_plot_", "\x89PNG\r\n\x1a\n",
+         "gnuplot wrote no PNG (does it have the pngcairo or png terminal? `echo 'set terminal' | "
+         "gnuplot`)");
 }
 
 const ipend::cli::Registration reg{
@@ -96,8 +77,9 @@ const ipend::cli::Registration reg{
        app.add_option("run", o->run, "run CSV (header with t, x, theta1..thetaN)")->required();
        app.add_option("-o,--output", o->output, "PNG file to write")->required();
        app.add_option("--model", o->model, "model file (JSON) the run is of (optional)");
-       app.add_option("--width", o->plot.width, "width [pixels] (default 1000)");
-       app.add_option("--height", o->plot.height, "height [pixels] (default 600)");
+       ipend::cli::whole(app.add_option("--width", o->plot.width, "width [pixels] (default 1000)"));
+       ipend::cli::whole(
+           app.add_option("--height", o->plot.height, "height [pixels] (default 600)"));
        app.add_option("--title", o->title, "title (default: the CSV's file name)");
        return [o]() { run(*o); };
      }}};

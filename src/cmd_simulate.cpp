@@ -157,16 +157,17 @@ class Progress {
   std::chrono::steady_clock::time_point start_, last_;
 };
 
-/// The (t, u) columns of a recorded-input CSV: a header naming `t` and `u` (or, for force-input
-/// models, `force`: a simulate CSV), then one row of numbers per sample.
+/// The (t, u) columns of a recorded-input CSV (ipend/csv.hpp's dialect): a header naming `t` and
+/// `u` (or, for force-input models, `force`: a simulate CSV), then one row of numbers per sample.
 void read_input_table(const std::string& path, bool force_input, std::vector<double>& times,
                       std::vector<double>& values) {
-  std::ifstream in(path);
-  if (!in) throw UsageError("--u-table: " + path + ": cannot open: " + std::strerror(errno));
+  ipend::cli::TextStream in(ipend::cli::read_text(path, ipend::cli::FileKind::csv));
+  const std::string source = path == "-" ? "<stdin>" : path;
   std::string line;
-  if (!std::getline(in, line)) throw UsageError("--u-table: " + path + ": empty file");
-  if (!line.empty() && line.back() == '\r') line.pop_back();
-  const std::vector<std::string> header = ipend::detail::csv_cells(line);
+  long number = 0;
+  if (!ipend::csv::next_line(in, line, number))
+    throw UsageError("--u-table: " + source + ": empty file");
+  const std::vector<std::string> header = ipend::csv::split(line);
   long t_col = -1, u_col = -1, force_col = -1;
   for (std::size_t i = 0; i < header.size(); ++i) {
     if (header[i] == "t") t_col = static_cast<long>(i);
@@ -174,42 +175,35 @@ void read_input_table(const std::string& path, bool force_input, std::vector<dou
     if (header[i] == "force") force_col = static_cast<long>(i);
   }
   if (u_col < 0 && force_col >= 0 && !force_input)
-    throw UsageError("--u-table: " + path +
+    throw UsageError("--u-table: " + source +
                      ": has a 'force' column but no 'u'; this model's input is the cart "
                      "acceleration, not the force");
   if (u_col < 0) u_col = force_col;
   if (t_col < 0 || u_col < 0)
-    throw UsageError("--u-table: " + path +
+    throw UsageError("--u-table: " + source +
                      ": the header needs a 't' and a 'u' (or 'force') column");
-  int number = 1;
-  while (std::getline(in, line)) {
-    ++number;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty()) continue;
-    const std::vector<std::string> cells = ipend::detail::csv_cells(line);
-    if (cells.size() != header.size())
-      throw UsageError("--u-table: " + path + ": line " + std::to_string(number) + ": expected " +
-                       std::to_string(header.size()) + " values, got " +
-                       std::to_string(cells.size()));
-    for (long c : {t_col, u_col}) {
-      const std::string& text = cells[static_cast<std::size_t>(c)];
-      double x = 0.0;
-      if (!ipend::detail::parse_finite(text, x))
-        throw UsageError("--u-table: " + path + ": line " + std::to_string(number) + ": column " +
-                         header[static_cast<std::size_t>(c)] + ": '" + text +
-                         "' is not a finite number");
-      (c == t_col ? times : values).push_back(x);
+  try {
+    while (ipend::csv::next_line(in, line, number)) {
+      if (ipend::csv::blank(line)) continue;
+      const std::vector<std::string> cells = ipend::csv::split(line);
+      ipend::csv::require_fields(source, number, cells, header.size());
+      for (long c : {t_col, u_col}) {
+        const auto column = static_cast<std::size_t>(c);
+        (c == t_col ? times : values)
+            .push_back(ipend::csv::number(source, number, header[column], cells[column]));
+      }
     }
+  } catch (const ipend::InvalidArgument& e) {
+    throw UsageError(std::string("--u-table: ") + e.what());
   }
-  if (times.empty()) throw UsageError("--u-table: " + path + ": no rows");
+  if (times.empty()) throw UsageError("--u-table: " + source + ": no rows");
 }
 
 /// The plan of --controller for this model.
 ipend::Plan load_plan(const std::string& path, const ipend::Model<double>& model, double u_max) {
-  std::ifstream in(path);
-  if (!in) throw UsageError("--controller: " + path + ": cannot open: " + std::strerror(errno));
+  ipend::cli::TextStream in(ipend::cli::read_text(path, ipend::cli::FileKind::csv));
   try {
-    return ipend::read_plan(in, model.links(), u_max, path);
+    return ipend::read_plan(in, model.links(), u_max, path == "-" ? "<stdin>" : path);
   } catch (const ipend::InvalidArgument& e) {
     throw UsageError(std::string("--controller: ") + e.what());
   }
@@ -240,7 +234,12 @@ ipend::Plan lqr_plan(const ipend::Model<double>& model, const Options& o) {
   if (!(o.sample_time > 0) || !std::isfinite(o.sample_time))
     throw UsageError("--sample-time: must be > 0, got " + ipend::format_number(o.sample_time));
   const ipend::Linearization<double> lin = ipend::linearize(model, target.head(model.nv()));
-  const ipend::DiscreteSystem<double> d = ipend::c2d(lin, o.sample_time);
+  ipend::DiscreteSystem<double> d;
+  try {
+    d = ipend::c2d(lin, o.sample_time);
+  } catch (const ipend::InvalidArgument& e) {
+    throw ipend::cli::option_error(e, {{"dt", "--sample-time"}});
+  }
   ipend::Lqr<double> l;
   try {
     l = ipend::dlqr(d.A, d.B, Eigen::MatrixXd(w.asDiagonal()),
@@ -260,9 +259,11 @@ ipend::Plan lqr_plan(const ipend::Model<double>& model, const Options& o) {
 }
 
 void run(const Options& o) {
+  ipend::cli::one_standard_input(
+      {{"the model", o.model}, {"--controller", o.controller}, {"--u-table", o.u_table}});
   const ipend::Description d = ipend::cli::load_model(o.model);
   const ipend::Model<double> model(d);
-  if (!o.out.empty()) ipend::cli::refuse_overwrite("-o", o.out, {o.model, o.controller, o.u_table});
+  if (!o.out.empty()) ipend::cli::check_output("-o", o.out, {o.model, o.controller, o.u_table});
   const int modes = (o.controller.empty() ? 0 : 1) + (o.lqr ? 1 : 0) + (o.u_table.empty() ? 0 : 1);
   if (modes > 1) throw UsageError("--controller, --lqr and --u-table exclude each other: give one");
   if (modes == 1 && (!o.pulse.empty() || !o.step.empty() || !o.sine.empty()))
@@ -466,11 +467,12 @@ const ipend::cli::Registration registration{
        app.add_option("model", o->model,
                       "model file (JSON, docs/MODEL.md section 7; - for standard input)")
            ->required();
-       o->t_end_opt = app.add_option("--t-end", o->t_end,
-                                     "horizon [s] (with --controller: default the plan's end)");
-       o->dt_opt = app.add_option("--dt", o->dt,
-                                  "output sample interval [s] (default 0.01; closed loop: the "
-                                  "controller's sample time)");
+       o->t_end_opt = ipend::cli::real(app.add_option(
+           "--t-end", o->t_end, "horizon [s] (with --controller: default the plan's end)"));
+       o->dt_opt = ipend::cli::real(
+           app.add_option("--dt", o->dt,
+                          "output sample interval [s] (default 0.01; closed loop: the "
+                          "controller's sample time)"));
        o->q0_opt = app.add_option(
            "--q0,--q", o->q0,
            "initial (--q is an alias) x, theta1..thetaN (model's frame; pi allowed) or an "
@@ -487,12 +489,13 @@ const ipend::cli::Registration registration{
        app.add_option("--sine", o->sine, "sine input A,freq_hz: u = A sin(2 pi f t); repeatable")
            ->allow_extra_args(false);
        app.add_option("--stepper", o->stepper, "dopri5 (default), rk4 or bulirsch_stoer");
-       o->rtol_opt = app.add_option("--rtol", o->rtol,
-                                    "relative tolerance, adaptive steppers (default 1e-8)");
-       o->atol_opt = app.add_option("--atol", o->atol,
-                                    "absolute tolerance, adaptive steppers (default 1e-10)");
-       o->h_opt = app.add_option("--h", o->h, "rk4 step [s] (default 1e-3)");
-       o->rail_opt = app.add_option("--rail", o->rail, "stop once |x| exceeds this [m], > 0");
+       o->rtol_opt = ipend::cli::real(app.add_option(
+           "--rtol", o->rtol, "relative tolerance, adaptive steppers (default 1e-8)"));
+       o->atol_opt = ipend::cli::real(app.add_option(
+           "--atol", o->atol, "absolute tolerance, adaptive steppers (default 1e-10)"));
+       o->h_opt = ipend::cli::real(app.add_option("--h", o->h, "rk4 step [s] (default 1e-3)"));
+       o->rail_opt = ipend::cli::real(
+           app.add_option("--rail", o->rail, "stop once |x| exceeds this [m], > 0"));
        app.add_option("-o,--output", o->out, "CSV file (default: standard output)");
        app.add_flag("-q,--quiet", o->quiet, "no progress on stderr");
        app.add_flag("--report", o->report,
@@ -506,16 +509,17 @@ const ipend::cli::Registration registration{
        app.add_option("--u-table", o->u_table,
                       "open loop: replay a recorded input, a CSV with columns t and u (or force), "
                       "each value held until the next time");
-       o->u_max_opt = app.add_option(
-           "--u-max", o->u_max, "input bound of --controller (required) and --lqr (default none)");
+       o->u_max_opt = ipend::cli::real(app.add_option(
+           "--u-max", o->u_max, "input bound of --controller (required) and --lqr (default none)"));
        o->at_opt = app.add_option("--at", o->at,
                                   "equilibrium (upright, downward, up-down, ...): the initial "
                                   "positions unless --q0, and --lqr's target (default upright)");
        o->q_diag_opt = app.add_option("--q-diag", o->q_diag,
                                       "--lqr: state weights, 2n + 2 numbers >= 0 (default all 1)");
-       o->r_opt = app.add_option("--r", o->r, "--lqr: input weight > 0 (default 1)");
-       o->sample_time_opt = app.add_option("--sample-time", o->sample_time,
-                                           "--lqr: controller sample time [s] (default 0.01)");
+       o->r_opt =
+           ipend::cli::real(app.add_option("--r", o->r, "--lqr: input weight > 0 (default 1)"));
+       o->sample_time_opt = ipend::cli::real(app.add_option(
+           "--sample-time", o->sample_time, "--lqr: controller sample time [s] (default 0.01)"));
        return [o]() { run(*o); };
      }}};
 

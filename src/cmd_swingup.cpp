@@ -49,7 +49,7 @@ void run(const Options& o) {
   ipend::TrajectoryOptions opt;
   opt.margin = o.margin;
   opt.max_iterations = o.max_iterations;
-  if (!o.out.empty()) ipend::cli::refuse_overwrite("-o", o.out, {o.model});
+  if (!o.out.empty()) ipend::cli::check_output("-o", o.out, {o.model});
   const auto start = std::chrono::steady_clock::now();
   ipend::Plan plan;
   try {
@@ -115,24 +115,30 @@ const ipend::cli::Registration registration{
            "0.02 "
            "--u-max 8.6 --x-max 0.35 -o plan.csv");
        app.add_option("model", o->model, "model file (JSON, see docs/MODEL_FILES.md)")->required();
-       app.add_option("--t-final", o->t_final,
-                      "maneuver time T [s], a whole number of --sample-time")
+       ipend::cli::real(app.add_option("--t-final", o->t_final,
+                                       "maneuver time T [s], a whole number of --sample-time"))
            ->required();
-       app.add_option(
+       ipend::cli::real(app.add_option(
            "--sample-time,--dt", o->dt,
-           "zero-order-hold sample time of the plan [s] (default 0.01; --dt is an alias)");
-       app.add_option("--u-max", o->u_max,
-                      "input bound U > 0: cart force [N] (acceleration [m/s^2] for \"input\": "
-                      "\"acceleration\" models)")
+           "zero-order-hold sample time of the plan [s] (default 0.01; --dt is an alias)"));
+       ipend::cli::real(
+           app.add_option("--u-max", o->u_max,
+                          "input bound U > 0: cart force [N] (acceleration [m/s^2] for \"input\": "
+                          "\"acceleration\" models)"))
            ->required();
-       app.add_option("--x-max", o->x_max, "track half-length X > 0 [m]: |x| <= X")->required();
-       app.add_option("--hold", o->hold, "seconds of LQR hold at the target after T (default 5)");
+       ipend::cli::real(
+           app.add_option("--x-max", o->x_max, "track half-length X > 0 [m]: |x| <= X"))
+           ->required();
+       ipend::cli::real(app.add_option("--hold", o->hold,
+                                       "seconds of LQR hold at the target after T (default 5)"));
        app.add_option("--from", o->from,
                       "initial rest state: downward (default), upright, up-down, ...");
        app.add_option("--to", o->to, "final rest state: upright (default), downward, down-up, ...");
-       app.add_option("--margin", o->margin,
-                      "fraction of U and X kept for the feedback, in [0, 1) (default 0.1)");
-       app.add_option("--max-iterations", o->max_iterations, "iLQR iterations (default 2000)");
+       ipend::cli::real(
+           app.add_option("--margin", o->margin,
+                          "fraction of U and X kept for the feedback, in [0, 1) (default 0.1)"));
+       ipend::cli::whole(
+           app.add_option("--max-iterations", o->max_iterations, "iLQR iterations (default 2000)"));
        app.add_option("-o,--output", o->out, "CSV file (default: standard output)");
        app.add_flag("-q,--quiet", o->quiet, "no report on stderr");
        return [o]() { run(*o); };

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -16,39 +17,20 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 
+#include "files.hpp"
 #include "number_list.hpp"
 
 namespace ipend::cli {
 
-/// The text of a model file, or of standard input for "-". Errors name the file and the reason:
-/// "nosuch.json: cannot open: No such file or directory".
-inline std::string read_text(const std::string& path) {
-  if (path == "-")
-    return std::string(std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>());
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw UsageError(path + ": cannot open: Is a directory");
-  errno = 0;
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw UsageError(
-        path + ": cannot open: " + (errno ? std::strerror(errno) : std::string("unknown reason")));
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad() || buffer.bad())
-    throw UsageError(
-        path + ": cannot read: " + (errno ? std::strerror(errno) : std::string("read error")));
-  return buffer.str();
-}
-
 /// The model file `path` ("-": standard input), parsed and checked, at most ipend::max_model_links
 /// links. Every error names the file.
 inline Description load_model(const std::string& path) {
-  const std::string text = read_text(path);
+  const std::string text = read_text(path, FileKind::model);
   const std::string name = path == "-" ? "<stdin>" : path;
   Description d;
   try {
@@ -159,44 +141,69 @@ struct Registration {
   explicit Registration(Command c) { registry().push_back(std::move(c)); }
 };
 
-/// Throws unless `path` is none of the `inputs` (the same file, however spelled).
-inline void refuse_overwrite(const std::string& option, const std::string& path,
-                             const std::vector<std::string>& inputs) {
-  std::error_code ec;
-  for (const std::string& in : inputs)
-    if (!in.empty() && std::filesystem::exists(path, ec) &&
-        std::filesystem::equivalent(path, in, ec))
-      throw UsageError(option + ": " + path + " is an input file; refusing to overwrite it");
+/// The library's error `e` ("dt: must be > 0, got 0") as a UsageError naming the command-line
+/// option for its field instead ("--sample-time: must be > 0, got 0"): `fields` maps field names to
+/// options; an error of another field is kept as it is.
+inline UsageError option_error(const std::exception& e,
+                               const std::vector<std::pair<std::string, std::string>>& fields) {
+  const std::string what = e.what();
+  const std::size_t colon = what.find(':');
+  if (colon != std::string::npos)
+    for (const auto& [field, option] : fields)
+      if (what.compare(0, colon, field) == 0) return UsageError(option + what.substr(colon));
+  return UsageError(what);
 }
 
-/// Writes a file through `write(stream)` to a temporary name in the same folder, then renames it
-/// to `path`: a failure (an exception from `write`, a full disk) leaves no file and no
-/// half-written one. `option` names the command-line option in errors; `inputs` are files the
-/// output must not replace.
-template <typename Write>
-void write_file_atomically(const std::string& option, const std::string& path,
-                           const std::vector<std::string>& inputs, Write&& write) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  refuse_overwrite(option, path, inputs);
-  const std::string temporary = path + ".partial";
-  {
-    std::ofstream out(temporary, std::ios::binary);
-    if (!out) throw UsageError(option + ": " + path + ": cannot write: " + std::strerror(errno));
-    try {
-      write(out);
-      out.flush();
-      if (!out) throw std::runtime_error(path + ": writing failed");
-    } catch (...) {
-      out.close();
-      std::remove(temporary.c_str());
-      throw;
-    }
-  }
-  fs::rename(temporary, path, ec);
-  if (ec) {
-    std::remove(temporary.c_str());
-    throw UsageError(option + ": " + path + ": cannot write: " + ec.message());
+/// Makes a real-number option read its text in the one number syntax (ipend/numbers.hpp,
+/// docs/CLI.md "Numbers and lists": a decimal or a multiple of pi; never inf, nan, hexadecimal or
+/// out of range) before CLI11 stores it: `real(app.add_option("--u-max", o.u_max, "..."))`.
+/// A bad value is one line naming the option: "--u-max: 'inf' is not a finite number".
+inline CLI::Option* real(CLI::Option* option) {
+  const std::string name = option->get_name();
+  option->transform(CLI::Validator(
+      [name](std::string& text) {
+        try {
+          text = format_number(parse_number(name, text));  // shortest round trip: the same double
+          return std::string();
+        } catch (const UsageError& e) {
+          return std::string(e.what()).substr(name.size() + 2);  // CLI11 prefixes "name: "
+        }
+      },
+      "NUMBER"));
+  return option;
+}
+
+/// Makes a whole-number option read its text as real() does and then require a whole number in
+/// [-2^31, 2^31) ("--width: '2.5' is not a whole number"), so "1e3" is 1000 and "0x10" an error.
+inline CLI::Option* whole(CLI::Option* option) {
+  const std::string name = option->get_name();
+  option->transform(CLI::Validator(
+      [name](std::string& text) {
+        double x = 0.0;
+        try {
+          x = parse_number(name, text);
+        } catch (const UsageError& e) {
+          return std::string(e.what()).substr(name.size() + 2);
+        }
+        if (x != std::floor(x) || !(std::abs(x) < 2147483648.0))
+          return "'" + text + "' is not a whole number" +
+                 (x == std::floor(x) ? std::string(" in the range of an int") : std::string());
+        text = std::to_string(static_cast<long>(x));
+        return std::string();
+      },
+      "INTEGER"));
+  return option;
+}
+
+/// Refuses two inputs that are both standard input ("-"): each (option, path) pair names one.
+inline void one_standard_input(const std::vector<std::pair<std::string, std::string>>& inputs) {
+  const std::pair<std::string, std::string>* first = nullptr;
+  for (const auto& in : inputs) {
+    if (in.second != "-") continue;
+    if (first)
+      throw UsageError(in.first + ": '-' is standard input, which " + first->first +
+                       " already reads; give one of them as a file");
+    first = &in;
   }
 }
 

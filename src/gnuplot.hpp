@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-/// gnuplot from the CLI (`ipend animate`, `ipend plot`): a scratch file that removes itself, the
-/// same-file test for -o, and running `gnuplot script` with its output in a log.
+/// gnuplot from the CLI (`ipend animate`, `ipend plot`): running `gnuplot script` with its
+/// standard output (the image: the script says `set output` with no name) into a scratch file and
+/// its messages into a log. No file name the user gave ever reaches gnuplot.
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/stat.h>
@@ -18,59 +19,23 @@
 #include <system_error>
 #include <vector>
 
-#include "number_list.hpp"
+#include "files.hpp"
 
 extern char** environ;
 
 namespace ipend::cli::gnuplot {
-
-/// A file created with mkstemp from `folder/prefixXXXXXX`, removed on destruction unless published.
-class TempFile {
- public:
-  TempFile(const std::filesystem::path& folder, const std::string& prefix,
-           const std::string& what) {
-    const std::string pattern = (folder / (prefix + "XXXXXX")).string();
-    std::vector<char> buf(pattern.begin(), pattern.end());
-    buf.push_back('\0');
-    const int fd = mkstemp(buf.data());
-    if (fd < 0) throw UsageError(what + ": cannot write (" + std::strerror(errno) + ")");
-    ::close(fd);
-    path_ = buf.data();
-  }
-  TempFile(const TempFile&) = delete;
-  TempFile& operator=(const TempFile&) = delete;
-  ~TempFile() {
-    if (!path_.empty()) std::remove(path_.c_str());
-  }
-  const std::string& path() const { return path_; }
-  /// Moves the file to `target` (mode 0666 & ~umask, as a plain open gives; mkstemp made it
-  /// 0600); it is then no longer removed. Throws naming `target` if the rename fails.
-  void publish(const std::string& target) {
-    const mode_t mask = umask(0);
-    umask(mask);
-    chmod(path_.c_str(), 0666 & ~mask);
-    if (std::rename(path_.c_str(), target.c_str()) != 0)
-      throw UsageError(target + ": cannot write (" + std::strerror(errno) + ")");
-    path_.clear();
-  }
-
- private:
-  std::string path_;
-};
 
 inline std::string slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
-/// Whether a and b name the same file (an existing one, or the same path once normalised).
-inline bool same_file(const std::string& a, const std::string& b) {
-  std::error_code ec;
-  if (std::filesystem::equivalent(a, b, ec)) return true;
-  const std::filesystem::path pa = std::filesystem::weakly_canonical(a, ec);
-  if (ec) return false;
-  const std::filesystem::path pb = std::filesystem::weakly_canonical(b, ec);
-  return !ec && pa == pb;
+/// Whether the file at `path` starts with the bytes `magic`.
+inline bool starts_with(const std::string& path, const std::string& magic) {
+  std::ifstream in(path, std::ios::binary);
+  std::string head(magic.size(), '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  return in.gcount() == static_cast<std::streamsize>(magic.size()) && head == magic;
 }
 
 /// The last non-empty line of text ("" if none).
@@ -82,17 +47,17 @@ inline std::string last_line(const std::string& text) {
   return text.substr(from, end + 1 - from);
 }
 
-/// Runs `gnuplot script` with standard output and error into `log`; throws on a missing gnuplot
-/// or a failed run, naming the output the run was for.
-inline void run_gnuplot(const std::string& script, const std::string& log,
+/// Runs `gnuplot script` with standard output into `image` and standard error into `log`; throws
+/// on a missing gnuplot or a failed run, naming the output the run was for.
+inline void run_gnuplot(const std::string& script, const std::string& image, const std::string& log,
                         const std::string& output) {
   const std::string missing =
       output + ": gnuplot not found on PATH (install it, e.g. Debian's gnuplot-nox)";
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_TRUNC, 0);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, image.c_str(), O_WRONLY | O_TRUNC, 0);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, log.c_str(), O_WRONLY | O_TRUNC, 0);
   std::vector<std::string> args{"gnuplot", script};
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
@@ -113,6 +78,29 @@ inline void run_gnuplot(const std::string& script, const std::string& log,
                               ? "exit code " + std::to_string(WEXITSTATUS(status))
                               : "killed by signal " + std::to_string(WTERMSIG(status));
   throw UsageError(output + ": gnuplot failed (" + how + ")" + (said.empty() ? "" : ": " + said));
+}
+
+/// Draws `output` (-o) with the gnuplot script `script_text` (which writes its image to standard
+/// output): the image goes to a scratch file beside `output`, the script and the log to scratch
+/// files in the temporary folder (`prefix` names them); the image is renamed to `output` only
+/// when gnuplot succeeded and it starts with `magic`, else `no_image` is thrown. Every scratch
+/// file is removed on every path.
+inline void render(const std::string& script_text, const std::string& output,
+                   const std::string& prefix, const std::string& magic,
+                   const std::string& no_image) {
+  TempFile image = TempFile::beside(output, "-o: " + output);
+  const std::filesystem::path tmp = std::filesystem::temp_directory_path();
+  TempFile script(tmp, prefix, "the gnuplot script in " + tmp.string());
+  TempFile log(tmp, prefix + "log_", "the gnuplot log in " + tmp.string());
+  {
+    std::ofstream s(script.path(), std::ios::binary);
+    s << script_text;
+    s.flush();
+    if (!s) throw UsageError(script.path() + ": cannot write the gnuplot script");
+  }
+  run_gnuplot(script.path(), image.path(), log.path(), output);
+  if (!starts_with(image.path(), magic)) throw UsageError(output + ": " + no_image);
+  image.publish("-o", output);
 }
 
 }  // namespace ipend::cli::gnuplot

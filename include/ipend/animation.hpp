@@ -18,6 +18,8 @@
 #include <Eigen/Core>
 
 #include "check.hpp"
+#include "csv.hpp"
+#include "gnuplot_script.hpp"
 #include "kinematics.hpp"
 #include "model.hpp"
 
@@ -47,27 +49,6 @@ inline std::vector<std::string> motion_columns(int links) {
 
 namespace detail {
 
-inline std::string join(const std::vector<std::string>& v, std::size_t count) {
-  std::string s;
-  for (std::size_t i = 0; i < std::min(count, v.size()); ++i) (s += i ? "," : "") += v[i];
-  return s;
-}
-
-/// The comma-separated fields of one CSV line, spaces around each field removed.
-inline std::vector<std::string> split_csv_line(const std::string& line) {
-  std::vector<std::string> fields;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t comma = line.find(',', start);
-    std::string f =
-        line.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    const std::size_t a = f.find_first_not_of(" \t"), b = f.find_last_not_of(" \t");
-    fields.push_back(a == std::string::npos ? std::string() : f.substr(a, b - a + 1));
-    if (comma == std::string::npos) return fields;
-    start = comma + 1;
-  }
-}
-
 inline void require_animation_options(const AnimationOptions& o) {
   if (!(o.fps >= 0.01 && o.fps <= 50.0))
     fail("fps",
@@ -76,39 +57,33 @@ inline void require_animation_options(const AnimationOptions& o) {
              format_number(o.fps));
   if (!(o.speed > 0.0 && std::isfinite(o.speed)))
     fail("speed", "must be > 0, got " + format_number(o.speed));
+  // The run time between frames, speed · delay / 100 (frame_times), must stay a number.
+  if (!std::isfinite(o.speed * static_cast<double>(std::lround(100.0 / o.fps))))
+    fail("speed",
+         "is too large: the run time between frames overflows, got " + format_number(o.speed));
   if (o.width < 64 || o.width > 4096)
     fail("width", "must be in [64, 4096] pixels, got " + std::to_string(o.width));
   if (o.height < 64 || o.height > 4096)
     fail("height", "must be in [64, 4096] pixels, got " + std::to_string(o.height));
 }
 
-/// Text for a gnuplot single-quoted string (a quote is written twice).
-inline std::string gnuplot_quoted(const std::string& s) {
-  std::string r = "'";
-  for (char c : s) {
-    r += c;
-    if (c == '\'') r += '\'';
-  }
-  return r + "'";
-}
-
 }  // namespace detail
 
-/// Reads a run of an n-link model from CSV text: a header whose first columns are
-/// t,x,theta1…thetaN (as `ipend simulate` writes, or a plan with more columns after them; only
+/// Reads a run of an n-link model from CSV text (csv.hpp's dialect): a header whose first columns
+/// are t,x,theta1…thetaN (as `ipend simulate` writes, or a plan with more columns after them; only
 /// these are read), then one row per sample. Throws InvalidArgument naming `source`, the line and
 /// the column: a header that does not start so ("run.csv: expected the header to start with
 /// t,x,theta1 …"), a row with another field count, a field that is not a finite number
-/// ("run.csv:4: theta1: must be finite, got nan"), times that do not increase, no rows.
+/// ("run.csv:4: theta1: 'nan' is not a finite number"), times that do not increase, no rows.
 inline Motion read_motion(std::istream& in, int links, const std::string& source) {
   const std::vector<std::string> expected = motion_columns(links);
   const std::string what_expected = "expected the header to start with " +
-                                    detail::join(expected, expected.size()) + " (a run of the " +
+                                    csv::join(expected, expected.size()) + " (a run of the " +
                                     std::to_string(links) + "-link model)";
   std::string line;
-  if (!std::getline(in, line)) detail::fail(source, "empty file: " + what_expected);
-  if (!line.empty() && line.back() == '\r') line.pop_back();
-  const std::vector<std::string> header = detail::split_csv_line(line);
+  long number = 0;
+  if (!csv::next_line(in, line, number)) detail::fail(source, "empty file: " + what_expected);
+  const std::vector<std::string> header = csv::split(line);
   bool ok = header.size() >= expected.size() &&
             std::equal(expected.begin(), expected.end(), header.begin());
   // A run of a model with more links starts the same way: its next column is theta{n+1}.
@@ -116,33 +91,22 @@ inline Motion read_motion(std::istream& in, int links, const std::string& source
       header[expected.size()] == "theta" + std::to_string(links + 1))
     ok = false;
   if (!ok)
-    detail::fail(source, what_expected + ", got " + detail::join(header, expected.size() + 1) +
+    detail::fail(source, what_expected + ", got " +
+                             csv::shown(csv::join(header, expected.size() + 1)) +
                              (header.size() > expected.size() + 1 ? ",..." : ""));
   const std::size_t read = expected.size();
   std::vector<double> t, q;
-  int number = 1;
-  while (std::getline(in, line)) {
-    ++number;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.find_first_not_of(" \t") == std::string::npos) continue;
-    const std::vector<std::string> fields = detail::split_csv_line(line);
-    const std::string where = source + ":" + std::to_string(number);
-    if (fields.size() != header.size())
-      detail::fail(where, "expected " + std::to_string(header.size()) +
-                              " fields as in the header, got " + std::to_string(fields.size()));
+  while (csv::next_line(in, line, number)) {
+    if (csv::blank(line)) continue;
+    const std::vector<std::string> fields = csv::split(line);
+    csv::require_fields(source, number, fields, header.size());
     for (std::size_t c = 0; c < read; ++c) {
-      const std::string& f = fields[c];
-      double value = 0.0;
-      const std::from_chars_result r = std::from_chars(f.data(), f.data() + f.size(), value);
-      if (r.ec != std::errc() || r.ptr != f.data() + f.size())
-        detail::fail(where + ": " + expected[c], "not a number: \"" + f + "\"");
-      if (!std::isfinite(value))
-        detail::fail(where + ": " + expected[c], "must be finite, got " + format_number(value));
+      const double value = csv::number(source, number, expected[c], fields[c]);
       if (c == 0) {
         if (!t.empty() && !(value > t.back()))
-          detail::fail(where + ": t", "must be greater than the previous time " +
-                                          format_number(t.back()) + ", got " +
-                                          format_number(value));
+          detail::fail(csv::where(source, number) + ": t",
+                       "must be greater than the previous time " + format_number(t.back()) +
+                           ", got " + format_number(value));
         t.push_back(value);
       } else {
         q.push_back(value);
@@ -320,11 +284,12 @@ inline Viewport viewport(const Scene& s, const std::vector<FrameGeometry>& frame
   return {x0, x1, y0, y1};
 }
 
-/// A gnuplot script that writes the animation of run m to `gif_path` with the `gif animate`
-/// terminal: one `plot` per frame (delay frame_delay(o), looping), fixed axes from viewport(),
-/// the track (a horizontal line under the cart), the cart (a rectangle), the links (thick lines,
-/// pivots as dots), the weights (filled circles to scale) and the time ("t = 1.23 s"). The data
-/// are inline (datablocks), so the script is the only file gnuplot reads.
+/// A gnuplot script that writes the animation of run m to `gif_path` (empty: gnuplot's standard
+/// output, as `ipend animate` uses it; a name with a control byte is refused) with the `gif
+/// animate` terminal: one `plot` per frame (delay frame_delay(o), looping), fixed axes from
+/// viewport(), the track (a horizontal line under the cart), the cart (a rectangle), the links
+/// (thick lines, pivots as dots), the weights (filled circles to scale) and the time ("t = 1.23
+/// s"). The data are inline (datablocks), so the script is the only file gnuplot reads.
 template <typename Scalar, int N>
 std::string gnuplot_animation(const Model<Scalar, N>& model, const Motion& m,
                               const AnimationOptions& o, const std::string& gif_path) {
@@ -336,7 +301,7 @@ std::string gnuplot_animation(const Model<Scalar, N>& model, const Motion& m,
   g += "# ipend animate: " + std::to_string(frames.size()) + " frames\n";
   g += "set terminal gif animate delay " + std::to_string(frame_delay(o)) + " loop 0 size " +
        std::to_string(o.width) + "," + std::to_string(o.height) + " font ',10'\n";
-  g += "set output " + detail::gnuplot_quoted(gif_path) + "\n";
+  g += detail::gnuplot_set_output(gif_path, "gif_path");
   g += "set lmargin at screen 0\nset rmargin at screen 1\nset bmargin at screen 0\n"
        "set tmargin at screen 1\nunset key\nunset tics\nunset border\n";
   g += "set xrange [" + num(v.xmin) + ":" + num(v.xmax) + "]\n";

@@ -69,6 +69,28 @@ double value_of(const Eigen::AutoDiffScalar<Derivatives>& x) {
 
 namespace detail {
 
+/// `text` for an error message: control bytes and bytes >= 0x7f as \xNN, at most 64 characters
+/// (then "..."), so that an error quoting user input stays one short line.
+inline std::string shown(const std::string& text) {
+  static const char* hex = "0123456789abcdef";
+  std::string out;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (out.size() >= 64) {
+      out += "...";
+      break;
+    }
+    const auto u = static_cast<unsigned char>(text[i]);
+    if (u < 0x20 || u >= 0x7f) {
+      out += "\\x";
+      out += hex[u >> 4];
+      out += hex[u & 15];
+    } else {
+      out += text[i];
+    }
+  }
+  return out;
+}
+
 [[noreturn]] inline void fail(const std::string& field, const std::string& what) {
   throw InvalidArgument(field + ": " + what);
 }

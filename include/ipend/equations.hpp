@@ -998,7 +998,8 @@ inline bool identifier(const std::string& s) {
 /// InvalidArgument("name: ...") for a name that is not an identifier.
 inline std::string equations(const Model<double>& model, const EquationOptions& options = {}) {
   if (!detail::eq::identifier(options.name))
-    detail::fail("name", "must be an identifier (letters, digits, _), got '" + options.name + "'");
+    detail::fail("name", "must be an identifier (letters, digits, _), got '" +
+                             detail::shown(options.name) + "'");
   return detail::eq::Generator(model, options).run();
 }
 

@@ -140,7 +140,8 @@ struct DiscreteSystem {
 /// Zero-order-hold discretization: Ad = e^{A T_s}, Bd = ∫_0^{T_s} e^{A s} ds B, both read off
 /// one matrix exponential exp([A B; 0 0] T_s) (Eigen's scaling-and-squaring Padé expm).
 /// Throws InvalidArgument unless A is square, B has as many rows, all entries are finite and
-/// T_s > 0 is finite ("dt: must be > 0, got 0").
+/// T_s > 0 is finite ("dt: must be > 0, got 0"), and when e^{A T_s} overflows ("dt: e^(A dt)
+/// overflows the range of a double: the sample time is too long for this system, got 1000").
 template <typename Scalar>
 DiscreteSystem<Scalar> c2d(const MatrixX<Scalar>& A, const MatrixX<Scalar>& B,
                            const typename MatrixX<Scalar>::Scalar& dt) {
@@ -161,6 +162,12 @@ DiscreteSystem<Scalar> c2d(const MatrixX<Scalar>& A, const MatrixX<Scalar>& B,
   aug.topLeftCorner(nz, nz) = A * dt;
   aug.topRightCorner(nz, m) = B * dt;
   const MatrixX<Scalar> e = aug.exp();
+  for (Eigen::Index i = 0; i < e.size(); ++i)
+    if (!std::isfinite(value_of(e.data()[i])))
+      detail::fail("dt",
+                   "e^(A dt) overflows the range of a double: the sample time is too long "
+                   "for this system, got " +
+                       format_number(t));
   DiscreteSystem<Scalar> d;
   d.A = e.topLeftCorner(nz, nz);
   d.B = e.topRightCorner(nz, m);

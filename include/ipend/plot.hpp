@@ -15,6 +15,8 @@
 #include <vector>
 
 #include "check.hpp"
+#include "csv.hpp"
+#include "gnuplot_script.hpp"
 
 namespace ipend {
 
@@ -36,50 +38,6 @@ struct PlotOptions {
 
 namespace detail::plot {
 
-/// The comma-separated fields of one CSV line, blanks around each field removed.
-inline std::vector<std::string> fields(const std::string& line) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t comma = line.find(',', start);
-    const std::string f =
-        line.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    const std::size_t a = f.find_first_not_of(" \t"), b = f.find_last_not_of(" \t");
-    out.push_back(a == std::string::npos ? std::string() : f.substr(a, b - a + 1));
-    if (comma == std::string::npos) return out;
-    start = comma + 1;
-  }
-}
-
-/// At most 60 bytes of s with control and non-ASCII bytes as \xNN, so that an error quoting a
-/// line of a binary file stays one short line.
-inline std::string shown(const std::string& s) {
-  static const char* hex = "0123456789abcdef";
-  std::string r;
-  for (std::size_t i = 0; i < s.size() && i < 60; ++i) {
-    const auto u = static_cast<unsigned char>(s[i]);
-    if (u < 0x20 || u >= 0x7f) {
-      r += "\\x";
-      r += hex[u >> 4];
-      r += hex[u & 15];
-    } else {
-      r += s[i];
-    }
-  }
-  return s.size() > 60 ? r + "..." : r;
-}
-
-/// Text for a gnuplot single-quoted string (a quote is written twice, control bytes dropped).
-inline std::string quoted(const std::string& s) {
-  std::string r = "'";
-  for (char c : s) {
-    if (static_cast<unsigned char>(c) < 0x20) continue;
-    r += c;
-    if (c == '\'') r += '\'';
-  }
-  return r + "'";
-}
-
 inline void require_plot_options(const PlotOptions& o) {
   if (o.width < 64 || o.width > 4096)
     fail("width", "must be in [64, 4096] pixels, got " + std::to_string(o.width));
@@ -95,15 +53,15 @@ inline void require_plot_options(const PlotOptions& o) {
 /// columns must be numbers, finite, and t strictly increasing; blank lines and a UTF-8 byte order
 /// mark are skipped. Throws
 /// InvalidArgument starting with `source` (and the line): a missing column ("run.csv: no column
-/// t in the header …"), a field that is not a number ("run.csv:4: theta1: not a number: \"a\""),
-/// no samples.
+/// t in the header …"), a field that is not a number ("run.csv:4: theta1: 'a' is not a number"),
+/// no samples. The CSV dialect is csv.hpp's.
 inline RunSeries read_run_series(std::istream& in, const std::string& source, int links = -1) {
   using detail::fail;
   std::string line;
-  if (!std::getline(in, line)) fail(source, "empty file (expected a CSV header t,x,theta1,...)");
-  if (!line.empty() && line.back() == '\r') line.pop_back();
-  if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 byte order mark
-  const std::vector<std::string> header = detail::plot::fields(line);
+  long number = 0;
+  if (!csv::next_line(in, line, number))
+    fail(source, "empty file (expected a CSV header t,x,theta1,...)");
+  const std::vector<std::string> header = csv::split(line);
   const auto index = [&](const std::string& name) -> long {
     long at = -1;
     for (std::size_t c = 0; c < header.size(); ++c)
@@ -113,7 +71,7 @@ inline RunSeries read_run_series(std::istream& in, const std::string& source, in
       }
     return at;
   };
-  const std::string got = ", got \"" + detail::plot::shown(line) + "\"";
+  const std::string got = ", got \"" + csv::shown(line) + "\"";
   std::vector<std::string> names{"t", "x"};
   for (const std::string& n : names)
     if (index(n) < 0)
@@ -131,27 +89,17 @@ inline RunSeries read_run_series(std::istream& in, const std::string& source, in
 
   RunSeries r;
   r.angles.resize(static_cast<std::size_t>(found));
-  long number = 1;
-  while (std::getline(in, line)) {
-    ++number;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.find_first_not_of(" \t") == std::string::npos) continue;
-    const std::vector<std::string> f = detail::plot::fields(line);
-    const std::string where = source + ":" + std::to_string(number);
-    if (f.size() != header.size())
-      fail(where, "expected " + std::to_string(header.size()) + " fields as in the header, got " +
-                      std::to_string(f.size()));
+  while (csv::next_line(in, line, number)) {
+    if (csv::blank(line)) continue;
+    const std::vector<std::string> f = csv::split(line);
+    csv::require_fields(source, number, f, header.size());
     for (std::size_t k = 0; k < columns.size(); ++k) {
-      const std::string& s = f[columns[k]];
-      double v = 0.0;
-      const std::from_chars_result p = std::from_chars(s.data(), s.data() + s.size(), v);
-      if (p.ec != std::errc() || p.ptr != s.data() + s.size())
-        fail(where + ": " + names[k], "not a number: \"" + detail::plot::shown(s) + "\"");
-      if (!std::isfinite(v)) fail(where + ": " + names[k], "must be finite, got " + s);
+      const double v = csv::number(source, number, names[k], f[columns[k]]);
       if (k == 0) {
         if (!r.t.empty() && !(v > r.t.back()))
-          fail(where + ": t", "must be greater than the previous time " +
-                                  format_number(r.t.back()) + ", got " + format_number(v));
+          fail(csv::where(source, number) + ": t", "must be greater than the previous time " +
+                                                       format_number(r.t.back()) + ", got " +
+                                                       format_number(v));
         r.t.push_back(v);
       } else if (k == 1) {
         r.x.push_back(v);
@@ -165,7 +113,8 @@ inline RunSeries read_run_series(std::istream& in, const std::string& source, in
   return r;
 }
 
-/// A gnuplot script that writes the run to `png_path` as a PNG of o.width × o.height pixels:
+/// A gnuplot script that writes the run to `png_path` (empty: gnuplot's standard output, as `ipend
+/// plot` uses it; a name with a control byte is refused) as a PNG of o.width × o.height pixels:
 /// the pngcairo terminal when this gnuplot has it (GPVAL_TERMINALS), else the libgd png one;
 /// two panels over t [s], above x [m] and below θ_1 … θ_N (one curve each, keyed theta1 …);
 /// the data inline (a datablock), so the script is the only file gnuplot reads.
@@ -176,7 +125,7 @@ inline std::string gnuplot_run_plot(const RunSeries& r, const PlotOptions& o,
     detail::fail("run", "expected samples of t, x and at least one angle");
   for (const std::vector<double>& a : r.angles)
     if (a.size() != r.t.size()) detail::fail("run", "expected one angle per time in every column");
-  using detail::plot::quoted;
+  using detail::gnuplot_quoted;
   const std::string size = std::to_string(o.width) + "," + std::to_string(o.height);
   std::string g;
   g += "# ipend plot: " + std::to_string(r.t.size()) + " samples, " +
@@ -190,7 +139,7 @@ inline std::string gnuplot_run_plot(const RunSeries& r, const PlotOptions& o,
        size +
        " noenhanced\n"
        "}\n";
-  g += "set output " + quoted(png_path) + "\n";
+  g += detail::gnuplot_set_output(png_path, "png_path");
   g += "$run << EOD\n";
   for (std::size_t k = 0; k < r.t.size(); ++k) {
     g += format_number(r.t[k]) + " " + format_number(r.x[k]);
@@ -199,10 +148,10 @@ inline std::string gnuplot_run_plot(const RunSeries& r, const PlotOptions& o,
   }
   g += "EOD\n";
   g += "set grid\nset key outside right top\nset lmargin 12\nset rmargin 16\n";
-  g += "set multiplot layout 2,1 title " + quoted(o.title) + "\n";
+  g += "set multiplot layout 2,1 title " + gnuplot_quoted(o.title) + "\n";
   g += "set ylabel 'x [m]'\nunset xlabel\n";
   g += "plot $run using 1:2 with lines lw 2 lc rgb '#1f77b4' title 'x'\n";
-  g += "set ylabel " + quoted(o.angle_label) + "\nset xlabel 't [s]'\n";
+  g += "set ylabel " + gnuplot_quoted(o.angle_label) + "\nset xlabel 't [s]'\n";
   g += "plot for [i = 1:" + std::to_string(r.angles.size()) +
        "] $run using 1:(column(i + 2)) with lines lw 1.5 title sprintf('theta%d', i)\n";
   g += "unset multiplot\nset output\n";

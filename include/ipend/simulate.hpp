@@ -351,6 +351,9 @@ inline void check_options(const SimulationOptions& o) {
     fail("dt", "gives more than 1e12 samples over [t0, t_end], got " + format_number(o.dt));
   if (o.stepper == Stepper::rk4) {
     require(std::isfinite(o.step) && o.step > 0.0, "step", "> 0", o.step);
+    if (!((o.t_end - o.t0) / o.step <= static_cast<double>(o.max_steps)))
+      fail("step", "gives more than max_steps = " + std::to_string(o.max_steps) +
+                       " rk4 steps over [t0, t_end], got " + format_number(o.step));
   } else {
     require(std::isfinite(o.rtol) && o.rtol >= 0.0, "rtol", ">= 0", o.rtol);
     require(std::isfinite(o.atol) && o.atol >= 0.0, "atol", ">= 0", o.atol);

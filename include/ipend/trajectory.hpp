@@ -26,6 +26,7 @@
 
 #include "check.hpp"
 #include "control.hpp"
+#include "csv.hpp"
 #include "equilibria.hpp"
 #include "model.hpp"
 #include "step.hpp"
@@ -45,7 +46,7 @@ struct TrajectoryProblem {
   double u_target = 0.0;      ///< the input that holds z_target (0 at a rest equilibrium)
   double t_final = 0.0;       ///< T [s]: a whole number N of samples dt
   double dt = 0.0;            ///< sample time [s]: u is held over [t_k, t_k + dt)
-  double u_max = std::numeric_limits<double>::infinity();  ///< input bound (N or m/s²)
+  double u_max = std::numeric_limits<double>::infinity();  ///< input bound (N or m/s²), ≤ 1e150
   double x_max = std::numeric_limits<double>::infinity();  ///< track half-length [m]
 };
 
@@ -134,6 +135,19 @@ inline int sample_count(double t_final, double dt) {
   return static_cast<int>(count);
 }
 
+/// The rows of a plan's hold of `hold` seconds at sample time dt: round(hold / dt), at least one.
+/// Throws InvalidArgument naming `hold` for hold < 0, not finite, or more than 1e7 rows.
+inline long hold_rows(double hold, double dt) {
+  if (!(hold >= 0) || !std::isfinite(hold))
+    fail("hold", "must be >= 0 and finite, got " + format_number(hold));
+  if (!(dt > 0)) return 1;  // a bad dt is sample_count's to name
+  const double rows = hold / dt;
+  if (!(rows <= 1e7))
+    fail("hold", "gives more than 1e7 rows of the sample time " + format_number(dt) + ", got " +
+                     format_number(hold));
+  return std::max(1L, std::lround(rows));
+}
+
 /// |z − z*|_∞ with every angle entry (positions 1..links of z) wrapped into (−π, π].
 template <typename DZ, typename DT>
 double wrapped_error_norm(const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DT>& target,
@@ -153,6 +167,9 @@ inline void check_problem(const TrajectoryProblem& p, int nz, const TrajectoryOp
   sample_count(p.t_final, p.dt);
   if (!(p.u_max > 0) || std::isnan(p.u_max))
     fail("u_max", "must be > 0, got " + format_number(p.u_max));
+  // The input weight is r / u_max²: past 1e150 it would underflow to 0 and the effort vanish.
+  if (std::isfinite(p.u_max) && !(p.u_max <= 1e150))
+    fail("u_max", "must be at most 1e150, got " + format_number(p.u_max));
   if (!(p.x_max > 0) || std::isnan(p.x_max))
     fail("x_max", "must be > 0, got " + format_number(p.x_max));
   if (!(o.margin >= 0 && o.margin < 1))
@@ -512,8 +529,8 @@ inline Eigen::VectorXd feedback_weights(const TrajectoryOptions& o, int links) {
 template <typename Discretization>
 Plan make_plan(Discretization& step, int links, const TrajectoryProblem& p,
                const TrajectoryResult& r, const TrajectoryOptions& o, double hold) {
-  if (!(hold >= 0) || !std::isfinite(hold))
-    detail::fail("hold", "must be >= 0 and finite, got " + format_number(hold));
+  // At least one hold row: after the plan's end the controller is the LQR at the target.
+  const long held = detail::hold_rows(hold, p.dt);
   const int nz = step.state_size(), n = static_cast<int>(r.u.size());
   const double dt = p.dt;
   const Eigen::VectorXd w = detail::feedback_weights(o, links);
@@ -527,8 +544,6 @@ Plan make_plan(Discretization& step, int links, const TrajectoryProblem& p,
   step.step_derivatives(p.z_target, p.u_target, next, A, B);
   const Lqr<double> hold_lqr =
       dlqr(MatrixX<double>(A), MatrixX<double>(B), Qd, MatrixX<double>::Constant(1, 1, rd));
-  // At least one hold row: after the plan's end the controller is the LQR at the target.
-  const long hold_rows = std::max(1L, std::lround(hold / dt));
 
   Plan plan;
   plan.dt = dt;
@@ -536,7 +551,7 @@ Plan make_plan(Discretization& step, int links, const TrajectoryProblem& p,
   plan.links = links;
   plan.maneuver_rows = n;
   plan.optimization = r;
-  const Eigen::Index rows = n + hold_rows;
+  const Eigen::Index rows = n + held;
   plan.z.resize(nz, rows);
   plan.u.resize(rows);
   plan.K.resize(rows, nz);
@@ -587,66 +602,37 @@ inline void write_plan(std::ostream& out, const Plan& plan) {
   }
 }
 
-namespace detail {
-/// The comma-separated cells of one CSV line ("a,b," has three cells, the last empty).
-inline std::vector<std::string> csv_cells(const std::string& line) {
-  std::vector<std::string> cells;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = line.find(',', start);
-    cells.push_back(line.substr(start, comma - start));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return cells;
-}
-/// x from the whole of `text` (a decimal or exponent number, no spaces); false unless finite.
-inline bool parse_finite(const std::string& text, double& x) {
-  if (text.empty() || std::isspace(static_cast<unsigned char>(text.front()))) return false;
-  char* end = nullptr;
-  x = std::strtod(text.c_str(), &end);  // subnormals read back (ERANGE with a finite value)
-  return end == text.c_str() + text.size() && std::isfinite(x);
-}
-}  // namespace detail
-
 /// Reads a plan written by write_plan for a model with `links` links and input bound u_max.
-/// `source` names the input in errors: "plan.csv: line 3: column k2: 'nan' is not a finite
-/// number", "plan.csv: expected 12 columns (t,x,theta1,...), got 10". The header must be
+/// `source` names the input in errors: "plan.csv:3: k2: 'nan' is not a finite number",
+/// "plan.csv: expected 12 columns (t,x,theta1,...), got 10". The header must be
 /// plan_columns(links) exactly; only the link count is checked, not that the plan was made for
 /// this model. The sample time is that of the first two rows; every row must follow it
-/// (t_k = t0 + k dt to 1e-9 relative). Blank lines and CRLF line ends are accepted.
+/// (t_k = t0 + k dt to 1e-9 relative). The CSV dialect is csv.hpp's (a byte order mark, CRLF,
+/// blank lines and blanks around cells are accepted; cells are numbers in numbers.hpp's syntax).
 inline Plan read_plan(std::istream& in, int links, double u_max, const std::string& source) {
   const std::vector<std::string> c = plan_columns(links);
   auto error = [&](const std::string& what) { detail::fail(source, what); };
   std::string line;
-  if (!std::getline(in, line)) error("empty file, expected the header row");
-  if (!line.empty() && line.back() == '\r') line.pop_back();
-  const std::vector<std::string> header = detail::csv_cells(line);
-  std::string expected;
-  for (std::size_t i = 0; i < c.size(); ++i) (expected += i ? "," : "") += c[i];
+  long number = 0;
+  if (!csv::next_line(in, line, number)) error("empty file, expected the header row");
+  const std::vector<std::string> header = csv::split(line);
   if (header != c)
-    error("expected " + std::to_string(c.size()) + " columns (" + expected + ") for a " +
-          std::to_string(links) + "-link model, got " + std::to_string(header.size()) + " (" +
-          line.substr(0, 80) + (line.size() > 80 ? "..." : "") + ")");
+    error("expected " + std::to_string(c.size()) + " columns (" + csv::join(c, c.size()) +
+          ") for a " + std::to_string(links) + "-link model, got " + std::to_string(header.size()) +
+          " (" + csv::shown(line) + ")");
   std::vector<std::vector<double>> rows;
-  std::vector<int> line_of;
-  int number = 1;
-  while (std::getline(in, line)) {
-    ++number;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty()) continue;
-    const std::vector<std::string> cells = detail::csv_cells(line);
-    if (cells.size() != c.size())
-      error("line " + std::to_string(number) + ": expected " + std::to_string(c.size()) +
-            " values, got " + std::to_string(cells.size()));
+  std::vector<long> line_of;
+  while (csv::next_line(in, line, number)) {
+    if (csv::blank(line)) continue;
+    const std::vector<std::string> cells = csv::split(line);
+    csv::require_fields(source, number, cells, c.size());
     std::vector<double> row(cells.size());
     for (std::size_t i = 0; i < cells.size(); ++i)
-      if (!detail::parse_finite(cells[i], row[i]))
-        error("line " + std::to_string(number) + ": column " + c[i] + ": '" +
-              cells[i].substr(0, 40) + "' is not a finite number");
+      row[i] = csv::number(source, number, c[i], cells[i]);
     rows.push_back(std::move(row));
     line_of.push_back(number);
   }
+  if (in.bad()) error("read error");
   if (rows.size() < 2)
     error("needs at least 2 rows to define the sample time, got " + std::to_string(rows.size()));
   const int nz = 2 * (links + 1);
@@ -656,8 +642,9 @@ inline Plan read_plan(std::istream& in, int links, double u_max, const std::stri
   plan.t0 = rows[0][0];
   plan.dt = rows[1][0] - rows[0][0];
   if (!(plan.dt > 0))
-    error("line " + std::to_string(line_of[1]) + ": t must increase, got " +
-          format_number(rows[1][0]) + " after " + format_number(rows[0][0]));
+    detail::fail(
+        csv::where(source, line_of[1]) + ": t",
+        "must increase, got " + format_number(rows[1][0]) + " after " + format_number(rows[0][0]));
   const Eigen::Index n = static_cast<Eigen::Index>(rows.size());
   plan.maneuver_rows = static_cast<int>(n);
   plan.z.resize(nz, n);
@@ -667,8 +654,8 @@ inline Plan read_plan(std::istream& in, int links, double u_max, const std::stri
     const std::vector<double>& r = rows[static_cast<std::size_t>(k)];
     const double t = plan.time(k);
     if (std::abs(r[0] - t) > 1e-9 * std::max(1.0, std::abs(t)))
-      error("line " + std::to_string(line_of[static_cast<std::size_t>(k)]) + ": t = " +
-            format_number(r[0]) + " is off the sample grid t0 + k dt = " + format_number(t));
+      detail::fail(csv::where(source, line_of[static_cast<std::size_t>(k)]) + ": t",
+                   format_number(r[0]) + " is off the sample grid t0 + k dt = " + format_number(t));
     for (int i = 0; i < nz; ++i) plan.z(i, k) = r[static_cast<std::size_t>(1 + i)];
     plan.u(k) = r[static_cast<std::size_t>(1 + nz)];
     for (int i = 0; i < nz; ++i) plan.K(k, i) = r[static_cast<std::size_t>(2 + nz + i)];
@@ -684,8 +671,7 @@ inline Plan read_plan(std::istream& in, int links, double u_max, const std::stri
 template <int N>
 Plan plan_trajectory(const Model<double, N>& model, const TrajectoryProblem& p,
                      const TrajectoryOptions& o = {}, double hold = 5.0) {
-  if (!(hold >= 0) || !std::isfinite(hold))
-    detail::fail("hold", "must be >= 0 and finite, got " + format_number(hold));
+  detail::hold_rows(hold, p.dt);  // before the optimization: a bad hold fails at once
   if constexpr (N == Eigen::Dynamic) {
     if (model.links() == 1)
       return plan_trajectory(Model<double, 1>(model.description()), p, o, hold);
