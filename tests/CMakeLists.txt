@@ -128,6 +128,10 @@ if(IPEND_REQUIRE_ALL_TESTS)
   endforeach()
 endif()
 if(TARGET ipend)
+  # Hostile output names (newlines, quotes, $(...), a leading '-', .partial/.tmp, an input named
+  # like a scratch file) through every subcommand that writes: no side effect, no stray file.
+  add_test(NAME cli_hostile_output_names
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile_names.sh $<TARGET_FILE:ipend> ${PROJECT_SOURCE_DIR})
   foreach(tool latex octave)
     add_test(NAME equations_${tool}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/equations_tools.sh $<TARGET_FILE:ipend>
