@@ -218,15 +218,15 @@ TEST_CASE("animate: read_motion names the file line and column of bad input") {
   CHECK_CONTAINS(error_of([&] { motion_of("", 1); }), "run.csv: empty file");
   CHECK_CONTAINS(error_of([&] { motion_of(two, 2); }), "run.csv: no samples after the header");
   CHECK_CONTAINS(error_of([&] { motion_of(two + "0,0,0,0,0,0,0\n0.1,0,nan,0,0,0,0\n", 2); }),
-                 "run.csv:3: theta1: must be finite, got nan");
+                 "run.csv:3: theta1: 'nan' is not a finite number");
   CHECK_CONTAINS(error_of([&] { motion_of(two + "0,0,0,0,0,0,0\n0.1,0,1,abc,0,0,0\n", 2); }),
-                 "run.csv:3: theta2: not a number: \"abc\"");
+                 "run.csv:3: theta2: 'abc' is not a number");
   CHECK_CONTAINS(error_of([&] { motion_of(two + "0,0,0,0,0,0,0\n0.1,0,1,0,0,0\n", 2); }),
                  "run.csv:3: expected 7 fields as in the header, got 6");
   CHECK_CONTAINS(error_of([&] { motion_of(two + "0.5,0,0,0,0,0,0\n0.5,0,0,0,0,0,0\n", 2); }),
                  "run.csv:3: t: must be greater than the previous time 0.5, got 0.5");
   CHECK_CONTAINS(error_of([&] { motion_of(two + "0,0,0,0,0,0,0\n1e400,0,0,0,0,0,0\n", 2); }),
-                 "run.csv:3: t: not a number: \"1e400\"");
+                 "run.csv:3: t: '1e400' is beyond the range of a double");
 }
 
 TEST_CASE("animate: options out of range throw naming the option and the value") {
@@ -441,13 +441,13 @@ TEST_CASE("animate cli: bad input exits 2 with one line on stderr and writes not
   const std::string nan_csv = (dir / "nan.csv").string();
   std::ofstream(nan_csv) << "t,x,theta1\n0,0,0\n0.1,nan,0\n";
   check_one_line_error(ipend_cli("animate " + quote(nan_csv) + " --model " + single_model + to),
-                       nan_csv + ":3: x: must be finite, got nan");
+                       nan_csv + ":3: x: 'nan' is not a finite number");
   check_one_line_error(ipend_cli("animate " + quote(csv) + " --model " + quote(double_model) +
                                  " -o " + quote(double_model)),
-                       "is the model file; refusing to overwrite it");
+                       "is an input file; refusing to overwrite it");
   check_one_line_error(ipend_cli("animate " + quote(csv) + " --model " + single_model + " -o " +
                                  quote((dir / "." / "run.csv").string())),
-                       "is the run CSV; refusing to overwrite it");
+                       "is an input file; refusing to overwrite it");
   check_one_line_error(
       ipend_cli("animate " + quote(csv) + " --model " + single_model + to + " --fps 0"),
       "--fps: must be in [0.01, 50]");
@@ -456,7 +456,7 @@ TEST_CASE("animate cli: bad input exits 2 with one line on stderr and writes not
       "--speed: must be > 0, got -2");
   check_one_line_error(ipend_cli("animate " + quote(csv) + " --model " + single_model + " -o " +
                                  quote((dir / "no" / "such" / "x.gif").string())),
-                       "x.gif: cannot write (No such file or directory)");
+                       "x.gif: cannot write: No such file or directory");
   check_one_line_error(ipend_cli("animate " + quote(csv) + to), "--model is required");
   CHECK(listing(dir.path()) == std::vector<std::string>{"nan.csv", "run.csv"});
   // The model file is untouched.

@@ -79,8 +79,8 @@ TEST_CASE("plot: read_run_series names the file line and column of bad input") {
   CHECK(error_of("t,x,theta1\n") == "run.csv: no samples after the header");
   CHECK(error_of("t,x,theta1\n0,0,0\n1,0\n") ==
         "run.csv:3: expected 3 fields as in the header, got 2");
-  CHECK(error_of("t,x,theta1\n0,0,abc\n") == "run.csv:2: theta1: not a number: \"abc\"");
-  CHECK(error_of("t,x,theta1\n0,inf,0\n") == "run.csv:2: x: must be finite, got inf");
+  CHECK(error_of("t,x,theta1\n0,0,abc\n") == "run.csv:2: theta1: 'abc' is not a number");
+  CHECK(error_of("t,x,theta1\n0,inf,0\n") == "run.csv:2: x: 'inf' is not a finite number");
   CHECK(error_of("t,x,theta1\n0,0,0\n0,0,0\n") ==
         "run.csv:3: t: must be greater than the previous time 0, got 0");
   // A binary file: the header is quoted short, control bytes escaped, on one line.
@@ -122,10 +122,10 @@ TEST_CASE("plot cli: not built") {
 namespace {
 
 using ipend::test::check_one_line_error;
-using ipend::test::ScratchFolder;
 using ipend::test::listing;
 using ipend::test::quote;
 using ipend::test::Result;
+using ipend::test::ScratchFolder;
 
 std::string model_path(const char* name) {
   return std::string(IPEND_SOURCE_DIR) + "/examples/models/" + name;
@@ -212,16 +212,16 @@ TEST_CASE("plot cli: bad input exits 2 with one line on stderr and writes nothin
                            ": no column t in the header (expected a CSV of ipend simulate: "
                            "t,x,theta1,...), got \"\\x89PNG\"");
   check_one_line_error(plot(quote(csv) + " -o " + quote(csv)),
-                       "-o: " + csv + " is the run CSV; refusing to overwrite it");
+                       "-o: " + csv + " is an input file; refusing to overwrite it");
   check_one_line_error(plot(quote(csv) + " -o " + quote((dir / "./run.csv").string())),
-                       "is the run CSV; refusing to overwrite it");
+                       "is an input file; refusing to overwrite it");
   check_one_line_error(
       plot(quote(csv) + " --model " + quote(model_path("double.json")) + to),
       csv + ": expected 2 angle columns theta1..theta2 (the model's links), got 1");
   check_one_line_error(plot(quote(csv) + to + " --width 10"),
                        "--width: must be in [64, 4096] pixels, got 10");
   check_one_line_error(plot(quote(csv) + " -o " + quote((dir / "no/x.png").string())),
-                       "x.png: cannot write (No such file or directory)");
+                       "x.png: cannot write: No such file or directory");
   check_one_line_error(plot(quote(csv)), "--output is required");
   CHECK(listing(dir.path()) == std::vector<std::string>{"no_t.csv", "picture.png", "run.csv"});
   CHECK(ipend::test::slurp(csv) == "t,x,theta1\n0,0,0\n0.1,0.01,0.02\n");

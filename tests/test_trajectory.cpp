@@ -370,10 +370,12 @@ TEST_CASE("plan: read_plan refuses another model's plan and bad numbers naming t
   refused(header + row0 + row1, 2, "expected 14 columns");
   refused("", 1, "empty file");
   refused(header + row0, 1, "at least 2 rows");
-  refused(header + row0 + "0.02,0,nan,0,0,1,1,2,3,4\n", 1, "line 3: column theta1: 'nan'");
-  refused(header + row0 + "0.02,0,3.14,0,0,1,1,2,3\n", 1, "line 3: expected 10 values, got 9");
+  refused(header + row0 + "0.02,0,nan,0,0,1,1,2,3,4\n", 1,
+          "plan.csv:3: theta1: 'nan' is not a finite number");
+  refused(header + row0 + "0.02,0,3.14,0,0,1,1,2,3\n", 1,
+          "plan.csv:3: expected 10 fields as in the header, got 9");
   refused(header + row0 + row1 + "0.05,0,3.14,0,0,1,1,2,3,4\n", 1, "off the sample grid");
-  refused(header + row0 + "0,0,3.14,0,0,1,1,2,3,4\n", 1, "t must increase");
+  refused(header + row0 + "0,0,3.14,0,0,1,1,2,3,4\n", 1, ": t: must increase");
   std::istringstream ok(header + row0 + row1);
   CHECK(read_plan(ok, 1, 10, "plan.csv").rows() == 2);
 }
@@ -457,7 +459,8 @@ TEST_CASE("swingup: hold 0 still ends in one row of LQR at the target and hold <
                        InvalidArgument);
 }
 
-TEST_CASE("plan: read_plan reads CRLF blank lines and subnormals and refuses loose cells") {
+TEST_CASE(
+    "plan: read_plan reads CRLF, a byte order mark, blanks and subnormals and refuses bad cells") {
   const std::string header = "t,x,theta1,x_dot,theta1_dot,u,k0,k1,k2,k3";
   {
     std::istringstream in(header +
@@ -466,6 +469,13 @@ TEST_CASE("plan: read_plan reads CRLF blank lines and subnormals and refuses loo
     CHECK(p.rows() == 2);
     CHECK(p.dt == 0.5);
     CHECK(p.K(0, 3) == 4.9e-324);
+  }
+  {  // csv.hpp's dialect: a UTF-8 byte order mark, blanks around cells, pi in a cell
+    std::istringstream in("\xEF\xBB\xBF" + header +
+                          "\n0, 0 ,1,0,0,1,1,2,3,pi\n0.5,0,1,0,0,1,1,2,3,4\n");
+    const Plan p = read_plan(in, 1, 10, "plan.csv");
+    CHECK(p.rows() == 2);
+    CHECK(p.K(0, 3) == 3.14159265358979323846);
   }
   auto refused = [&](const std::string& row, const std::string& expected) {
     std::istringstream in(header + "\n0,0,1,0,0,1,1,2,3,4\n" + row + "\n");
@@ -477,9 +487,9 @@ TEST_CASE("plan: read_plan reads CRLF blank lines and subnormals and refuses loo
       CHECK(std::string(e.what()).find(expected) != std::string::npos);
     }
   };
-  refused("0.5,0,1,0,0,1,1,2,3,4,", "line 3: expected 10 values, got 11");
-  refused("0.5, 0,1,0,0,1,1,2,3,4", "line 3: column x: ' 0' is not a finite number");
-  refused("0.5,0,1,0,0,1,1,2,3,1e", "column k3: '1e'");
-  refused("0.5,0,,0,0,1,1,2,3,4", "column theta1: ''");
-  refused("0.5,0,1,0,0,inf,1,2,3,4", "column u: 'inf'");
+  refused("0.5,0,1,0,0,1,1,2,3,4,", ": expected 10 fields as in the header, got 11");
+  refused("0.5,0x0,1,0,0,1,1,2,3,4", ": x: '0x0' is not a number");  // hexadecimal
+  refused("0.5,0,1,0,0,1,1,2,3,1e", ": k3: '1e' is not a number");
+  refused("0.5,0,,0,0,1,1,2,3,4", ": theta1: empty number in ''");
+  refused("0.5,0,1,0,0,inf,1,2,3,4", ": u: 'inf' is not a finite number");
 }
