@@ -9,6 +9,7 @@
 #include <exception>
 #include <ipend/batch.hpp>
 #include <limits>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -143,9 +144,9 @@ std::vector<double> env_inputs(py::handle actions, bool discrete, double force_m
   if (discrete) {
     if ((kind != 'i' && kind != 'u') || a.ndim() > 1 || a.size() != count)
       fail("action", "expected " + std::to_string(count) + " integer(s) in {0, 1}, got " + repr());
-    const auto ints =
-        py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(a);
-    const std::int64_t* p = ints.data();
+    const py::object ints = converted(a, py::dtype::of<std::int64_t>());
+    const auto* p =
+        reinterpret_cast<const std::int64_t*>(py::detail::array_proxy(ints.ptr())->data);
     for (py::ssize_t i = 0; i < count; ++i) {
       if (p[i] != 0 && p[i] != 1)
         fail("action",
@@ -156,8 +157,8 @@ std::vector<double> env_inputs(py::handle actions, bool discrete, double force_m
   }
   if ((kind != 'f' && kind != 'i' && kind != 'u') || a.size() != count)
     fail("action", "expected " + std::to_string(count) + " real number(s), got " + repr());
-  const auto reals = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
-  const double* p = reals.data();
+  const py::object reals = converted(a, py::dtype::of<double>());
+  const auto* p = reinterpret_cast<const double*>(py::detail::array_proxy(reals.ptr())->data);
   for (py::ssize_t i = 0; i < count; ++i) {
     if (!std::isfinite(p[i])) fail("action", "must be finite, got " + repr());
     u[static_cast<std::size_t>(i)] = std::min(std::max(p[i], -force_mag), force_mag);
@@ -422,6 +423,9 @@ void bind_batch(py::module_& m, py::class_<PyModel>& model) {
              if (num_envs < 1) fail("num_envs", "must be >= 1, got " + std::to_string(num_envs));
              const PyModel& p = model.cast<const PyModel&>();
              const int nv = p.model.nv();
+             // The state array (num_envs, 2 nv) must have a size that fits in memory at all.
+             if (num_envs > std::numeric_limits<py::ssize_t>::max() / (16 * nv))
+               throw std::bad_alloc();
              const ArrayArg up("q_up", q_up, {nv});
              EnvParams ep =
                  env_params(dt, substeps, method, x_threshold, theta_threshold, up.data(), nv);

@@ -44,43 +44,79 @@ inline std::string shape_text(const std::vector<py::ssize_t>& s) {
   return t + (s.size() == 1 ? ",)" : ")");
 }
 
-/// A float64 C-contiguous view of a numpy argument: the array itself when it already is one (no
-/// copy), else a converted copy of an array or sequence of real numbers (integers, float32).
-/// Complex, boolean, object and text data, and any other shape than `shape` (−1: any size on that
-/// axis), raise InvalidArgument naming the argument.
+/// The name of obj's type ("str", "NoneType").
+inline std::string type_name(py::handle obj) {
+  return std::string(py::str(py::type::of(obj).attr("__name__")));
+}
+
+/// The byte order numpy writes for the other one than the machine's ('=' or '|' is native).
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+constexpr char kSwappedByteOrder = '<';
+#else
+constexpr char kSwappedByteOrder = '>';
+#endif
+
+/// Raises the Python error set if it is a MemoryError (numpy's), else clears it.
+inline void keep_memory_error() {
+  if (PyErr_ExceptionMatches(PyExc_MemoryError)) throw py::error_already_set();
+  PyErr_Clear();
+}
+
+/// An aligned C-contiguous copy of a numpy array as dtype dt (numpy's casts, as
+/// np.asarray(a, dt) does); a conversion that runs out of memory raises MemoryError.
+inline py::object converted(py::handle array, py::dtype dt) {
+  namespace npd = py::detail;
+  py::object out = py::reinterpret_steal<py::object>(npd::npy_api::get().PyArray_FromAny_(
+      array.ptr(), dt.release().ptr(), 0, 0,
+      npd::npy_api::NPY_ARRAY_ENSUREARRAY_ | npd::npy_api::NPY_ARRAY_C_CONTIGUOUS_ |
+          npd::npy_api::NPY_ARRAY_ALIGNED_ | npd::npy_api::NPY_ARRAY_FORCECAST_,
+      nullptr));
+  if (!out) throw py::error_already_set();
+  return out;
+}
+
+/// A float64 C-contiguous view of a numpy argument: the array itself when it already is one in
+/// the machine's byte order (no copy), else a converted copy of an array or sequence of real
+/// numbers (integers, float16/32, float64 in the other byte order or another layout). Complex,
+/// boolean, object and text data, `long double`, and any other shape than `shape` (−1: any size
+/// on that axis) raise InvalidArgument naming the argument, before anything is converted; a
+/// conversion that runs out of memory raises MemoryError.
 class ArrayArg {
  public:
   ArrayArg(const char* name, py::handle obj, std::initializer_list<py::ssize_t> shape) {
     namespace npd = py::detail;
     const npd::npy_api& api = npd::npy_api::get();
+    py::object any;  // obj as an array (a new one only for a sequence)
     if (api.PyArray_Check_(obj.ptr())) {
       const npd::PyArray_Proxy* a = npd::array_proxy(obj.ptr());
-      const int num = npd::array_descriptor_proxy(a->descr)->type_num;
-      if (num == npd::npy_api::NPY_DOUBLE_ && (a->flags & npd::npy_api::NPY_ARRAY_C_CONTIGUOUS_) &&
+      const npd::PyArrayDescr_Proxy* d = npd::array_descriptor_proxy(a->descr);
+      if (d->type_num == npd::npy_api::NPY_DOUBLE_ && d->byteorder != kSwappedByteOrder &&
+          (a->flags & npd::npy_api::NPY_ARRAY_C_CONTIGUOUS_) &&
           (a->flags & npd::npy_api::NPY_ARRAY_ALIGNED_)) {
         data_ = reinterpret_cast<const double*>(a->data);
         check_shape(name, a->nd, a->dimensions, shape);
         return;
       }
+      any = py::reinterpret_borrow<py::object>(obj);
+    } else {
+      any = py::reinterpret_steal<py::object>(api.PyArray_FromAny_(
+          obj.ptr(), nullptr, 0, 0, npd::npy_api::NPY_ARRAY_ENSUREARRAY_, nullptr));
+      if (!any) {
+        keep_memory_error();
+        fail(name, "expected an array of real numbers, got " + type_name(obj));
+      }
     }
-    py::array any = py::array::ensure(obj);
-    if (!any) {
-      PyErr_Clear();
-      fail(name, std::string("expected an array of real numbers, got ") +
-                     std::string(py::str(py::type::of(obj).attr("__name__"))));
-    }
-    const char kind = any.dtype().kind();
+    const npd::PyArray_Proxy* a = npd::array_proxy(any.ptr());
+    py::dtype dt = py::reinterpret_borrow<py::dtype>(reinterpret_cast<PyObject*>(a->descr));
+    const char kind = dt.kind();
     if (kind != 'f' && kind != 'i' && kind != 'u')
-      fail(name, "expected real numbers (float64), got dtype " + std::string(py::str(any.dtype())));
-    if (any.dtype().itemsize() > 8 && kind == 'f')
-      fail(name, "expected float64, got dtype " + std::string(py::str(any.dtype())) +
-                     " (converting would round)");
-    py::array_t<double> copy =
-        py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(any);
-    if (!copy) throw py::error_already_set();
-    data_ = copy.data();
-    check_shape(name, static_cast<int>(copy.ndim()), copy.shape(), shape);
-    keep_ = std::move(copy);
+      fail(name, "expected real numbers (float64), got dtype " + std::string(py::str(dt)));
+    if (dt.itemsize() > 8 && kind == 'f')
+      fail(name,
+           "expected float64, got dtype " + std::string(py::str(dt)) + " (converting would round)");
+    check_shape(name, a->nd, a->dimensions, shape);
+    keep_ = converted(any, py::dtype::of<double>());
+    data_ = reinterpret_cast<const double*>(npd::array_proxy(keep_.ptr())->data);
   }
 
   const double* data() const { return data_; }
@@ -132,8 +168,7 @@ inline double scalar_arg(const char* name, py::handle obj) {
   if (a && a.ndim() == 0 &&
       (a.dtype().kind() == 'f' || a.dtype().kind() == 'i' || a.dtype().kind() == 'u'))
     return py::cast<double>(a.attr("item")());
-  fail(name, std::string("expected a real number, got ") +
-                 std::string(py::str(py::type::of(obj).attr("__name__"))));
+  fail(name, "expected a real number, got " + type_name(obj));
 }
 
 /// A new 1-D float64 array holding n values from p (numpy's C API directly: a third of the

@@ -106,7 +106,7 @@ InputSignal input_signal(const py::dict& kw) {
   return InputSignal::sine(p[0], p[1], n == 3 ? p[2] : 0.0);
 }
 
-py::dict simulate_py(const PyModel& pm, double t_end, py::handle q0, py::handle v0,
+py::dict simulate_py(const PyModel& pm, py::handle t_end, py::handle q0, py::handle v0,
                      const py::kwargs& kw) {
   const Model<double>& model = pm.model;
   const int nv = model.nv();
@@ -114,7 +114,7 @@ py::dict simulate_py(const PyModel& pm, double t_end, py::handle q0, py::handle 
   if (!q0.is_none()) z0.head(nv) = VecMap(ArrayArg("q0", q0, {nv}).data(), nv);
   if (!v0.is_none()) z0.tail(nv) = VecMap(ArrayArg("v0", v0, {nv}).data(), nv);
   SimulationOptions o;
-  o.t_end = t_end;
+  o.t_end = scalar_arg("t_end", t_end);
   static const char* const known[] = {"t0",        "dt",           "stepper",   "rtol",      "atol",
                                       "step_size", "initial_step", "max_steps", "pulse",     "step",
                                       "sine",      "table",        "held",      "controller"};

@@ -1,0 +1,313 @@
+# SPDX-License-Identifier: MIT
+"""Issue 26, the Python items: every binding gives the float64 answer for every accepted array
+form (other byte order, float32/16, integers, strided, Fortran order, unaligned, lists) or a
+one-line InvalidArgument naming the argument; memory errors are MemoryError."""
+
+import os
+
+import numpy as np
+import pytest
+
+import ipend
+from conftest import MODELS
+from ipend import _ipend, envs
+
+
+def model_of(name):
+    return ipend.Model.from_file(os.path.join(MODELS, name))
+
+
+# ---------------------------------------------------------------------------------------------
+# Array forms. Each makes a new array (or list) holding the values of a float64 array a, or
+# None when it cannot hold them exactly (float32/16 and integers hold only some values).
+
+def _exact(a, dtype):
+    b = a.astype(dtype)
+    return b if np.array_equal(b.astype(np.float64), a) else None
+
+
+def _strided(a):
+    wide = np.zeros(a.shape[:-1] + (2 * a.shape[-1],), dtype=a.dtype)
+    wide[..., ::2] = a
+    view = wide[..., ::2]
+    assert a.shape[-1] < 2 or not view.flags.c_contiguous
+    return view
+
+
+def _reversed(a):
+    view = np.ascontiguousarray(a[..., ::-1])[..., ::-1]
+    assert a.shape[-1] < 2 or not view.flags.c_contiguous
+    return view
+
+
+def _fortran(a):
+    f = np.asfortranarray(a)
+    assert a.ndim < 2 or min(a.shape) < 2 or not f.flags.c_contiguous
+    return f
+
+
+def _unaligned(a):
+    buf = np.zeros(a.size * 8 + 1, dtype=np.uint8)
+    view = buf[1:].view(np.float64).reshape(a.shape)
+    view[...] = a
+    assert not view.flags.aligned
+    return view
+
+
+ACCEPTED = {
+    "float64": lambda a: a.copy(),
+    ">f8": lambda a: a.astype(">f8"),
+    "<f8": lambda a: a.astype("<f8"),
+    "float32": lambda a: _exact(a, np.float32),
+    ">f4": lambda a: _exact(a, ">f4"),
+    "float16": lambda a: _exact(a, np.float16),
+    "int64": lambda a: _exact(a, np.int64),
+    ">i8": lambda a: _exact(a, ">i8"),
+    "int32": lambda a: _exact(a, np.int32),
+    "uint8": lambda a: _exact(a, np.uint8) if np.all(a >= 0) else None,
+    "non-contiguous": _strided,
+    "negative strides": _reversed,
+    "Fortran order": _fortran,
+    "unaligned": _unaligned,
+    "list": lambda a: a.tolist(),
+}
+
+REFUSED = {
+    "complex128": (lambda a: a.astype(complex), "expected real numbers"),
+    "bool": (lambda a: a != 0, "expected real numbers"),
+    "object": (lambda a: a.astype(object), "expected real numbers"),
+    "str": (lambda a: a.astype(str), "expected real numbers"),
+    "datetime64": (lambda a: a.astype(np.int64).astype("datetime64[s]"), "expected real numbers"),
+    "longdouble": (lambda a: a.astype(np.longdouble), "expected float64"),
+}
+
+SCALARS = {
+    "float": float,
+    "np.float64": np.float64,
+    "np.float32": lambda x: np.float32(x) if float(np.float32(x)) == x else None,
+    "int": lambda x: int(x) if x == int(x) else None,
+    "np.int64": lambda x: np.int64(x) if x == int(x) else None,
+    "0-d >f8": lambda x: np.array(x, dtype=">f8"),
+}
+
+
+def same(a, b):
+    """Equal structure and bits (NaN where the other has NaN)."""
+    if isinstance(a, dict):
+        return isinstance(b, dict) and a.keys() == b.keys() and all(same(a[k], b[k]) for k in a)
+    if isinstance(a, (tuple, list)):
+        return type(a) is type(b) and len(a) == len(b) and all(same(x, y) for x, y in zip(a, b))
+    x, y = np.asarray(a), np.asarray(b)
+    if x.dtype != y.dtype or x.shape != y.shape:
+        return False
+    return bool(np.array_equal(x, y, equal_nan=x.dtype.kind in "fc"))
+
+
+def one_line_error(call, argument, text):
+    """call() raises InvalidArgument with one line: "argument: ...text...". Returns it."""
+    with pytest.raises(ipend.InvalidArgument) as e:
+        call()
+    message = str(e.value)
+    assert "\n" not in message, message
+    assert message.startswith(f"{argument}: ") and text in message, message
+    return message
+
+
+def refused(call, message):
+    """call() raises InvalidArgument with exactly this message."""
+    with pytest.raises(ipend.InvalidArgument) as e:
+        call()
+    assert str(e.value) == message
+
+
+class Case:
+    """A binding and its arguments: (name, value) pairs, arrays as float64 arrays, scalars as
+    floats; call(*values) calls the binding."""
+
+    def __init__(self, label, call, *args):
+        self.label, self.call, self.args = label, call, list(args)
+
+    def arrays(self):
+        return [i for i, (_, v) in enumerate(self.args) if isinstance(v, np.ndarray)]
+
+    def scalars(self):
+        return [i for i, (_, v) in enumerate(self.args) if not isinstance(v, np.ndarray)]
+
+    def run(self, replace):
+        values = [v for _, v in self.args]
+        for i, v in replace.items():
+            values[i] = v
+        return self.call(*values)
+
+
+def cases(model):
+    """Every binding with an array or real argument, at states whose values are small integers
+    and halves (exact in every accepted form) and at general ones (exact in the float64 forms)."""
+    nv, nz = model.nv, 2 * model.nv
+    rng = np.random.default_rng(nv)
+    q_int = np.array([1.0, -2.0, 3.0, -1.0, 2.0][:nv] + [1.0] * max(0, nv - 5))
+    v_int = np.array([2.0, -1.0, 1.0, 0.0, -1.0][:nv] + [-1.0] * max(0, nv - 5))
+    a_int = np.array([3.0, 1.0, -2.0, 0.0, 1.0][:nv] + [2.0] * max(0, nv - 5))
+    q_gen, v_gen, a_gen = rng.uniform(-2, 2, nv), rng.uniform(-3, 3, nv), rng.uniform(-4, 4, nv)
+    out = []
+    for tag, q, v, a, u in (("integer", q_int, v_int, a_int, -3.0), ("general", q_gen, v_gen, a_gen, 1.3),
+                            ("non-negative", abs(q_int), abs(v_int), abs(a_int), 2.0)):
+        z = np.concatenate([q, v])
+        rows = 7  # a lane group of 4 and a remainder of 3
+        Q = np.array([np.roll(q, k) for k in range(rows)])
+        V = np.array([np.roll(v, -k) for k in range(rows)])
+        U = np.array([u + (k % 2) for k in range(rows)], dtype=float)
+        Z = np.concatenate([Q, V], axis=1)
+        out += [
+            Case(f"mass_matrix {tag}", model.mass_matrix, ("q", q)),
+            Case(f"bias_forces {tag}", model.bias_forces, ("q", q), ("v", v)),
+            Case(f"gravity_forces {tag}", model.gravity_forces, ("q", q)),
+            Case(f"forward_dynamics {tag}", model.forward_dynamics, ("q", q), ("v", v), ("u", u)),
+            Case(f"inverse_dynamics {tag}", model.inverse_dynamics, ("q", q), ("v", v), ("qdd", a)),
+            Case(f"energies {tag}", model.energies, ("q", q), ("v", v)),
+            Case(f"positions {tag}", model.positions, ("q", q)),
+            Case(f"forward_dynamics_derivatives {tag}", model.forward_dynamics_derivatives,
+                 ("q", q), ("v", v), ("u", u)),
+            Case(f"inverse_dynamics_derivatives {tag}", model.inverse_dynamics_derivatives,
+                 ("q", q), ("v", v), ("qdd", a)),
+            Case(f"step rk4 {tag}", lambda z, u, dt: model.step(z, u, dt), ("z", z), ("u", u), ("dt", 0.015625)),
+            Case(f"step euler jacobians {tag}", lambda z, u, dt: model.step(z, u, dt, method="euler", jacobians=True),
+                 ("z", z), ("u", u), ("dt", 0.015625)),
+            Case(f"step rk4 jacobians {tag}", lambda z, u, dt: model.step(z, u, dt, jacobians=True),
+                 ("z", z), ("u", u), ("dt", 0.015625)),
+            Case(f"linearize {tag}", model.linearize, ("q", q), ("v", v), ("u", u)),
+            Case(f"forward_dynamics_batch {tag}", lambda Q, V, U: model.forward_dynamics_batch(Q, V, U, threads=1),
+                 ("q", Q), ("v", V), ("u", U)),
+            Case(f"step_batch rk4 {tag}", lambda Z, U, dt: model.step_batch(Z, U, dt, threads=1),
+                 ("z", Z), ("u", U), ("dt", 0.015625)),
+            Case(f"step_batch euler {tag}", lambda Z, U, dt: model.step_batch(Z, U, dt, method="euler", threads=2),
+                 ("z", Z), ("u", U), ("dt", 0.015625)),
+            Case(f"simulate table {tag}",
+                 lambda t_end, q0, v0, times, values: ipend.simulate(model, t_end, q0, v0, dt=0.05,
+                                                                     table=(times, values)),
+                 ("t_end", 0.25), ("q0", q), ("v0", v), ("table.times", np.array([0.0, 1.0, 2.0])),
+                 ("table.values", np.array([1.0, 2.0, 0.0]))),
+            Case(f"simulate held pulse {tag}",
+                 lambda q0, times, values: ipend.simulate(model, 0.25, q0, dt=0.05, stepper="rk4",
+                                                          held=(times, values)),
+                 ("q0", q), ("held.times", np.array([0.0, 1.0])), ("held.values", np.array([2.0, 1.0]))),
+            Case(f"simulate pulse {tag}",
+                 lambda pulse: ipend.simulate(model, 0.25, dt=0.05, pulse=pulse), ("pulse", np.array([2.0, 0.0, 1.0]))),
+            Case(f"simulate sine {tag}",
+                 lambda sine: ipend.simulate(model, 0.25, dt=0.05, sine=sine), ("sine", np.array([2.0, 1.0, 0.0]))),
+        ]
+    # Control design on small systems: integer matrices (every form) and a linearization.
+    A = np.array([[0.0, 1.0], [2.0, 0.0]])
+    B = np.array([[0.0], [1.0]])
+    Ad = np.array([[1.0, 1.0], [0.0, 1.0]])
+    up = model.linearize(model.equilibrium("upright")["q"])
+    for tag, a, b, ad in (("integer", A, B, Ad), ("linearized", up["A"], up["B"], None)):
+        n = a.shape[0]
+        out += [
+            Case(f"lqr {tag}", ipend.lqr, ("A", a), ("B", b), ("Q", np.eye(n)), ("R", np.eye(1))),
+            Case(f"c2d {tag}", ipend.c2d, ("A", a), ("B", b), ("dt", 0.0625)),
+        ]
+        if ad is not None:
+            out.append(Case(f"dlqr {tag}", ipend.dlqr, ("A", ad), ("B", b), ("Q", np.eye(n)), ("R", np.eye(1))))
+    if model.links <= 2:
+        d = ipend.c2d(up["A"], up["B"], 0.01)
+        out.append(Case("dlqr linearized", ipend.dlqr, ("A", d[0]), ("B", d[1]), ("Q", np.eye(nz)), ("R", np.eye(1))))
+    return out
+
+
+PROPERTY_MODELS = ["single.json", "double.json", "triple_ilmenau.json"]
+
+
+@pytest.mark.parametrize("name", PROPERTY_MODELS)
+def test_every_binding_gives_the_float64_answer_for_every_array_form(name):
+    """Each accepted form of each array argument, alone and for all arrays of the call at once,
+    gives the bits of the float64 C-contiguous call; every form runs for every binding."""
+    model = model_of(name)
+    used = {}
+    for case in cases(model):
+        expected = case.run({})
+        for form, make in ACCEPTED.items():
+            made = [make(case.args[i][1]) for i in case.arrays()]
+            for k, i in enumerate(case.arrays()):
+                if made[k] is None:
+                    continue
+                used.setdefault(case.label.rsplit(" ", 1)[0], set()).add(form)
+                got = case.run({i: made[k]})
+                assert same(got, expected), f"{name}: {case.label}: {case.args[i][0]} as {form}"
+            if all(m is not None for m in made):
+                got = case.run(dict(zip(case.arrays(), made)))
+                assert same(got, expected), f"{name}: {case.label}: every array as {form}"
+        for form, make in SCALARS.items():
+            for i in case.scalars():
+                x = make(case.args[i][1])
+                if x is not None:
+                    assert same(case.run({i: x}), expected), f"{name}: {case.label}: {case.args[i][0]} as {form}"
+    for binding, forms in used.items():
+        assert forms == set(ACCEPTED), f"{binding}: never ran as {set(ACCEPTED) - forms}"
+
+
+@pytest.mark.parametrize("name", ["double.json", "triple_ilmenau.json"])
+def test_every_binding_refuses_other_data_with_one_line_naming_the_argument(name):
+    model = model_of(name)
+    for case in cases(model):
+        for i in case.arrays():
+            arg, value = case.args[i]
+            for form, (make, text) in REFUSED.items():
+                one_line_error(lambda: case.run({i: make(value)}), arg, text)
+            wrong = np.zeros(value.shape + (1,))
+            one_line_error(lambda: case.run({i: wrong}), arg, "expected")
+        for i in case.scalars():
+            arg = case.args[i][0]
+            for bad in ("1", None, True, 1j, np.array([1.0]), [1.0]):
+                one_line_error(lambda: case.run({i: bad}), arg, "expected a real number")
+
+
+def test_vector_env_actions_in_every_form():
+    """The actions of CartPendulumVector (converted in C++) in every integer form (discrete) and
+    every real form (continuous) step the copies as the int64 / float64 actions do."""
+    discrete = np.array([1, 0, 1, 1, 0, 0, 1])
+    integer_forms = {"int64": discrete, ">i8": discrete.astype(">i8"), "int32": discrete.astype(np.int32),
+                     "uint8": discrete.astype(np.uint8), ">u2": discrete.astype(">u2"),
+                     "non-contiguous": _strided(discrete), "negative strides": _reversed(discrete),
+                     "list": discrete.tolist()}
+    continuous = np.array([2.5, -1.0, 0.5, 30.0, -4.0, 0.0, 1.0])
+    real_forms = {form: make(continuous) for form, make in ACCEPTED.items()}
+    assert all(a is not None for a in real_forms.values() if a is not real_forms["uint8"])
+    for action, forms in (("discrete", integer_forms), ("continuous", real_forms)):
+        runs = {}
+        for form, actions in forms.items():
+            if actions is None:
+                continue
+            vec = envs.CartPendulumVector(7, model=os.path.join(MODELS, "double.json"), action=action,
+                                          max_episode_steps=2, threads=1)
+            vec.reset(seed=3)
+            runs[form] = [vec.step(actions)[:4] for _ in range(3)]
+        reference = next(iter(runs.values()))
+        for form, steps in runs.items():
+            assert same(steps, reference), f"{action} actions as {form}"
+
+
+# ---------------------------------------------------------------------------------------------
+# Memory errors, non-array arguments, model dicts and files, threads.
+
+HUGE = 2**45  # rows: a float64 copy of (HUGE, 3) is 768 TiB, beyond any address space
+
+
+def test_conversions_that_run_out_of_memory_raise_memory_error():
+    model = model_of("double.json")
+    big = np.broadcast_to(np.float32(0.0), (HUGE, 3))  # no memory of its own
+    with pytest.raises(MemoryError):
+        model.forward_dynamics_batch(big, big, np.broadcast_to(np.float32(0.0), (HUGE,)))
+    with pytest.raises(MemoryError):
+        model.step_batch(np.broadcast_to(np.float32(0.0), (HUGE, 6)), np.broadcast_to(np.float32(0.0), (HUGE,)),
+                         0.01)
+    with pytest.raises(MemoryError):
+        ipend.lqr(np.broadcast_to(np.int8(0), (2**24, 2**24)), np.ones((2, 1)), np.eye(2), np.eye(1))
+    # A wrong shape is refused before anything is converted.
+    refused(lambda: model.mass_matrix(np.broadcast_to(np.int8(0), (HUGE, 3))),
+            f"q: expected shape (3,), got ({HUGE}, 3)")
+    # A vector environment whose state array cannot exist (num_envs · 2(n+1) · 8 bytes beyond
+    # the address space; the count times 6 wraps around to 2 in 64 bits).
+    count = 2**64 // 6 + 1
+    with pytest.raises(MemoryError):
+        _ipend._VectorEnvCore(model, count, 0.02, 1, "rk4", True, 10.0, 2.4, 0.2, np.zeros(3), 500, 1)
