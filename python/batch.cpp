@@ -70,6 +70,11 @@ void step_parts(const PyModel& p, py::ssize_t rows, int parts, const Body& body)
   throw InvalidArgument("row " + std::to_string(row) + ": " + e.what());
 }
 
+/// Whether the n values at z are all finite.
+bool finite_row(const double* z, int n) {
+  return Eigen::Map<const Eigen::VectorXd>(z, n).allFinite();
+}
+
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 StepMethod parse_method(const std::string& s) {
@@ -350,6 +355,7 @@ void bind_batch(py::module_& m, py::class_<PyModel>& model) {
               try {
                 const Vec& qdd = forward_dynamics(mod, data, Eigen::Map<const Vec>(Q + i * nv, nv),
                                                   Eigen::Map<const Vec>(V + i * nv, nv), U[i]);
+                require_finite_result("qdd", qdd);
                 Eigen::Map<Vec>(o + i * nv, nv) = qdd;
               } catch (const InvalidArgument& err) {
                 fail_row(i, err);
@@ -377,11 +383,26 @@ void bind_batch(py::module_& m, py::class_<PyModel>& model) {
         py::array_t<double> out({rows, static_cast<py::ssize_t>(nz)});
         double* o = out.mutable_data();
         std::memcpy(o, za.data(), static_cast<std::size_t>(rows * nz) * sizeof(double));
-        const double* U = ua.data();
+        const double *Z = za.data(), *U = ua.data();
         const int workers = worker_count(threads, rows);
         py::gil_scoped_release release;
         step_parts(p, rows, workers, [&](const auto& mod, auto& sd, py::ssize_t b, py::ssize_t e) {
-          step_rows(mod, sd, o, U, b, e, h, 1, me);
+          // Rows [b, done) are stepped: all of them, or those before the row step_rows refused
+          // (the first one whose z or u is not finite, the only errors it raises).
+          py::ssize_t done = e;
+          std::exception_ptr refused;
+          try {
+            step_rows(mod, sd, o, U, b, e, h, 1, me);
+          } catch (const InvalidArgument&) {
+            refused = std::current_exception();
+            done = b;
+            while (done < e && finite_row(Z + done * nz, nz) && std::isfinite(U[done])) ++done;
+          }
+          for (py::ssize_t i = b; i < done; ++i)
+            if (!finite_row(o + i * nz, nz))
+              throw InvalidArgument("row " + std::to_string(i) + ": " +
+                                    result_message("z+", kStateForceOrDt));
+          if (refused) std::rethrow_exception(refused);
         });
         return out;
       },

@@ -171,6 +171,32 @@ inline double scalar_arg(const char* name, py::handle obj) {
   fail(name, "expected a real number, got " + type_name(obj));
 }
 
+/// What made a result of finite arguments overflow, for result_error.
+constexpr const char* kStateOrForce = "the state or force";     ///< the CLI's (ipend eval)
+constexpr const char* kOperatingPoint = "the operating point";  ///< the CLI's (linearize, lqr)
+constexpr const char* kStateOrQdd = "the state or qdd";
+constexpr const char* kStateForceOrDt = "the state, force or dt";
+constexpr const char* kMatricesOrDt = "A, B or dt";
+
+/// The error of a result that is not finite although every argument is (an overflow): the
+/// CLI's message, "the result qdd is not finite: the state or force is too large for double
+/// precision" (src/cmd_eval.cpp, src/cmd_control.cpp).
+inline std::string result_message(const char* name, const char* cause) {
+  return std::string("the result ") + name + " is not finite: " + cause +
+         " is too large for double precision";
+}
+
+[[noreturn]] inline void result_error(const char* name, const char* cause) {
+  throw InvalidArgument(result_message(name, cause));
+}
+
+/// Throws result_error unless every entry of m is finite.
+template <typename Derived>
+IPEND_ALWAYS_INLINE void require_finite_result(const char* name, const Eigen::DenseBase<Derived>& m,
+                                               const char* cause = kStateOrForce) {
+  if (!m.allFinite()) result_error(name, cause);
+}
+
 /// A new 1-D float64 array holding n values from p (numpy's C API directly: a third of the
 /// cost of py::array_t's constructor, which matters for the one-state calls).
 inline py::array_t<double> vector_out(const double* p, py::ssize_t n) {

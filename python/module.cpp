@@ -240,6 +240,7 @@ PYBIND11_MODULE(_ipend, m) {
             const ArrayArg qa("q", q, {nv}), va("v", v, {nv});
             const Eigen::VectorXd& h =
                 bias_forces(p.model, p.data, VecMap(qa.data(), nv), VecMap(va.data(), nv));
+            require_finite_result("h", h);
             return vector_out(h.data(), nv);
           },
           py::arg("q"), py::arg("v"))
@@ -260,6 +261,7 @@ PYBIND11_MODULE(_ipend, m) {
             const ArrayArg qa("q", q, {nv}), va("v", v, {nv});
             const Eigen::VectorXd& qdd =
                 forward_dynamics(p.model, p.data, VecMap(qa.data(), nv), VecMap(va.data(), nv), uu);
+            require_finite_result("qdd", qdd);
             return vector_out(qdd.data(), nv);
           },
           py::arg("q"), py::arg("v"), py::arg("u") = 0.0)
@@ -270,6 +272,7 @@ PYBIND11_MODULE(_ipend, m) {
             const ArrayArg qa("q", q, {nv}), va("v", v, {nv}), aa("qdd", qdd, {nv});
             const Eigen::VectorXd& Q = rnea(p.model, p.data, VecMap(qa.data(), nv),
                                             VecMap(va.data(), nv), VecMap(aa.data(), nv));
+            require_finite_result("Q", Q, kStateOrQdd);
             return vector_out(Q.data(), nv);
           },
           py::arg("q"), py::arg("v"), py::arg("qdd"))
@@ -281,6 +284,7 @@ PYBIND11_MODULE(_ipend, m) {
             const double T =
                 kinetic_energy(p.model, p.data, VecMap(qa.data(), nv), VecMap(va.data(), nv));
             const double V = potential_energy(p.model, p.data, VecMap(qa.data(), nv));
+            if (!(std::isfinite(T) && std::isfinite(V))) result_error("energy", kStateOrForce);
             return std::make_pair(T, V);
           },
           py::arg("q"), py::arg("v"))
@@ -305,6 +309,10 @@ PYBIND11_MODULE(_ipend, m) {
             const ArrayArg qa("q", q, {nv}), va("v", v, {nv});
             forward_dynamics_derivatives(p.model, p.data, VecMap(qa.data(), nv),
                                          VecMap(va.data(), nv), uu);
+            require_finite_result("qdd", p.data.qdd);
+            require_finite_result("dqdd_dq", p.data.dqdd_dq);
+            require_finite_result("dqdd_dv", p.data.dqdd_dv);
+            require_finite_result("dqdd_du", p.data.dqdd_du);
             return py::make_tuple(vector_out(p.data.qdd.data(), nv), matrix_out(p.data.dqdd_dq),
                                   matrix_out(p.data.dqdd_dv),
                                   vector_out(p.data.dqdd_du.data(), nv));
@@ -317,6 +325,8 @@ PYBIND11_MODULE(_ipend, m) {
             const ArrayArg qa("q", q, {nv}), va("v", v, {nv}), aa("qdd", qdd, {nv});
             rnea_derivatives(p.model, p.data, VecMap(qa.data(), nv), VecMap(va.data(), nv),
                              VecMap(aa.data(), nv));
+            require_finite_result("dtau_dq", p.data.dtau_dq, kStateOrQdd);
+            require_finite_result("dtau_dv", p.data.dtau_dv, kStateOrQdd);
             return py::make_tuple(matrix_out(p.data.dtau_dq), matrix_out(p.data.dtau_dv),
                                   matrix_out(p.data.M));
           },
@@ -331,16 +341,27 @@ PYBIND11_MODULE(_ipend, m) {
             const VecMap zz(za.data(), nz);
             if (method != "rk4" && method != "euler")
               fail("method", "unknown value '" + method + "' (expected one of rk4, euler)");
-            if (method == "rk4")
-              jacobians ? rk4_step_derivatives(p.model, p.step, zz, uu, h)
-                        : rk4_step(p.model, p.step, zz, uu, h);
-            else
-              jacobians ? semi_implicit_euler_step_derivatives(p.model, p.step, zz, uu, h)
-                        : semi_implicit_euler_step(p.model, p.step, zz, uu, h);
-            py::array_t<double> next = vector_out(p.step.next.data(), nz);
-            if (!jacobians) return py::object(next);
-            return py::object(
-                py::make_tuple(next, matrix_out(p.step.A), vector_out(p.step.B.data(), nz)));
+            const bool rk4 = method == "rk4";
+            if (!jacobians) {
+              rk4 ? rk4_step(p.model, p.step, zz, uu, h)
+                  : semi_implicit_euler_step(p.model, p.step, zz, uu, h);
+              require_finite_result("z+", p.step.next, kStateForceOrDt);
+              return py::object(vector_out(p.step.next.data(), nz));
+            }
+            detail::require_step(p.model, zz, uu, h);
+            try {
+              rk4 ? rk4_step_derivatives(p.model, p.step, zz, uu, h)
+                  : semi_implicit_euler_step_derivatives(p.model, p.step, zz, uu, h);
+            } catch (const InvalidArgument&) {
+              // The arguments are finite (checked above): an intermediate state overflowed.
+              result_error("z+", kStateForceOrDt);
+            }
+            require_finite_result("z+", p.step.next, kStateForceOrDt);
+            require_finite_result("A", p.step.A, kStateForceOrDt);
+            require_finite_result("B", p.step.B, kStateForceOrDt);
+            return py::object(py::make_tuple(vector_out(p.step.next.data(), nz),
+                                             matrix_out(p.step.A),
+                                             vector_out(p.step.B.data(), nz)));
           },
           py::arg("z"), py::arg("u"), py::arg("dt"), py::arg("method") = "rk4",
           py::arg("jacobians") = false)
@@ -354,6 +375,9 @@ PYBIND11_MODULE(_ipend, m) {
                             : Eigen::VectorXd(VecMap(ArrayArg("v", v, {nv}).data(), nv));
             const Linearization<double> lin =
                 linearize(p.model, VecMap(qa.data(), nv), vv, scalar_arg("u", u));
+            require_finite_result("A", lin.A, kOperatingPoint);
+            require_finite_result("B", lin.B, kOperatingPoint);
+            require_finite_result("f", lin.f, kOperatingPoint);
             py::dict d;
             d["A"] = matrix_out(lin.A);
             d["B"] = matrix_out(lin.B);
@@ -396,6 +420,8 @@ PYBIND11_MODULE(_ipend, m) {
       [](py::handle A, py::handle B, py::handle dt) {
         const DiscreteSystem<double> d =
             c2d(matrix_arg("A", A), matrix_arg("B", B), scalar_arg("dt", dt));
+        require_finite_result("Ad", d.A, kMatricesOrDt);
+        require_finite_result("Bd", d.B, kMatricesOrDt);
         return py::make_tuple(matrix_out(d.A), matrix_out(d.B));
       },
       py::arg("A"), py::arg("B"), py::arg("dt"));

@@ -1,7 +1,8 @@
 # SPDX-License-Identifier: MIT
 """Issue 26, the Python items: every binding gives the float64 answer for every accepted array
 form (other byte order, float32/16, integers, strided, Fortran order, unaligned, lists) or a
-one-line InvalidArgument naming the argument; memory errors are MemoryError."""
+one-line InvalidArgument naming the argument; results that overflow are refused with the CLI's
+message; memory errors are MemoryError."""
 
 import os
 
@@ -9,7 +10,7 @@ import numpy as np
 import pytest
 
 import ipend
-from conftest import MODELS
+from conftest import MODELS, SOURCE_DIR
 from ipend import _ipend, envs
 
 
@@ -285,6 +286,106 @@ def test_vector_env_actions_in_every_form():
         reference = next(iter(runs.values()))
         for form, steps in runs.items():
             assert same(steps, reference), f"{action} actions as {form}"
+
+
+# ---------------------------------------------------------------------------------------------
+# Results that overflow although every argument is finite: refused as the CLI refuses them.
+
+STATE = "the state or force is too large for double precision"
+POINT = "the operating point is too large for double precision"
+
+
+def test_the_messages_are_the_clis():
+    """The CLI's own text (ipend eval, linearize/lqr), read from its sources."""
+    with open(os.path.join(SOURCE_DIR, "src", "cmd_eval.cpp")) as f:
+        assert '" is not finite: the state or force is too large for double precision"' in f.read()
+    with open(os.path.join(SOURCE_DIR, "src", "cmd_control.cpp")) as f:
+        assert '" is not finite: the operating point is too large for double precision"' in f.read()
+
+
+@pytest.mark.parametrize("name", ["double.json", "triple_ilmenau.json", "single.json"])
+def test_overflowing_results_are_refused(name):
+    model = model_of(name)
+    nv = model.nv
+    q = np.linspace(0.0, 0.3, nv)
+    big = np.zeros(nv)
+    big[1] = 1e200  # θ̇1²: 1e400, beyond double
+    assert np.all(np.isfinite(big))
+    with np.errstate(over="ignore"):
+        assert not np.isfinite(big[1] * big[1])
+    refused(lambda: model.forward_dynamics(q, big, 0.0), f"the result qdd is not finite: {STATE}")
+    refused(lambda: model.forward_dynamics(q, np.zeros(nv), 1.7e308), f"the result qdd is not finite: {STATE}")
+    refused(lambda: model.bias_forces(q, big), f"the result h is not finite: {STATE}")
+    refused(lambda: model.energies(q, big), f"the result energy is not finite: {STATE}")
+    refused(lambda: model.forward_dynamics_derivatives(q, big, 0.0), f"the result qdd is not finite: {STATE}")
+    refused(lambda: model.inverse_dynamics(q, big, np.zeros(nv)),
+            "the result Q is not finite: the state or qdd is too large for double precision")
+    refused(lambda: model.inverse_dynamics_derivatives(q, big, np.zeros(nv)),
+            "the result dtau_dq is not finite: the state or qdd is too large for double precision")
+    z = np.concatenate([q, big])
+    step = "the result z+ is not finite: the state, force or dt is too large for double precision"
+    for method in ("rk4", "euler"):
+        for jacobians in (False, True):
+            refused(lambda: model.step(z, 0.0, 0.01, method=method, jacobians=jacobians), step)
+    refused(lambda: model.step(np.concatenate([q, np.ones(nv)]), 0.0, 1e308), step)
+    refused(lambda: model.step(np.concatenate([q, [0.0] + [1e150] * (nv - 1)]), 0.0, 0.01, jacobians=True), step)
+    refused(lambda: model.linearize(q, big), f"the result A is not finite: {POINT}")
+    up = model.linearize(model.equilibrium("upright")["q"])
+    refused(lambda: ipend.c2d(up["A"], up["B"], 1e308),
+            "the result Ad is not finite: A, B or dt is too large for double precision")
+    # The same calls at finite results still answer.
+    assert np.all(np.isfinite(model.forward_dynamics(q, np.ones(nv), 1.0)))
+    assert np.all(np.isfinite(model.step(np.concatenate([q, np.ones(nv)]), 0.0, 0.01)))
+
+
+@pytest.mark.parametrize("threads", [1, 2, 3])
+def test_batches_refuse_the_first_overflowing_row(threads):
+    """The first bad row of the whole batch, whatever the split: an overflow before an input
+    error names the overflow's row, an input error before an overflow names the input's."""
+    for name in ("double.json", "single.json", "triple_ilmenau.json"):
+        model = model_of(name)
+        nv = model.nv
+        rows = 300
+        rng = np.random.default_rng(1)
+        Q, V, U = rng.uniform(-1, 1, (rows, nv)), rng.uniform(-1, 1, (rows, nv)), rng.uniform(-1, 1, rows)
+        Vb = V.copy()
+        Vb[201, 1] = 1e200
+        refused(lambda: model.forward_dynamics_batch(Q, Vb, U, threads=threads),
+                f"row 201: the result qdd is not finite: {STATE}")
+        Qb = Q.copy()
+        Qb[250, 0] = np.nan
+        refused(lambda: model.forward_dynamics_batch(Qb, Vb, U, threads=threads),
+                f"row 201: the result qdd is not finite: {STATE}")
+        Qb[150, 0] = np.inf
+        refused(lambda: model.forward_dynamics_batch(Qb, Vb, U, threads=threads),
+                "row 150: q[0]: must be finite, got inf")
+        step = "the result z+ is not finite: the state, force or dt is too large for double precision"
+        Z = np.concatenate([Q, Vb], axis=1)
+        for method in ("rk4", "euler"):
+            refused(lambda: model.step_batch(Z, U, 0.01, method=method, threads=threads), f"row 201: {step}")
+            Zb = Z.copy()
+            Zb[202, 0] = np.nan  # after the overflow, in its lane group
+            refused(lambda: model.step_batch(Zb, U, 0.01, method=method, threads=threads), f"row 201: {step}")
+            Zb[203, 0] = 0.0
+            Ub = U.copy()
+            Ub[199] = np.nan  # before it
+            refused(lambda: model.step_batch(Zb, Ub, 0.01, method=method, threads=threads),
+                    "row 199: u: must be finite, got nan")
+            assert np.all(np.isfinite(model.step_batch(np.concatenate([Q, V], axis=1), U, 0.01, method=method,
+                                                       threads=threads)))
+
+
+def test_environments_still_terminate_on_a_non_finite_state():
+    """The environments' step is not an error on overflow: the copy terminates (docs)."""
+    env = envs.CartPendulum(model=os.path.join(MODELS, "double.json"), theta_threshold=None, x_threshold=None)
+    env.reset(options={"state": [0.0, 0.1, 0.0, 0.0, 1e200, 0.0]})
+    _, _, terminated, _, _ = env.step(1)
+    assert terminated
+    vec = envs.CartPendulumVector(5, model=os.path.join(MODELS, "double.json"), theta_threshold=None,
+                                  x_threshold=None, threads=1)
+    vec.reset(options={"low": np.array([0, 0, 0, 0, 1e200, 0]), "high": np.array([0, 0, 0, 0, 1e200, 0])})
+    _, _, terminated, _, _ = vec.step(np.ones(5, dtype=int))
+    assert terminated.all()
 
 
 # ---------------------------------------------------------------------------------------------
