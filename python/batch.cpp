@@ -144,7 +144,7 @@ std::vector<double> env_inputs(py::handle actions, bool discrete, double force_m
   py::array a = py::array::ensure(actions);
   if (!a) PyErr_Clear();
   const char kind = a ? a.dtype().kind() : 'O';
-  const auto repr = [&] { return std::string(py::repr(actions)); };  // only for a message
+  const auto repr = [&] { return shown(actions); };  // only for a message
   std::vector<double> u(static_cast<std::size_t>(count));
   if (discrete) {
     if ((kind != 'i' && kind != 'u') || a.ndim() > 1 || a.size() != count)
@@ -193,7 +193,7 @@ struct Workspaces {
 class VectorEnvCore {
  public:
   VectorEnvCore(py::object model, py::ssize_t num_envs, EnvParams ep, bool discrete,
-                double force_mag, std::int64_t max_episode_steps, int threads)
+                double force_mag, std::int64_t max_episode_steps, py::handle threads)
       : model_obj_(std::move(model)),
         model_(model_obj_.cast<const PyModel&>()),
         num_envs_(num_envs),
@@ -336,7 +336,7 @@ double* writable(const char* name, py::array& a, std::initializer_list<py::ssize
 void bind_batch(py::module_& m, py::class_<PyModel>& model) {
   model.def(
       "forward_dynamics_batch",
-      [](const PyModel& p, py::handle q, py::handle v, py::handle u, int threads) {
+      [](const PyModel& p, py::handle q, py::handle v, py::handle u, py::handle threads) {
         const int nv = p.model.nv();
         const ArrayArg qa("q", q, {-1, nv});
         const py::ssize_t rows = qa.rows();
@@ -365,16 +365,17 @@ void bind_batch(py::module_& m, py::class_<PyModel>& model) {
         });
         return out;
       },
-      py::arg("q"), py::arg("v"), py::arg("u"), py::arg("threads") = 0,
+      py::arg("q"), py::arg("v"), py::arg("u"), py::arg("threads") = py::int_(0),
       "q̈ for every row of q, v (B, n+1) and u (B,), in C++ without the GIL.");
 
   model.def(
       "step_batch",
-      [](const PyModel& p, py::handle z, py::handle u, py::handle dt, const std::string& method,
-         int threads) {
+      [](const PyModel& p, py::handle z, py::handle u, py::handle dt, py::handle method,
+         py::handle threads) {
         const int nz = 2 * p.model.nv();
         const double h = scalar_arg("dt", dt);
-        const StepMethod me = parse_method(method);
+        const StepMethod me =
+            method_is_rk4(method) ? StepMethod::rk4 : StepMethod::semi_implicit_euler;
         if (!(h > 0 && std::isfinite(h)))
           fail("dt", "must be > 0 and finite, got " + format_number(h));
         const ArrayArg za("z", z, {-1, nz});
@@ -406,14 +407,15 @@ void bind_batch(py::module_& m, py::class_<PyModel>& model) {
         });
         return out;
       },
-      py::arg("z"), py::arg("u"), py::arg("dt"), py::arg("method") = "rk4", py::arg("threads") = 0,
+      py::arg("z"), py::arg("u"), py::arg("dt"), py::arg("method") = "rk4",
+      py::arg("threads") = py::int_(0),
       "One RK4 or semi-implicit Euler step of every row of z (B, 2n+2) under u (B,).");
 
   m.def(
       "_env_step",
       [](const PyModel& p, py::array z, py::handle u, py::array terminated, double dt, int substeps,
          const std::string& method, double x_threshold, double theta_threshold, py::handle q_up,
-         int threads) {
+         py::handle threads) {
         const int nv = p.model.nv(), nz = 2 * nv;
         double* Z = writable("z", z, {-1, nz});
         const py::ssize_t rows = z.shape(0);
@@ -440,7 +442,7 @@ void bind_batch(py::module_& m, py::class_<PyModel>& model) {
       .def(py::init([](py::object model, py::ssize_t num_envs, double dt, int substeps,
                        const std::string& method, bool discrete, double force_mag,
                        double x_threshold, double theta_threshold, py::handle q_up,
-                       std::int64_t max_episode_steps, int threads) {
+                       std::int64_t max_episode_steps, py::handle threads) {
              if (num_envs < 1) fail("num_envs", "must be >= 1, got " + std::to_string(num_envs));
              const PyModel& p = model.cast<const PyModel&>();
              const int nv = p.model.nv();

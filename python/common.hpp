@@ -11,6 +11,7 @@
 #include <cstring>
 #include <ipend/ipend.hpp>
 #include <ipend/step.hpp>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -47,6 +48,25 @@ inline std::string shape_text(const std::vector<py::ssize_t>& s) {
 /// The name of obj's type ("str", "NoneType").
 inline std::string type_name(py::handle obj) {
   return std::string(py::str(py::type::of(obj).attr("__name__")));
+}
+
+/// A value as one line of at most 60 characters, for a message: its repr with every run of
+/// white space made one space (a numpy array's repr spans lines), cut with "...".
+inline std::string shown(py::handle obj) {
+  std::string r;
+  try {
+    r = std::string(py::repr(obj));
+  } catch (const py::error_already_set&) {
+    return "a " + type_name(obj);
+  }
+  std::string t;
+  for (const char c : r) {
+    const bool space = c == ' ' || c == '\n' || c == '\t' || c == '\r';
+    if (space && (t.empty() || t.back() == ' ')) continue;
+    t += space ? ' ' : c;
+  }
+  if (!t.empty() && t.back() == ' ') t.pop_back();
+  return t.size() > 60 ? t.substr(0, 57) + "..." : t;
 }
 
 /// The byte order numpy writes for the other one than the machine's ('=' or '|' is native).
@@ -171,6 +191,50 @@ inline double scalar_arg(const char* name, py::handle obj) {
   fail(name, "expected a real number, got " + type_name(obj));
 }
 
+/// An integer argument >= lo: a Python int (not bool) or a numpy integer, else InvalidArgument
+/// "name: must be an integer >= lo<note>, got <value>". Integers beyond long long's range are
+/// taken as its limits (every such argument is a count that something smaller caps).
+inline long long integer_arg(const char* name, py::handle obj, long long lo,
+                             const std::string& note = "") {
+  py::object value;
+  if (PyLong_Check(obj.ptr()) && !PyBool_Check(obj.ptr())) {
+    value = py::reinterpret_borrow<py::object>(obj);
+  } else {
+    py::array a = py::array::ensure(obj);
+    if (!a) PyErr_Clear();
+    if (a && a.ndim() == 0 && (a.dtype().kind() == 'i' || a.dtype().kind() == 'u'))
+      value = a.attr("item")();
+  }
+  long long x = lo - 1;
+  if (value) {
+    int overflow = 0;
+    x = PyLong_AsLongLongAndOverflow(value.ptr(), &overflow);
+    if (overflow) x = overflow > 0 ? std::numeric_limits<long long>::max() : lo - 1;
+  }
+  if (x < lo)
+    fail(name, "must be an integer >= " + std::to_string(lo) + note + ", got " + shown(obj));
+  return x;
+}
+
+/// A text argument: a Python str, else InvalidArgument "name: expected a string, got <type>".
+inline std::string string_arg(const char* name, py::handle obj) {
+  if (!PyUnicode_Check(obj.ptr())) fail(name, "expected a string, got " + type_name(obj));
+  return py::cast<std::string>(obj);
+}
+
+/// A flag: True or False (a Python or numpy bool, or an integer), else InvalidArgument
+/// "name: expected True or False, got <value>".
+inline bool bool_arg(const char* name, py::handle obj) {
+  if (PyBool_Check(obj.ptr())) return obj.ptr() == Py_True;
+  if (PyLong_Check(obj.ptr())) return PyObject_IsTrue(obj.ptr()) == 1;
+  py::array a = py::array::ensure(obj);
+  if (!a) PyErr_Clear();
+  if (a && a.ndim() == 0 &&
+      (a.dtype().kind() == 'b' || a.dtype().kind() == 'i' || a.dtype().kind() == 'u'))
+    return py::cast<bool>(a.attr("item")());
+  fail(name, "expected True or False, got " + shown(obj));
+}
+
 /// What made a result of finite arguments overflow, for result_error.
 constexpr const char* kStateOrForce = "the state or force";     ///< the CLI's (ipend eval)
 constexpr const char* kOperatingPoint = "the operating point";  ///< the CLI's (linearize, lqr)
@@ -221,8 +285,17 @@ py::array_t<double> matrix_out(const Eigen::MatrixBase<Derived>& m) {
   return out;
 }
 
-/// The number of worker threads for B rows: `threads` (0: every core), at most one per 64 rows.
-int worker_count(int threads, py::ssize_t rows);
+/// The number of worker threads for B rows: `threads` (an integer >= 0; 0: every core), at most
+/// one per 64 rows.
+int worker_count(py::handle threads, py::ssize_t rows);
+
+/// The step method: true for "rk4", false for "euler" (semi-implicit).
+inline bool method_is_rk4(py::handle method) {
+  const std::string s = string_arg("method", method);
+  if (s != "rk4" && s != "euler")
+    fail("method", "unknown value '" + s + "' (expected one of rk4, euler)");
+  return s == "rk4";
+}
 
 void bind_batch(py::module_& m, py::class_<PyModel>& model);
 

@@ -85,8 +85,9 @@ InputSignal input_signal(const py::dict& kw) {
     });
   }
   if (k == "table" || k == "held") {
-    const py::tuple tv = py::cast<py::tuple>(v);
-    if (tv.size() != 2) fail(k, "expected (times, values)");
+    if (!(PyTuple_Check(v.ptr()) || PyList_Check(v.ptr())) || py::len(v) != 2)
+      fail(k, "expected (times, values), got " + shown(v));
+    const py::sequence tv = py::reinterpret_borrow<py::sequence>(v);
     const ArrayArg t((k + ".times").c_str(), tv[0], {-1}), u((k + ".values").c_str(), tv[1], {-1});
     std::vector<double> times(t.data(), t.data() + t.rows()), values(u.data(), u.data() + u.rows());
     return k == "table" ? InputSignal::table(times, values) : InputSignal::held(times, values);
@@ -106,9 +107,11 @@ InputSignal input_signal(const py::dict& kw) {
   return InputSignal::sine(p[0], p[1], n == 3 ? p[2] : 0.0);
 }
 
-py::dict simulate_py(const PyModel& pm, py::handle t_end, py::handle q0, py::handle v0,
+py::dict simulate_py(py::handle model_obj, py::handle t_end, py::handle q0, py::handle v0,
                      const py::kwargs& kw) {
-  const Model<double>& model = pm.model;
+  if (!py::isinstance<PyModel>(model_obj))
+    fail("model", "expected an ipend.Model, got " + type_name(model_obj));
+  const Model<double>& model = model_obj.cast<const PyModel&>().model;
   const int nv = model.nv();
   Eigen::VectorXd z0 = Eigen::VectorXd::Zero(2 * nv);
   if (!q0.is_none()) z0.head(nv) = VecMap(ArrayArg("q0", q0, {nv}).data(), nv);
@@ -133,8 +136,9 @@ py::dict simulate_py(const PyModel& pm, py::handle t_end, py::handle q0, py::han
   number("atol", o.atol);
   number("step_size", o.step);
   number("initial_step", o.initial_step);
-  if (kw.contains("max_steps")) o.max_steps = py::cast<std::size_t>(kw["max_steps"]);
-  if (kw.contains("stepper")) o.stepper = parse_stepper(py::cast<std::string>(kw["stepper"]));
+  if (kw.contains("max_steps"))
+    o.max_steps = static_cast<std::size_t>(integer_arg("max_steps", kw["max_steps"], 1));
+  if (kw.contains("stepper")) o.stepper = parse_stepper(string_arg("stepper", kw["stepper"]));
   const InputSignal input = input_signal(kw);
   const bool callback = kw.contains("controller") && !kw["controller"].is_none();
   std::vector<double> rows;  // per sample: t, z, force, kinetic, potential
@@ -176,12 +180,12 @@ PyModel from_json_text(const std::string& text) { return PyModel(parse_model(par
 
 }  // namespace
 
-int worker_count(int threads, py::ssize_t rows) {
-  if (threads < 0) fail("threads", "must be >= 0 (0: every core), got " + std::to_string(threads));
-  int t = threads == 0 ? static_cast<int>(std::thread::hardware_concurrency()) : threads;
-  t = std::max(1, t);
-  const py::ssize_t most = std::max<py::ssize_t>(1, rows / 64);
-  return static_cast<int>(std::min<py::ssize_t>(t, most));
+int worker_count(py::handle threads, py::ssize_t rows) {
+  const long long given = integer_arg("threads", threads, 0, " (0: every core)");
+  const long long t = std::max<long long>(
+      1, given == 0 ? static_cast<long long>(std::thread::hardware_concurrency()) : given);
+  const long long most = std::max<long long>(1, rows / 64);
+  return static_cast<int>(std::min(t, most));
 }
 
 }  // namespace ipend::python
@@ -202,7 +206,7 @@ PYBIND11_MODULE(_ipend, m) {
   py::class_<PyModel> model(m, "Model");
   model
       .def_static(
-          "from_file", [](const std::string& path) { return PyModel(load_model(path)); },
+          "_from_file", [](const std::string& path) { return PyModel(load_model(path)); },
           py::arg("path"))
       .def_static("_from_json", &from_json_text, py::arg("text"))
       .def("_to_json", [](const PyModel& p) { return to_json(p.model.description()).dump(); })
@@ -333,16 +337,14 @@ PYBIND11_MODULE(_ipend, m) {
           py::arg("q"), py::arg("v"), py::arg("qdd"))
       .def(
           "step",
-          [](PyModel& p, py::handle z, py::handle u, py::handle dt, const std::string& method,
-             bool jacobians) {
+          [](PyModel& p, py::handle z, py::handle u, py::handle dt, py::handle method,
+             py::handle jacobians) {
             const int nz = 2 * p.model.nv();
             const double uu = scalar_arg("u", u), h = scalar_arg("dt", dt);
             const ArrayArg za("z", z, {nz});
             const VecMap zz(za.data(), nz);
-            if (method != "rk4" && method != "euler")
-              fail("method", "unknown value '" + method + "' (expected one of rk4, euler)");
-            const bool rk4 = method == "rk4";
-            if (!jacobians) {
+            const bool rk4 = method_is_rk4(method);
+            if (!bool_arg("jacobians", jacobians)) {
               rk4 ? rk4_step(p.model, p.step, zz, uu, h)
                   : semi_implicit_euler_step(p.model, p.step, zz, uu, h);
               require_finite_result("z+", p.step.next, kStateForceOrDt);
@@ -387,15 +389,17 @@ PYBIND11_MODULE(_ipend, m) {
           py::arg("q"), py::arg("v") = py::none(), py::arg("u") = 0.0)
       .def(
           "equilibrium",
-          [](const PyModel& p, const std::string& name) {
-            return equilibrium_out(equilibrium(p.model, name));
+          [](const PyModel& p, py::handle name) {
+            return equilibrium_out(equilibrium(p.model, string_arg("name", name)));
           },
           py::arg("name"))
       .def(
           "equilibria",
-          [](const PyModel& p, int max_links) {
+          [](const PyModel& p, py::handle max_links) {
+            const int most = static_cast<int>(std::min<long long>(
+                integer_arg("max_links", max_links, 0), std::numeric_limits<int>::max()));
             py::list out;
-            for (const Equilibrium<double>& e : equilibria(p.model, max_links))
+            for (const Equilibrium<double>& e : equilibria(p.model, most))
               out.append(equilibrium_out(e));
             return out;
           },

@@ -9,6 +9,7 @@ numpy in, numpy out (float64). See docs/PYTHON.md for the whole API.
 """
 
 import json as _json
+import os as _os
 
 from ._ipend import (  # noqa: F401  (the package's public names)
     InvalidArgument,
@@ -46,6 +47,19 @@ def _from_dict(d):
     return Model._from_json(text)
 
 
+def _from_file(path):
+    """The model a model file says (docs/MODEL_FILES.md), validated; path: a str or os.PathLike."""
+    try:
+        p = _os.fspath(path)
+    except TypeError:
+        raise InvalidArgument(f"path: expected a str or os.PathLike, got {type(path).__name__}") from None
+    if isinstance(p, bytes):
+        p = _os.fsdecode(p)
+    if "\0" in p:
+        raise InvalidArgument(f"path: contains a NUL character: {p!r}")
+    return Model._from_file(p)
+
+
 def _to_dict(self):
     """Every field of the model as a dict in the model-file schema (from_dict reads it back)."""
     return _json.loads(self._to_json())
@@ -57,6 +71,7 @@ def _repr(self):
 
 
 Model.from_dict = staticmethod(_from_dict)
+Model.from_file = staticmethod(_from_file)
 Model.to_dict = _to_dict
 Model.__repr__ = _repr
 

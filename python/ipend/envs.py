@@ -14,6 +14,7 @@ wrappers apply; without it, the minimal Box, Discrete and MultiDiscrete below st
 """
 
 import math
+import os
 
 import numpy as np
 
@@ -177,6 +178,21 @@ CARTPOLE_MODEL = {
 }
 
 
+def _shown(x):
+    """x's repr on one line of at most 60 characters, for a message (a numpy array's repr spans
+    lines)."""
+    r = " ".join(repr(x).split())
+    return r if len(r) <= 60 else r[:57] + "..."
+
+
+def _is_real(x):
+    return isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(x, (bool, np.bool_))
+
+
+def _is_integer(x, low, high):
+    return isinstance(x, (int, np.integer)) and not isinstance(x, (bool, np.bool_)) and low <= x <= high
+
+
 def _as_model(model):
     if model is None:
         return Model.from_dict(CARTPOLE_MODEL)
@@ -184,7 +200,7 @@ def _as_model(model):
         return model
     if isinstance(model, dict):
         return Model.from_dict(model)
-    if isinstance(model, str):
+    if isinstance(model, (str, os.PathLike)):
         return Model.from_file(model)
     raise InvalidArgument(f"model: expected an ipend.Model, a dict or a file path, got {type(model).__name__}")
 
@@ -198,7 +214,7 @@ def _reset_bounds(options, low, high):
     low = options.get("low", low)
     high = options.get("high", high)
     if not (np.all(np.isfinite(low)) and np.all(np.isfinite(high)) and np.all(np.asarray(low) <= high)):
-        raise InvalidArgument(f"options: need finite low <= high, got low {low}, high {high}")
+        raise InvalidArgument(f"options: need finite low <= high, got low {_shown(low)}, high {_shown(high)}")
     return low, high
 
 
@@ -240,22 +256,24 @@ class _CartPendulumBase:
     def _setup(self, model, dt, integrator, substeps, action, force_mag, x_threshold,
                theta_threshold, max_episode_steps, start, reset_noise):
         self.model = _as_model(model)
-        if integrator not in ("rk4", "euler"):
-            raise InvalidArgument(f"integrator: unknown value '{integrator}' (expected one of rk4, euler)")
-        if action not in ("discrete", "continuous"):
-            raise InvalidArgument(f"action: unknown value '{action}' (expected one of discrete, continuous)")
+        if not (isinstance(integrator, str) and integrator in ("rk4", "euler")):
+            raise InvalidArgument(f"integrator: unknown value {_shown(integrator)} (expected one of rk4, euler)")
+        if not (isinstance(action, str) and action in ("discrete", "continuous")):
+            raise InvalidArgument(f"action: unknown value {_shown(action)} (expected one of discrete, continuous)")
+        if not isinstance(start, str):
+            raise InvalidArgument(f"start: expected an equilibrium name, got {_shown(start)}")
         for name, value in (("dt", dt), ("force_mag", force_mag)):
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise InvalidArgument(f"{name}: must be > 0 and finite, got {value}")
-        if not (isinstance(substeps, int) and substeps >= 1):
-            raise InvalidArgument(f"substeps: must be an integer >= 1, got {substeps}")
+            if not (_is_real(value) and math.isfinite(value) and value > 0):
+                raise InvalidArgument(f"{name}: must be > 0 and finite, got {_shown(value)}")
+        if not _is_integer(substeps, 1, 2**31 - 1):
+            raise InvalidArgument(f"substeps: must be an integer from 1 to 2147483647, got {_shown(substeps)}")
         for name, value in (("x_threshold", x_threshold), ("theta_threshold", theta_threshold)):
-            if value is not None and not (value > 0):
-                raise InvalidArgument(f"{name}: must be > 0 or None (no limit), got {value}")
-        if max_episode_steps is not None and not (isinstance(max_episode_steps, int) and max_episode_steps >= 1):
-            raise InvalidArgument(f"max_episode_steps: must be an integer >= 1 or None, got {max_episode_steps}")
-        if not (reset_noise >= 0 and math.isfinite(reset_noise)):
-            raise InvalidArgument(f"reset_noise: must be >= 0 and finite, got {reset_noise}")
+            if value is not None and not (_is_real(value) and value > 0):
+                raise InvalidArgument(f"{name}: must be > 0 or None (no limit), got {_shown(value)}")
+        if max_episode_steps is not None and not _is_integer(max_episode_steps, 1, 2**63 - 1):
+            raise InvalidArgument(f"max_episode_steps: must be an integer >= 1 or None, got {_shown(max_episode_steps)}")
+        if not (_is_real(reset_noise) and reset_noise >= 0 and math.isfinite(reset_noise)):
+            raise InvalidArgument(f"reset_noise: must be >= 0 and finite, got {_shown(reset_noise)}")
         self.dt, self.integrator, self.substeps = float(dt), integrator, substeps
         self.action_type, self.force_mag = action, float(force_mag)
         self.x_threshold = math.inf if x_threshold is None else float(x_threshold)
@@ -277,13 +295,13 @@ class _CartPendulumBase:
         a = np.asarray(actions)
         if self.action_type == "discrete":
             if a.dtype.kind not in "iu" or a.ndim > 1 or a.size != count or np.any((a != 0) & (a != 1)):
-                raise InvalidArgument(f"action: expected {count} integer(s) in {{0, 1}}, got {actions!r}")
+                raise InvalidArgument(f"action: expected {count} integer(s) in {{0, 1}}, got {_shown(actions)}")
             return np.where(a.reshape(count) == 1, self.force_mag, -self.force_mag)
         if a.dtype.kind not in "fiu" or a.size != count:
-            raise InvalidArgument(f"action: expected {count} real number(s), got {actions!r}")
+            raise InvalidArgument(f"action: expected {count} real number(s), got {_shown(actions)}")
         u = a.astype(np.float64).reshape(count)
         if not np.all(np.isfinite(u)):
-            raise InvalidArgument(f"action: must be finite, got {actions!r}")
+            raise InvalidArgument(f"action: must be finite, got {_shown(actions)}")
         return np.clip(u, -self.force_mag, self.force_mag)
 
     def _sample_states(self, rng, count, options):
@@ -320,7 +338,7 @@ class CartPendulum(_CartPendulumBase, Env):
         self._setup(model, dt, integrator, substeps, action, force_mag, x_threshold,
                     theta_threshold, max_episode_steps, start, reset_noise)
         if render_mode not in (None, "rgb_array"):
-            raise InvalidArgument(f"render_mode: expected None or 'rgb_array', got {render_mode!r}")
+            raise InvalidArgument(f"render_mode: expected None or 'rgb_array', got {_shown(render_mode)}")
         self.render_mode = render_mode
         self.observation_space = self._single_obs
         self.action_space = self._single_action
@@ -392,7 +410,7 @@ class CartPoleV1(Env):
         self.action_space = Discrete(2)
         self.observation_space = Box(-high, high, dtype=np.float32)
         if render_mode not in (None, "rgb_array"):
-            raise InvalidArgument(f"render_mode: expected None or 'rgb_array', got {render_mode!r}")
+            raise InvalidArgument(f"render_mode: expected None or 'rgb_array', got {_shown(render_mode)}")
         self.render_mode = render_mode
         self.state = None
         self.steps_beyond_terminated = None
@@ -400,7 +418,7 @@ class CartPoleV1(Env):
 
     def step(self, action):
         if not self.action_space.contains(action):
-            raise InvalidArgument(f"action: expected 0 or 1, got {action!r}")
+            raise InvalidArgument(f"action: expected 0 or 1, got {_shown(action)}")
         if self.state is None:
             raise InvalidArgument("step: call reset() before step()")
         force = self.force_mag if action == 1 else -self.force_mag
@@ -449,10 +467,10 @@ class CartPendulumVector(_CartPendulumBase):
                  force_mag=10.0, x_threshold=2.4, theta_threshold=12 * 2 * math.pi / 360,
                  max_episode_steps=500, start="upright", reset_noise=0.05, substeps=1, threads=0,
                  render_mode=None):
-        if not (isinstance(num_envs, int) and num_envs >= 1):
-            raise InvalidArgument(f"num_envs: must be an integer >= 1, got {num_envs!r}")
-        if not (isinstance(threads, int) and threads >= 0):
-            raise InvalidArgument(f"threads: must be an integer >= 0 (0: every core), got {threads!r}")
+        if not _is_integer(num_envs, 1, 2**63 - 1):
+            raise InvalidArgument(f"num_envs: must be an integer >= 1, got {_shown(num_envs)}")
+        if not _is_integer(threads, 0, math.inf):
+            raise InvalidArgument(f"threads: must be an integer >= 0 (0: every core), got {_shown(threads)}")
         self._setup(model, dt, integrator, substeps, action, force_mag, x_threshold,
                     theta_threshold, max_episode_steps, start, reset_noise)
         self.num_envs = num_envs

@@ -76,7 +76,7 @@ def test_every_argument_is_named(model):
         (lambda: model.forward_dynamics_batch(np.zeros(3), np.zeros(3), np.zeros(1)),
          r"^q: expected shape \(B, 3\), got \(3,\)$"),
         (lambda: model.forward_dynamics_batch(np.zeros((2, 3)), np.zeros((2, 3)), np.zeros(2), threads=-1),
-         r"^threads: must be >= 0"),
+         r"^threads: must be an integer >= 0 \(0: every core\), got -1$"),
         (lambda: model.step_batch(np.zeros((2, 5)), np.zeros(2), 0.01), r"^z: expected shape \(B, 6\)"),
         (lambda: model.linearize(np.zeros(2)), r"^q: expected shape \(3,\)"),
         (lambda: model.equilibrium("sideways"), r"^equilibrium: unknown equilibrium 'sideways'"),

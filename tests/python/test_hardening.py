@@ -2,9 +2,10 @@
 """Issue 26, the Python items: every binding gives the float64 answer for every accepted array
 form (other byte order, float32/16, integers, strided, Fortran order, unaligned, lists) or a
 one-line InvalidArgument naming the argument; results that overflow are refused with the CLI's
-message; memory errors are MemoryError."""
+message; memory errors are MemoryError; non-array arguments get one-line errors."""
 
 import os
+import pathlib
 
 import numpy as np
 import pytest
@@ -412,3 +413,94 @@ def test_conversions_that_run_out_of_memory_raise_memory_error():
     count = 2**64 // 6 + 1
     with pytest.raises(MemoryError):
         _ipend._VectorEnvCore(model, count, 0.02, 1, "rk4", True, 10.0, 2.4, 0.2, np.zeros(3), 500, 1)
+
+
+def test_non_array_arguments_get_one_line_errors():
+    model = model_of("double.json")
+    z, Z, U = np.zeros(6), np.zeros((2, 6)), np.zeros(2)
+    Q = np.zeros((2, 3))
+    integer = "must be an integer >= "
+    anything = (None, 1j, [1, 2], np.zeros((3, 30)), object())
+    calls = {
+        "max_steps": (lambda x: ipend.simulate(model, 0.1, max_steps=x), integer + "1, got ",
+                      anything + (1.5, "x", -1, 0, True)),
+        "threads": (lambda x: model.step_batch(Z, U, 0.01, threads=x), integer + "0 (0: every core), got ",
+                    anything + (1.5, "x", -1, False)),
+        "method": (lambda x: model.step(z, 0.0, 0.01, method=x), "expected a string, got ", anything + (1.5, -1)),
+        "jacobians": (lambda x: model.step(z, 0.0, 0.01, jacobians=x), "expected True or False, got ",
+                      anything + (1.5, "x")),
+        "max_links": (lambda x: model.equilibria(x), integer + "0, got ", anything + (1.5, "x", -1)),
+        "name": (lambda x: model.equilibrium(x), "expected a string, got ", anything + (1.5, -1)),
+        "stepper": (lambda x: ipend.simulate(model, 0.1, stepper=x), "expected a string, got ", anything + (1.5,)),
+        "t_end": (lambda x: ipend.simulate(model, x), "expected a real number, got ", anything + ("x", True)),
+    }
+    for argument, (call, text, bads) in calls.items():
+        for bad in bads:
+            message = one_line_error(lambda: call(bad), argument, text)
+            assert len(message) < 160, message
+    one_line_error(lambda: model.forward_dynamics_batch(Q, Q, U, threads=1.5), "threads", integer + "0")
+    one_line_error(lambda: model.step_batch(Z, U, 0.01, method=None), "method", "expected a string, got NoneType")
+    one_line_error(lambda: model.step(z, 0.0, 0.01, method="rk5"), "method", "unknown value 'rk5'")
+    one_line_error(lambda: ipend.simulate(model, 0.1, stepper="rk5"), "stepper", "rk5")
+    one_line_error(lambda: model.equilibrium("sideways"), "equilibrium", "unknown equilibrium 'sideways'")
+    one_line_error(lambda: ipend.simulate("double.json", 0.1), "model", "expected an ipend.Model, got str")
+    one_line_error(lambda: ipend.simulate(model, 0.1, table=np.zeros((2, 3))), "table", "expected (times, values)")
+    refused(lambda: ipend.simulate(model, 0.1, max_steps=-1), "max_steps: must be an integer >= 1, got -1")
+    refused(lambda: ipend.simulate(model, 0.1, max_steps=1.5), "max_steps: must be an integer >= 1, got 1.5")
+    refused(lambda: model.step(z, 0.0, 0.01, method=None), "method: expected a string, got NoneType")
+    refused(lambda: model.step_batch(Z, U, 0.01, threads=1.5),
+            "threads: must be an integer >= 0 (0: every core), got 1.5")
+    refused(lambda: model.step_batch(Z, U, 0.01, threads=True),
+            "threads: must be an integer >= 0 (0: every core), got True")
+    # Integers of any size and numpy integers are integers; counts beyond the cap are capped.
+    one = model.step_batch(Z, U, 0.01, threads=1)
+    for threads in (2**31, 2**70, np.int64(2), np.uint8(3)):
+        assert same(model.step_batch(Z, U, 0.01, threads=threads), one)
+        assert same(model.forward_dynamics_batch(Q, Q, U, threads=threads),
+                    model.forward_dynamics_batch(Q, Q, U, threads=1))
+    run = ipend.simulate(model, 0.1, dt=0.05)
+    for max_steps in (np.int64(10**6), 2**70, 10**6):
+        assert same(ipend.simulate(model, 0.1, dt=0.05, max_steps=max_steps), run)
+    assert same(ipend.simulate(model, 0.1, dt=0.05, table=[[0.0, 1.0], [0.0, 0.0]]), run)
+    assert same(model.equilibria(np.int64(12)), model.equilibria())
+    assert same(model.step(z, 0.0, 0.01, jacobians=np.bool_(True)), model.step(z, 0.0, 0.01, jacobians=True))
+    vec = envs.CartPendulumVector(3, model=os.path.join(MODELS, "double.json"), threads=2**31)
+    vec.reset(seed=0)
+    vec.step(np.ones(3, dtype=int))
+
+
+def test_environment_errors_are_one_line():
+    """The environments' messages show a value on one line (a numpy array's repr spans lines)."""
+    double = os.path.join(MODELS, "double.json")
+    vec = envs.CartPendulumVector(408, model=double, threads=1)
+    vec.reset(seed=0)
+    for bad in (np.full(408, 2), np.full(408, 0.5), np.zeros((408, 2), dtype=int)):
+        one_line_error(lambda: vec.step(bad), "action", "expected 408 integer(s) in {0, 1}, got array(")
+    cont = envs.CartPendulumVector(408, model=double, action="continuous", threads=1)
+    cont.reset(seed=0)
+    one_line_error(lambda: cont.step(np.full(408, np.nan)), "action", "must be finite, got array(")
+    env = envs.CartPendulum(model=double)
+    env.reset(seed=0)
+    one_line_error(lambda: env.step(np.full(40, 0.5)), "action", "expected 1 integer(s) in {0, 1}, got array(")
+    for kwargs, argument in (({"dt": np.full((3, 40), 0.01)}, "dt"), ({"substeps": 2**31}, "substeps"),
+                             ({"substeps": 1.5}, "substeps"), ({"x_threshold": "a"}, "x_threshold"),
+                             ({"theta_threshold": np.ones(40)}, "theta_threshold"),
+                             ({"reset_noise": "a"}, "reset_noise"), ({"integrator": np.zeros(30)}, "integrator"),
+                             ({"action": None}, "action"), ({"start": None}, "start"),
+                             ({"max_episode_steps": 2**63}, "max_episode_steps")):
+        for make in (lambda: envs.CartPendulum(model=double, **kwargs),
+                     lambda: envs.CartPendulumVector(2, model=double, **kwargs)):
+            message = one_line_error(make, argument, "")
+            assert len(message) < 160, message
+
+
+def test_model_files_are_paths():
+    path = os.path.join(MODELS, "double.json")
+    M = model_of("double.json").mass_matrix([0.0, 0.1, 0.2])
+    for p in (pathlib.Path(path), path.encode()):
+        assert same(ipend.Model.from_file(p).mass_matrix([0.0, 0.1, 0.2]), M)
+    refused(lambda: ipend.Model.from_file(None), "path: expected a str or os.PathLike, got NoneType")
+    refused(lambda: ipend.Model.from_file(3), "path: expected a str or os.PathLike, got int")
+    with pytest.raises(ipend.InvalidArgument, match="^path: contains a NUL character"):
+        ipend.Model.from_file(path + "\0.txt")
+    assert envs.CartPendulum(model=pathlib.Path(path)).model.links == 2
