@@ -34,13 +34,57 @@ __all__ = [
 __version__ = "0.1.0"
 
 
+_END = object()
+
+
+def _dumps_deep(root):
+    """json.dumps(root, allow_nan=False) without recursion: the same values (and errors) for a
+    nesting of any depth, which the C++ model reader takes (json.dumps stops at Python's
+    recursion limit, about 1000 levels)."""
+    out, stack, path = [], [], set()
+
+    def value(o):
+        if isinstance(o, (dict, list, tuple)):
+            if id(o) in path:
+                raise ValueError("Circular reference detected")
+            path.add(id(o))
+            is_dict = isinstance(o, dict)
+            out.append("{" if is_dict else "[")
+            stack.append((iter(o.items()) if is_dict else iter(o), is_dict, id(o), [True]))
+        else:
+            out.append(_json.dumps(o, allow_nan=False))
+
+    value(root)
+    while stack:
+        items, is_dict, ident, first = stack[-1]
+        item = next(items, _END)
+        if item is _END:
+            stack.pop()
+            path.discard(ident)
+            out.append("}" if is_dict else "]")
+            continue
+        if not first[0]:
+            out.append(", ")
+        first[0] = False
+        if is_dict:
+            key, item = item
+            out.append(_json.dumps({key: None}, allow_nan=False)[1:-len(": null}")] + ": ")
+        value(item)
+    return "".join(out)
+
+
 def _from_dict(d):
     """The model a dict in the model-file schema says (docs/MODEL_FILES.md), validated."""
     if not isinstance(d, dict):
         raise InvalidArgument(f"model: expected a dict, got {type(d).__name__}")
     try:
-        text = _json.dumps(d, allow_nan=False)
-    except ValueError as e:  # NaN or infinity somewhere
+        try:
+            text = _json.dumps(d, allow_nan=False)
+        except RecursionError:
+            text = _dumps_deep(d)
+    except ValueError as e:
+        if "Circular reference" in str(e):
+            raise InvalidArgument("model: a dict or list contains itself") from None
         raise InvalidArgument(f"model: every number must be finite ({e})") from None
     except TypeError as e:
         raise InvalidArgument(f"model: {e}") from None

@@ -2,7 +2,8 @@
 """Issue 26, the Python items: every binding gives the float64 answer for every accepted array
 form (other byte order, float32/16, integers, strided, Fortran order, unaligned, lists) or a
 one-line InvalidArgument naming the argument; results that overflow are refused with the CLI's
-message; memory errors are MemoryError; non-array arguments get one-line errors."""
+message; memory errors are MemoryError; non-array arguments get one-line errors; a model dict
+of any depth reads as the same JSON file does."""
 
 import os
 import pathlib
@@ -504,3 +505,66 @@ def test_model_files_are_paths():
     with pytest.raises(ipend.InvalidArgument, match="^path: contains a NUL character"):
         ipend.Model.from_file(path + "\0.txt")
     assert envs.CartPendulum(model=pathlib.Path(path)).model.links == 2
+
+
+def nested_text(depth, inner="1"):
+    return '{"a": ' * depth + inner + "}" * depth
+
+
+def nested_dict(depth, inner=1):
+    d = inner
+    for _ in range(depth):
+        d = {"a": d}
+    return d
+
+
+def nested_list(depth):
+    d = 1.5
+    for _ in range(depth):
+        d = [d]
+    return d
+
+
+@pytest.mark.parametrize("depth", [10, 2000, 10**5])
+def test_model_dicts_of_any_depth_read_as_their_json_file(tmp_path, depth):
+    """The C++ reader takes JSON of any depth; from_dict gives the same model or error as the
+    file written out by hand, where json.dumps would stop at Python's recursion limit."""
+    link = '{"mass": 0.5, "length": 1}'
+    texts_and_dicts = [
+        ('{"cart": {"mass": 1}, "links": [' + link + '], "x": ' + nested_text(depth) + "}",
+         {"cart": {"mass": 1}, "links": [{"mass": 0.5, "length": 1}], "x": nested_dict(depth)}, "x: unknown field"),
+        ('{"cart": {"mass": ' + nested_text(depth) + '}, "links": [' + link + "]}",
+         {"cart": {"mass": nested_dict(depth)}, "links": [{"mass": 0.5, "length": 1}]}, "cart.mass: expected a number"),
+        ('{"cart": {"mass": 1}, "links": ' + "[" * depth + "1.5" + "]" * depth + "}",
+         {"cart": {"mass": 1}, "links": nested_list(depth)}, "links[0]: expected"),
+    ]
+    for k, (text, d, start) in enumerate(texts_and_dicts):
+        path = tmp_path / f"deep{k}.json"
+        path.write_text(text)
+        with pytest.raises(ipend.InvalidArgument) as from_file:
+            ipend.Model.from_file(str(path))
+        with pytest.raises(ipend.InvalidArgument) as from_dict:
+            ipend.Model.from_dict(d)
+        assert str(from_file.value) == f"{path}: {from_dict.value}"
+        assert str(from_dict.value).startswith(start), str(from_dict.value)
+    # Deep and valid where the schema allows anything: nowhere. A NaN or a bad key deep down is
+    # json.dumps' error at any depth.
+    nan_deep = {"cart": {"mass": 1}, "links": [], "x": nested_dict(depth, float("nan"))}
+    with pytest.raises(ipend.InvalidArgument, match="^model: every number must be finite"):
+        ipend.Model.from_dict(nan_deep)
+    key_deep = {"cart": {"mass": 1}, "links": [], "x": nested_dict(depth, {(1, 2): 0})}
+    with pytest.raises(ipend.InvalidArgument, match="^model: keys must be str, int, float, bool or None"):
+        ipend.Model.from_dict(key_deep)
+
+
+def test_a_model_dict_that_contains_itself():
+    d = {"cart": {"mass": 1}, "links": []}
+    d["cart"]["self"] = d
+    refused(lambda: ipend.Model.from_dict(d), "model: a dict or list contains itself")
+    deep = nested_dict(5000)
+    inner = deep
+    while isinstance(inner["a"], dict):
+        inner = inner["a"]
+    inner["a"] = [deep]
+    refused(lambda: ipend.Model.from_dict({"cart": {"mass": 1}, "links": [], "x": deep}),
+            "model: a dict or list contains itself")
