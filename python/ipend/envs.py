@@ -15,6 +15,7 @@ wrappers apply; without it, the minimal Box, Discrete and MultiDiscrete below st
 
 import math
 import os
+import threading
 
 import numpy as np
 
@@ -459,7 +460,10 @@ class CartPendulumVector(_CartPendulumBase):
     (num_envs,) of 0/1, or (num_envs,) / (num_envs, 1) reals. Auto-reset as Gymnasium's vector
     environments (next-step mode): the step after a sub-environment terminated or was truncated
     resets it (its action is ignored) and returns its new start state with reward 0 and
-    terminated = truncated = False. reset(seed=s) seeds one generator for all copies."""
+    terminated = truncated = False. reset(seed=s) seeds one generator for all copies.
+
+    Thread-safe: reset, step and render called from several threads take turns (a lock), each
+    call whole, so the copies see a sequence of whole steps as from one thread."""
 
     metadata = {"render_modes": ["rgb_array"], "autoreset_mode": "NextStep"}
 
@@ -490,6 +494,9 @@ class CartPendulumVector(_CartPendulumBase):
             0 if max_episode_steps is None else max_episode_steps, threads)
         self._rng = np.random.default_rng()
         self._started = False
+        # One step reads the copies to reset, draws their start states and steps, the C++ part
+        # without the GIL: a second thread in between would see a half-done step.
+        self._lock = threading.Lock()
 
     @property
     def np_random(self):
@@ -501,29 +508,33 @@ class CartPendulumVector(_CartPendulumBase):
         return self._core.observations()
 
     def reset(self, *, seed=None, options=None):
-        if seed is not None:
-            self._rng = np.random.default_rng(seed)
-        obs = self._core.reset(self._sample_states(self._rng, self.num_envs, options))
-        self._started = True
+        with self._lock:
+            if seed is not None:
+                self._rng = np.random.default_rng(seed)
+            obs = self._core.reset(self._sample_states(self._rng, self.num_envs, options))
+            self._started = True
         return obs, {}
 
     def step(self, actions):
         """One C++ call steps every copy (the actions mapped to inputs, the physics, the
         termination and truncation flags, the rewards and the autoreset bookkeeping); only the
         start states of the copies that reset are drawn here, from np_random."""
-        if not self._started:
-            raise InvalidArgument("step: call reset() before step()")
-        pending = self._core.pending
-        fresh = self._sample_states(self._rng, pending, None) if pending else None
-        obs, reward, terminated, truncated = self._core.step(actions, fresh)
+        with self._lock:
+            if not self._started:
+                raise InvalidArgument("step: call reset() before step()")
+            pending = self._core.pending
+            fresh = self._sample_states(self._rng, pending, None) if pending else None
+            obs, reward, terminated, truncated = self._core.step(actions, fresh)
         return obs, reward, terminated, truncated, {}
 
     def render(self):
         """The first sub-environment, as CartPendulum.render."""
         if not self._started or self.render_mode != "rgb_array":
             return None
+        with self._lock:
+            z = self._z[0]
         reach = float(np.sum(self.model.lengths))
-        return render_frame(self._points(self._z[0]), min(self.x_threshold, 10 * reach), reach=reach)
+        return render_frame(self._points(z), min(self.x_threshold, 10 * reach), reach=reach)
 
     def close(self):
         pass

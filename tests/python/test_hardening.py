@@ -3,10 +3,13 @@
 form (other byte order, float32/16, integers, strided, Fortran order, unaligned, lists) or a
 one-line InvalidArgument naming the argument; results that overflow are refused with the CLI's
 message; memory errors are MemoryError; non-array arguments get one-line errors; a model dict
-of any depth reads as the same JSON file does."""
+of any depth reads as the same JSON file does; the vector environment takes turns between
+threads."""
 
+import math
 import os
 import pathlib
+import threading
 
 import numpy as np
 import pytest
@@ -568,3 +571,39 @@ def test_a_model_dict_that_contains_itself():
     inner["a"] = [deep]
     refused(lambda: ipend.Model.from_dict({"cart": {"mass": 1}, "links": [], "x": deep}),
             "model: a dict or list contains itself")
+
+
+def test_vector_env_from_several_threads_takes_turns():
+    """Several threads step one CartPendulumVector at once (each copy resets every other step,
+    so half the steps draw start states): no error, and the copies end where the same number
+    of steps from one thread leaves them (the actions are the same: the order of the turns
+    does not matter)."""
+    kwargs = dict(model=os.path.join(MODELS, "double.json"), max_episode_steps=1, threads=2)
+    num_envs, per_thread, workers = 408, 40, 4
+    actions = np.ones(num_envs, dtype=int)
+    vec = envs.CartPendulumVector(num_envs, **kwargs)
+    vec.reset(seed=5)
+    errors = []
+    start = threading.Barrier(workers)
+
+    def run():
+        start.wait()
+        try:
+            for _ in range(per_thread):
+                vec.step(actions)
+        except Exception as e:  # noqa: BLE001 (reported below)
+            errors.append(repr(e))
+
+    threads = [threading.Thread(target=run) for _ in range(workers)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert errors == []
+    one = envs.CartPendulumVector(num_envs, **kwargs)
+    one.reset(seed=5)
+    for _ in range(per_thread * workers):
+        one.step(actions)
+    assert same(vec._z, one._z)
+    assert vec._core.pending == one._core.pending
+    assert math.isfinite(float(vec._z.sum()))
