@@ -9,6 +9,7 @@
 #include <exception>
 #include <ipend/batch.hpp>
 #include <limits>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -67,6 +68,11 @@ void step_parts(const PyModel& p, py::ssize_t rows, int parts, const Body& body)
 
 [[noreturn]] void fail_row(py::ssize_t row, const InvalidArgument& e) {
   throw InvalidArgument("row " + std::to_string(row) + ": " + e.what());
+}
+
+/// Whether the n values at z are all finite.
+bool finite_row(const double* z, int n) {
+  return Eigen::Map<const Eigen::VectorXd>(z, n).allFinite();
 }
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -138,14 +144,14 @@ std::vector<double> env_inputs(py::handle actions, bool discrete, double force_m
   py::array a = py::array::ensure(actions);
   if (!a) PyErr_Clear();
   const char kind = a ? a.dtype().kind() : 'O';
-  const auto repr = [&] { return std::string(py::repr(actions)); };  // only for a message
+  const auto repr = [&] { return shown(actions); };  // only for a message
   std::vector<double> u(static_cast<std::size_t>(count));
   if (discrete) {
     if ((kind != 'i' && kind != 'u') || a.ndim() > 1 || a.size() != count)
       fail("action", "expected " + std::to_string(count) + " integer(s) in {0, 1}, got " + repr());
-    const auto ints =
-        py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(a);
-    const std::int64_t* p = ints.data();
+    const py::object ints = converted(a, py::dtype::of<std::int64_t>());
+    const auto* p =
+        reinterpret_cast<const std::int64_t*>(py::detail::array_proxy(ints.ptr())->data);
     for (py::ssize_t i = 0; i < count; ++i) {
       if (p[i] != 0 && p[i] != 1)
         fail("action",
@@ -156,8 +162,8 @@ std::vector<double> env_inputs(py::handle actions, bool discrete, double force_m
   }
   if ((kind != 'f' && kind != 'i' && kind != 'u') || a.size() != count)
     fail("action", "expected " + std::to_string(count) + " real number(s), got " + repr());
-  const auto reals = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
-  const double* p = reals.data();
+  const py::object reals = converted(a, py::dtype::of<double>());
+  const auto* p = reinterpret_cast<const double*>(py::detail::array_proxy(reals.ptr())->data);
   for (py::ssize_t i = 0; i < count; ++i) {
     if (!std::isfinite(p[i])) fail("action", "must be finite, got " + repr());
     u[static_cast<std::size_t>(i)] = std::min(std::max(p[i], -force_mag), force_mag);
@@ -187,7 +193,7 @@ struct Workspaces {
 class VectorEnvCore {
  public:
   VectorEnvCore(py::object model, py::ssize_t num_envs, EnvParams ep, bool discrete,
-                double force_mag, std::int64_t max_episode_steps, int threads)
+                double force_mag, std::int64_t max_episode_steps, py::handle threads)
       : model_obj_(std::move(model)),
         model_(model_obj_.cast<const PyModel&>()),
         num_envs_(num_envs),
@@ -330,7 +336,7 @@ double* writable(const char* name, py::array& a, std::initializer_list<py::ssize
 void bind_batch(py::module_& m, py::class_<PyModel>& model) {
   model.def(
       "forward_dynamics_batch",
-      [](const PyModel& p, py::handle q, py::handle v, py::handle u, int threads) {
+      [](const PyModel& p, py::handle q, py::handle v, py::handle u, py::handle threads) {
         const int nv = p.model.nv();
         const ArrayArg qa("q", q, {-1, nv});
         const py::ssize_t rows = qa.rows();
@@ -349,6 +355,7 @@ void bind_batch(py::module_& m, py::class_<PyModel>& model) {
               try {
                 const Vec& qdd = forward_dynamics(mod, data, Eigen::Map<const Vec>(Q + i * nv, nv),
                                                   Eigen::Map<const Vec>(V + i * nv, nv), U[i]);
+                require_finite_result("qdd", qdd);
                 Eigen::Map<Vec>(o + i * nv, nv) = qdd;
               } catch (const InvalidArgument& err) {
                 fail_row(i, err);
@@ -358,16 +365,17 @@ void bind_batch(py::module_& m, py::class_<PyModel>& model) {
         });
         return out;
       },
-      py::arg("q"), py::arg("v"), py::arg("u"), py::arg("threads") = 0,
+      py::arg("q"), py::arg("v"), py::arg("u"), py::arg("threads") = py::int_(0),
       "q̈ for every row of q, v (B, n+1) and u (B,), in C++ without the GIL.");
 
   model.def(
       "step_batch",
-      [](const PyModel& p, py::handle z, py::handle u, py::handle dt, const std::string& method,
-         int threads) {
+      [](const PyModel& p, py::handle z, py::handle u, py::handle dt, py::handle method,
+         py::handle threads) {
         const int nz = 2 * p.model.nv();
         const double h = scalar_arg("dt", dt);
-        const StepMethod me = parse_method(method);
+        const StepMethod me =
+            method_is_rk4(method) ? StepMethod::rk4 : StepMethod::semi_implicit_euler;
         if (!(h > 0 && std::isfinite(h)))
           fail("dt", "must be > 0 and finite, got " + format_number(h));
         const ArrayArg za("z", z, {-1, nz});
@@ -376,22 +384,38 @@ void bind_batch(py::module_& m, py::class_<PyModel>& model) {
         py::array_t<double> out({rows, static_cast<py::ssize_t>(nz)});
         double* o = out.mutable_data();
         std::memcpy(o, za.data(), static_cast<std::size_t>(rows * nz) * sizeof(double));
-        const double* U = ua.data();
+        const double *Z = za.data(), *U = ua.data();
         const int workers = worker_count(threads, rows);
         py::gil_scoped_release release;
         step_parts(p, rows, workers, [&](const auto& mod, auto& sd, py::ssize_t b, py::ssize_t e) {
-          step_rows(mod, sd, o, U, b, e, h, 1, me);
+          // Rows [b, done) are stepped: all of them, or those before the row step_rows refused
+          // (the first one whose z or u is not finite, the only errors it raises).
+          py::ssize_t done = e;
+          std::exception_ptr refused;
+          try {
+            step_rows(mod, sd, o, U, b, e, h, 1, me);
+          } catch (const InvalidArgument&) {
+            refused = std::current_exception();
+            done = b;
+            while (done < e && finite_row(Z + done * nz, nz) && std::isfinite(U[done])) ++done;
+          }
+          for (py::ssize_t i = b; i < done; ++i)
+            if (!finite_row(o + i * nz, nz))
+              throw InvalidArgument("row " + std::to_string(i) + ": " +
+                                    result_message("z+", kStateForceOrDt));
+          if (refused) std::rethrow_exception(refused);
         });
         return out;
       },
-      py::arg("z"), py::arg("u"), py::arg("dt"), py::arg("method") = "rk4", py::arg("threads") = 0,
+      py::arg("z"), py::arg("u"), py::arg("dt"), py::arg("method") = "rk4",
+      py::arg("threads") = py::int_(0),
       "One RK4 or semi-implicit Euler step of every row of z (B, 2n+2) under u (B,).");
 
   m.def(
       "_env_step",
       [](const PyModel& p, py::array z, py::handle u, py::array terminated, double dt, int substeps,
          const std::string& method, double x_threshold, double theta_threshold, py::handle q_up,
-         int threads) {
+         py::handle threads) {
         const int nv = p.model.nv(), nz = 2 * nv;
         double* Z = writable("z", z, {-1, nz});
         const py::ssize_t rows = z.shape(0);
@@ -418,10 +442,13 @@ void bind_batch(py::module_& m, py::class_<PyModel>& model) {
       .def(py::init([](py::object model, py::ssize_t num_envs, double dt, int substeps,
                        const std::string& method, bool discrete, double force_mag,
                        double x_threshold, double theta_threshold, py::handle q_up,
-                       std::int64_t max_episode_steps, int threads) {
+                       std::int64_t max_episode_steps, py::handle threads) {
              if (num_envs < 1) fail("num_envs", "must be >= 1, got " + std::to_string(num_envs));
              const PyModel& p = model.cast<const PyModel&>();
              const int nv = p.model.nv();
+             // The state array (num_envs, 2 nv) must have a size that fits in memory at all.
+             if (num_envs > std::numeric_limits<py::ssize_t>::max() / (16 * nv))
+               throw std::bad_alloc();
              const ArrayArg up("q_up", q_up, {nv});
              EnvParams ep =
                  env_params(dt, substeps, method, x_threshold, theta_threshold, up.data(), nv);

@@ -85,8 +85,9 @@ InputSignal input_signal(const py::dict& kw) {
     });
   }
   if (k == "table" || k == "held") {
-    const py::tuple tv = py::cast<py::tuple>(v);
-    if (tv.size() != 2) fail(k, "expected (times, values)");
+    if (!(PyTuple_Check(v.ptr()) || PyList_Check(v.ptr())) || py::len(v) != 2)
+      fail(k, "expected (times, values), got " + shown(v));
+    const py::sequence tv = py::reinterpret_borrow<py::sequence>(v);
     const ArrayArg t((k + ".times").c_str(), tv[0], {-1}), u((k + ".values").c_str(), tv[1], {-1});
     std::vector<double> times(t.data(), t.data() + t.rows()), values(u.data(), u.data() + u.rows());
     return k == "table" ? InputSignal::table(times, values) : InputSignal::held(times, values);
@@ -106,15 +107,17 @@ InputSignal input_signal(const py::dict& kw) {
   return InputSignal::sine(p[0], p[1], n == 3 ? p[2] : 0.0);
 }
 
-py::dict simulate_py(const PyModel& pm, double t_end, py::handle q0, py::handle v0,
+py::dict simulate_py(py::handle model_obj, py::handle t_end, py::handle q0, py::handle v0,
                      const py::kwargs& kw) {
-  const Model<double>& model = pm.model;
+  if (!py::isinstance<PyModel>(model_obj))
+    fail("model", "expected an ipend.Model, got " + type_name(model_obj));
+  const Model<double>& model = model_obj.cast<const PyModel&>().model;
   const int nv = model.nv();
   Eigen::VectorXd z0 = Eigen::VectorXd::Zero(2 * nv);
   if (!q0.is_none()) z0.head(nv) = VecMap(ArrayArg("q0", q0, {nv}).data(), nv);
   if (!v0.is_none()) z0.tail(nv) = VecMap(ArrayArg("v0", v0, {nv}).data(), nv);
   SimulationOptions o;
-  o.t_end = t_end;
+  o.t_end = scalar_arg("t_end", t_end);
   static const char* const known[] = {"t0",        "dt",           "stepper",   "rtol",      "atol",
                                       "step_size", "initial_step", "max_steps", "pulse",     "step",
                                       "sine",      "table",        "held",      "controller"};
@@ -133,8 +136,9 @@ py::dict simulate_py(const PyModel& pm, double t_end, py::handle q0, py::handle 
   number("atol", o.atol);
   number("step_size", o.step);
   number("initial_step", o.initial_step);
-  if (kw.contains("max_steps")) o.max_steps = py::cast<std::size_t>(kw["max_steps"]);
-  if (kw.contains("stepper")) o.stepper = parse_stepper(py::cast<std::string>(kw["stepper"]));
+  if (kw.contains("max_steps"))
+    o.max_steps = static_cast<std::size_t>(integer_arg("max_steps", kw["max_steps"], 1));
+  if (kw.contains("stepper")) o.stepper = parse_stepper(string_arg("stepper", kw["stepper"]));
   const InputSignal input = input_signal(kw);
   const bool callback = kw.contains("controller") && !kw["controller"].is_none();
   std::vector<double> rows;  // per sample: t, z, force, kinetic, potential
@@ -176,12 +180,12 @@ PyModel from_json_text(const std::string& text) { return PyModel(parse_model(par
 
 }  // namespace
 
-int worker_count(int threads, py::ssize_t rows) {
-  if (threads < 0) fail("threads", "must be >= 0 (0: every core), got " + std::to_string(threads));
-  int t = threads == 0 ? static_cast<int>(std::thread::hardware_concurrency()) : threads;
-  t = std::max(1, t);
-  const py::ssize_t most = std::max<py::ssize_t>(1, rows / 64);
-  return static_cast<int>(std::min<py::ssize_t>(t, most));
+int worker_count(py::handle threads, py::ssize_t rows) {
+  const long long given = integer_arg("threads", threads, 0, " (0: every core)");
+  const long long t = std::max<long long>(
+      1, given == 0 ? static_cast<long long>(std::thread::hardware_concurrency()) : given);
+  const long long most = std::max<long long>(1, rows / 64);
+  return static_cast<int>(std::min(t, most));
 }
 
 }  // namespace ipend::python
@@ -202,7 +206,7 @@ PYBIND11_MODULE(_ipend, m) {
   py::class_<PyModel> model(m, "Model");
   model
       .def_static(
-          "from_file", [](const std::string& path) { return PyModel(load_model(path)); },
+          "_from_file", [](const std::string& path) { return PyModel(load_model(path)); },
           py::arg("path"))
       .def_static("_from_json", &from_json_text, py::arg("text"))
       .def("_to_json", [](const PyModel& p) { return to_json(p.model.description()).dump(); })
@@ -240,6 +244,7 @@ PYBIND11_MODULE(_ipend, m) {
             const ArrayArg qa("q", q, {nv}), va("v", v, {nv});
             const Eigen::VectorXd& h =
                 bias_forces(p.model, p.data, VecMap(qa.data(), nv), VecMap(va.data(), nv));
+            require_finite_result("h", h);
             return vector_out(h.data(), nv);
           },
           py::arg("q"), py::arg("v"))
@@ -260,6 +265,7 @@ PYBIND11_MODULE(_ipend, m) {
             const ArrayArg qa("q", q, {nv}), va("v", v, {nv});
             const Eigen::VectorXd& qdd =
                 forward_dynamics(p.model, p.data, VecMap(qa.data(), nv), VecMap(va.data(), nv), uu);
+            require_finite_result("qdd", qdd);
             return vector_out(qdd.data(), nv);
           },
           py::arg("q"), py::arg("v"), py::arg("u") = 0.0)
@@ -270,6 +276,7 @@ PYBIND11_MODULE(_ipend, m) {
             const ArrayArg qa("q", q, {nv}), va("v", v, {nv}), aa("qdd", qdd, {nv});
             const Eigen::VectorXd& Q = rnea(p.model, p.data, VecMap(qa.data(), nv),
                                             VecMap(va.data(), nv), VecMap(aa.data(), nv));
+            require_finite_result("Q", Q, kStateOrQdd);
             return vector_out(Q.data(), nv);
           },
           py::arg("q"), py::arg("v"), py::arg("qdd"))
@@ -281,6 +288,7 @@ PYBIND11_MODULE(_ipend, m) {
             const double T =
                 kinetic_energy(p.model, p.data, VecMap(qa.data(), nv), VecMap(va.data(), nv));
             const double V = potential_energy(p.model, p.data, VecMap(qa.data(), nv));
+            if (!(std::isfinite(T) && std::isfinite(V))) result_error("energy", kStateOrForce);
             return std::make_pair(T, V);
           },
           py::arg("q"), py::arg("v"))
@@ -305,6 +313,10 @@ PYBIND11_MODULE(_ipend, m) {
             const ArrayArg qa("q", q, {nv}), va("v", v, {nv});
             forward_dynamics_derivatives(p.model, p.data, VecMap(qa.data(), nv),
                                          VecMap(va.data(), nv), uu);
+            require_finite_result("qdd", p.data.qdd);
+            require_finite_result("dqdd_dq", p.data.dqdd_dq);
+            require_finite_result("dqdd_dv", p.data.dqdd_dv);
+            require_finite_result("dqdd_du", p.data.dqdd_du);
             return py::make_tuple(vector_out(p.data.qdd.data(), nv), matrix_out(p.data.dqdd_dq),
                                   matrix_out(p.data.dqdd_dv),
                                   vector_out(p.data.dqdd_du.data(), nv));
@@ -317,30 +329,41 @@ PYBIND11_MODULE(_ipend, m) {
             const ArrayArg qa("q", q, {nv}), va("v", v, {nv}), aa("qdd", qdd, {nv});
             rnea_derivatives(p.model, p.data, VecMap(qa.data(), nv), VecMap(va.data(), nv),
                              VecMap(aa.data(), nv));
+            require_finite_result("dtau_dq", p.data.dtau_dq, kStateOrQdd);
+            require_finite_result("dtau_dv", p.data.dtau_dv, kStateOrQdd);
             return py::make_tuple(matrix_out(p.data.dtau_dq), matrix_out(p.data.dtau_dv),
                                   matrix_out(p.data.M));
           },
           py::arg("q"), py::arg("v"), py::arg("qdd"))
       .def(
           "step",
-          [](PyModel& p, py::handle z, py::handle u, py::handle dt, const std::string& method,
-             bool jacobians) {
+          [](PyModel& p, py::handle z, py::handle u, py::handle dt, py::handle method,
+             py::handle jacobians) {
             const int nz = 2 * p.model.nv();
             const double uu = scalar_arg("u", u), h = scalar_arg("dt", dt);
             const ArrayArg za("z", z, {nz});
             const VecMap zz(za.data(), nz);
-            if (method != "rk4" && method != "euler")
-              fail("method", "unknown value '" + method + "' (expected one of rk4, euler)");
-            if (method == "rk4")
-              jacobians ? rk4_step_derivatives(p.model, p.step, zz, uu, h)
-                        : rk4_step(p.model, p.step, zz, uu, h);
-            else
-              jacobians ? semi_implicit_euler_step_derivatives(p.model, p.step, zz, uu, h)
-                        : semi_implicit_euler_step(p.model, p.step, zz, uu, h);
-            py::array_t<double> next = vector_out(p.step.next.data(), nz);
-            if (!jacobians) return py::object(next);
-            return py::object(
-                py::make_tuple(next, matrix_out(p.step.A), vector_out(p.step.B.data(), nz)));
+            const bool rk4 = method_is_rk4(method);
+            if (!bool_arg("jacobians", jacobians)) {
+              rk4 ? rk4_step(p.model, p.step, zz, uu, h)
+                  : semi_implicit_euler_step(p.model, p.step, zz, uu, h);
+              require_finite_result("z+", p.step.next, kStateForceOrDt);
+              return py::object(vector_out(p.step.next.data(), nz));
+            }
+            detail::require_step(p.model, zz, uu, h);
+            try {
+              rk4 ? rk4_step_derivatives(p.model, p.step, zz, uu, h)
+                  : semi_implicit_euler_step_derivatives(p.model, p.step, zz, uu, h);
+            } catch (const InvalidArgument&) {
+              // The arguments are finite (checked above): an intermediate state overflowed.
+              result_error("z+", kStateForceOrDt);
+            }
+            require_finite_result("z+", p.step.next, kStateForceOrDt);
+            require_finite_result("A", p.step.A, kStateForceOrDt);
+            require_finite_result("B", p.step.B, kStateForceOrDt);
+            return py::object(py::make_tuple(vector_out(p.step.next.data(), nz),
+                                             matrix_out(p.step.A),
+                                             vector_out(p.step.B.data(), nz)));
           },
           py::arg("z"), py::arg("u"), py::arg("dt"), py::arg("method") = "rk4",
           py::arg("jacobians") = false)
@@ -354,6 +377,9 @@ PYBIND11_MODULE(_ipend, m) {
                             : Eigen::VectorXd(VecMap(ArrayArg("v", v, {nv}).data(), nv));
             const Linearization<double> lin =
                 linearize(p.model, VecMap(qa.data(), nv), vv, scalar_arg("u", u));
+            require_finite_result("A", lin.A, kOperatingPoint);
+            require_finite_result("B", lin.B, kOperatingPoint);
+            require_finite_result("f", lin.f, kOperatingPoint);
             py::dict d;
             d["A"] = matrix_out(lin.A);
             d["B"] = matrix_out(lin.B);
@@ -363,15 +389,17 @@ PYBIND11_MODULE(_ipend, m) {
           py::arg("q"), py::arg("v") = py::none(), py::arg("u") = 0.0)
       .def(
           "equilibrium",
-          [](const PyModel& p, const std::string& name) {
-            return equilibrium_out(equilibrium(p.model, name));
+          [](const PyModel& p, py::handle name) {
+            return equilibrium_out(equilibrium(p.model, string_arg("name", name)));
           },
           py::arg("name"))
       .def(
           "equilibria",
-          [](const PyModel& p, int max_links) {
+          [](const PyModel& p, py::handle max_links) {
+            const int most = static_cast<int>(std::min<long long>(
+                integer_arg("max_links", max_links, 0), std::numeric_limits<int>::max()));
             py::list out;
-            for (const Equilibrium<double>& e : equilibria(p.model, max_links))
+            for (const Equilibrium<double>& e : equilibria(p.model, most))
               out.append(equilibrium_out(e));
             return out;
           },
@@ -396,6 +424,8 @@ PYBIND11_MODULE(_ipend, m) {
       [](py::handle A, py::handle B, py::handle dt) {
         const DiscreteSystem<double> d =
             c2d(matrix_arg("A", A), matrix_arg("B", B), scalar_arg("dt", dt));
+        require_finite_result("Ad", d.A, kMatricesOrDt);
+        require_finite_result("Bd", d.B, kMatricesOrDt);
         return py::make_tuple(matrix_out(d.A), matrix_out(d.B));
       },
       py::arg("A"), py::arg("B"), py::arg("dt"));
