@@ -240,7 +240,6 @@ constexpr const char* kStateOrForce = "the state or force";     ///< the CLI's (
 constexpr const char* kOperatingPoint = "the operating point";  ///< the CLI's (linearize, lqr)
 constexpr const char* kStateOrQdd = "the state or qdd";
 constexpr const char* kStateForceOrDt = "the state, force or dt";
-constexpr const char* kMatricesOrDt = "A, B or dt";
 
 /// The error of a result that is not finite although every argument is (an overflow): the
 /// CLI's message, "the result qdd is not finite: the state or force is too large for double

@@ -424,8 +424,7 @@ PYBIND11_MODULE(_ipend, m) {
       [](py::handle A, py::handle B, py::handle dt) {
         const DiscreteSystem<double> d =
             c2d(matrix_arg("A", A), matrix_arg("B", B), scalar_arg("dt", dt));
-        require_finite_result("Ad", d.A, kMatricesOrDt);
-        require_finite_result("Bd", d.B, kMatricesOrDt);
+        // (c2d itself refuses an e^(A dt) that overflows, naming dt.)
         return py::make_tuple(matrix_out(d.A), matrix_out(d.B));
       },
       py::arg("A"), py::arg("B"), py::arg("dt"));

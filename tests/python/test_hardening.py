@@ -337,7 +337,7 @@ def test_overflowing_results_are_refused(name):
     refused(lambda: model.linearize(q, big), f"the result A is not finite: {POINT}")
     up = model.linearize(model.equilibrium("upright")["q"])
     refused(lambda: ipend.c2d(up["A"], up["B"], 1e308),
-            "the result Ad is not finite: A, B or dt is too large for double precision")
+            "dt: e^(A dt) overflows the range of a double: the sample time is too long for this system, got 1e+308")
     # The same calls at finite results still answer.
     assert np.all(np.isfinite(model.forward_dynamics(q, np.ones(nv), 1.0)))
     assert np.all(np.isfinite(model.step(np.concatenate([q, np.ones(nv)]), 0.0, 0.01)))
