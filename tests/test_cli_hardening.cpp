@@ -60,7 +60,7 @@ TEST_CASE("cli hardening: an input named like the output's scratch file survives
   CHECK(slurp(table) == "t,u\n0,1\n0.1,0\n");
 }
 
-TEST_CASE("cli hardening: reads stop at a cap per kind of file, devices are refused") {
+TEST_CASE("cli hardening: reads stop at a cap per kind of file and devices are refused") {
   const ScratchFolder dir("hardening_reads");
   // A sparse 600 MB file: refused from its size, before a byte is read.
   const std::string big = (dir / "big.csv").string();
@@ -76,26 +76,35 @@ TEST_CASE("cli hardening: reads stop at a cap per kind of file, devices are refu
   check_one_line_error(ipend_cli("eval - --q 0,0 <&0", "head -c 70000000 /dev/zero |"),
                        "<stdin>: larger than the 64 MiB ipend reads of a model file");
   for (const std::string& command :
-       {"eval /dev/zero --q 0,0", "eval " + model("single.json") + " --states /dev/zero",
+       {std::string("eval /dev/zero --q 0,0"),
+        "eval " + model("single.json") + " --states /dev/zero",
         "plot /dev/zero -o " + quote((dir / "p.png").string()),
         "simulate " + model("single.json") + " --controller /dev/zero --u-max 1",
         "simulate " + model("single.json") + " --t-end 1 --u-table /dev/zero"})
     check_one_line_error(ipend_cli(command), "/dev/zero: not a regular file (a device)");
   // A directory where a file belongs: named as such, not "empty file".
-  for (const char* option : {" --controller ", " --u-table "})
-    check_one_line_error(ipend_cli("simulate " + model("single.json") + " --t-end 1 --u-max 1" +
-                                   option + quote(dir.path().string())),
-                         dir.path().string() + ": cannot open: Is a directory");
+  for (const char* option : {" --u-max 1 --controller ", " --t-end 1 --u-table "})
+    check_one_line_error(
+        ipend_cli("simulate " + model("single.json") + option + quote(dir.path().string())),
+        dir.path().string() + ": cannot open: Is a directory");
   // Binary data where a CSV belongs: refused from its first line.
   const std::string binary = (dir / "x.bin").string();
-  {
-    std::ofstream b(binary, std::ios::binary);
-    for (int i = 0; i < 3000000; ++i) b.put(static_cast<char>((i * 7919) % 251));
+  const std::string one_line = (dir / "y.bin").string();
+  {  // 3 MB of every byte value in a fixed pattern; the same without line ends
+    std::string chunk(4096, '\0');
+    for (std::size_t k = 0; k < chunk.size(); ++k) chunk[k] = static_cast<char>(k * 37 % 251);
+    std::ofstream b(binary, std::ios::binary), c(one_line, std::ios::binary);
+    for (int k = 0; k < 768; ++k) b << chunk;
+    for (char& byte : chunk) byte = byte == '\n' ? 'x' : byte;
+    for (int k = 0; k < 768; ++k) c << chunk;
   }
   check_one_line_error(
       ipend_cli("plot " + quote(binary) + " -o " + quote((dir / "p.png").string())),
       binary + ": not a CSV: the header line holds control bytes");
-  CHECK(listing(dir.path()) == std::vector<std::string>{"big.csv", "x.bin"});
+  check_one_line_error(
+      ipend_cli("plot " + quote(one_line) + " -o " + quote((dir / "p.png").string())),
+      one_line + ": not a CSV: no line end in the first 1 MiB");
+  CHECK(listing(dir.path()) == std::vector<std::string>{"big.csv", "x.bin", "y.bin"});
 }
 
 TEST_CASE("cli hardening: standard input serves one input only") {

@@ -459,8 +459,7 @@ TEST_CASE("swingup: hold 0 still ends in one row of LQR at the target and hold <
                        InvalidArgument);
 }
 
-TEST_CASE(
-    "plan: read_plan reads CRLF, a byte order mark, blanks and subnormals and refuses bad cells") {
+TEST_CASE("plan: read_plan reads CRLF - a byte order mark - blanks - subnormals and refuses bad cells") {
   const std::string header = "t,x,theta1,x_dot,theta1_dot,u,k0,k1,k2,k3";
   {
     std::istringstream in(header +
