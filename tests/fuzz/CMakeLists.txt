@@ -15,6 +15,7 @@ endif()
 # Runs per CTest entry: each takes at most 20 s at -O0 -g1 under ASan+UBSan (docs/FUZZING.md).
 set(IPEND_FUZZ_RUNS_MODEL_FILE 6000 CACHE STRING "inputs fuzz_model_file runs as a test")
 set(IPEND_FUZZ_RUNS_NUMBER_LIST 100000 CACHE STRING "inputs fuzz_number_list runs as a test")
+set(IPEND_FUZZ_RUNS_CLI_INPUTS 20000 CACHE STRING "inputs fuzz_cli_inputs runs as a test")
 
 set(IPEND_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
 
@@ -43,4 +44,22 @@ add_test(NAME "fuzz: number list parser"
                  -DREGRESSIONS=${CMAKE_CURRENT_SOURCE_DIR}/regressions/number_list
                  -DDICT=${CMAKE_CURRENT_SOURCE_DIR}/number_list.dict
                  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/corpus_number_list -DRUNS=${IPEND_FUZZ_RUNS_NUMBER_LIST}
+                 -P ${IPEND_FUZZ_RUN})
+
+# The CLI's option values (its real()/whole() transforms under CLI11, number lists, equilibrium
+# names) and file contents (run CSVs, plans, the CSV dialect): header-only code of src/ and
+# include/ipend/, none of the cmd_*.cpp files.
+find_package(CLI11 REQUIRED)
+add_executable(fuzz_cli_inputs fuzz_cli_inputs.cpp)
+target_include_directories(fuzz_cli_inputs PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(fuzz_cli_inputs PRIVATE ipend::ipend nlohmann_json::nlohmann_json CLI11::CLI11
+                                              ipend_project_options)
+target_compile_options(fuzz_cli_inputs PRIVATE ${IPEND_FUZZ_FLAGS})
+target_link_options(fuzz_cli_inputs PRIVATE ${IPEND_FUZZ_FLAGS})
+add_test(NAME "fuzz: CLI option values and file contents"
+         COMMAND ${CMAKE_COMMAND} -DFUZZER=$<TARGET_FILE:fuzz_cli_inputs>
+                 -DSEEDS=${CMAKE_CURRENT_SOURCE_DIR}/seeds/cli_inputs -DSEED_GLOB=*
+                 -DREGRESSIONS=${CMAKE_CURRENT_SOURCE_DIR}/regressions/cli_inputs
+                 -DDICT=${CMAKE_CURRENT_SOURCE_DIR}/cli_inputs.dict
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/corpus_cli_inputs -DRUNS=${IPEND_FUZZ_RUNS_CLI_INPUTS}
                  -P ${IPEND_FUZZ_RUN})
