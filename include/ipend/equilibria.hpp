@@ -69,14 +69,14 @@ inline std::vector<bool> parse_equilibrium_name(const std::string& name, int lin
       up.push_back(true);
     else if (word == "down")
       up.push_back(false);
-    else
-      detail::fail(field, "unknown equilibrium '" + name +
+    else  // the name quoted as shown(): a newline in --at must not break the one-line error
+      detail::fail(field, "unknown equilibrium '" + detail::shown(name) +
                               "' (expected upright, downward, or up/down per link like up-down)");
     if (dash == std::string::npos) break;
     start = dash + 1;
   }
   if (static_cast<int>(up.size()) != links)
-    detail::fail(field, "'" + name + "' names " + std::to_string(up.size()) +
+    detail::fail(field, "'" + detail::shown(name) + "' names " + std::to_string(up.size()) +
                             " links, the model has " + std::to_string(links));
   return up;
 }
