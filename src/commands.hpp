@@ -154,16 +154,28 @@ inline UsageError option_error(const std::exception& e,
   return UsageError(what);
 }
 
+/// The text CLI11 reads back to exactly x: hexadecimal ("%a"). CLI11 2.1 converts an option's
+/// text with strtold and then casts to double, which rounds twice: for about one double in 10^4
+/// the shortest decimal text comes back one ulp off (-1.706777165336792e-07 gave
+/// -1.7067771653367921e-07; fuzz_cli_inputs). The 53 bits of a hexadecimal double fit in any
+/// long double, so neither step rounds.
+inline std::string exact_text(double x) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%a", x);
+  return buf;
+}
+
 /// Makes a real-number option read its text in the one number syntax (ipend/numbers.hpp,
 /// docs/CLI.md "Numbers and lists": a decimal or a multiple of pi; never inf, nan, hexadecimal or
-/// out of range) before CLI11 stores it: `real(app.add_option("--u-max", o.u_max, "..."))`.
+/// out of range) before CLI11 stores it: `real(app.add_option("--u-max", o.u_max, "..."))`. The
+/// option then holds exactly the double parse_number read (handed to CLI11 as exact_text).
 /// A bad value is one line naming the option: "--u-max: 'inf' is not a finite number".
 inline CLI::Option* real(CLI::Option* option) {
   const std::string name = option->get_name();
   option->transform(CLI::Validator(
       [name](std::string& text) {
         try {
-          text = format_number(parse_number(name, text));  // shortest round trip: the same double
+          text = exact_text(parse_number(name, text));
           return std::string();
         } catch (const UsageError& e) {
           return std::string(e.what()).substr(name.size() + 2);  // CLI11 prefixes "name: "
