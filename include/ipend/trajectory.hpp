@@ -606,9 +606,10 @@ inline void write_plan(std::ostream& out, const Plan& plan) {
 /// `source` names the input in errors: "plan.csv:3: k2: 'nan' is not a finite number",
 /// "plan.csv: expected 12 columns (t,x,theta1,...), got 10". The header must be
 /// plan_columns(links) exactly; only the link count is checked, not that the plan was made for
-/// this model. The sample time is that of the first two rows; every row must follow it
-/// (t_k = t0 + k dt to 1e-9 relative). The CSV dialect is csv.hpp's (a byte order mark, CRLF,
-/// blank lines and blanks around cells are accepted; cells are numbers in numbers.hpp's syntax).
+/// this model. The sample time is that of the first two rows (a step or a time t0 + k dt that
+/// overflows a double is refused); every row must follow it (t_k = t0 + k dt to 1e-9 relative).
+/// The CSV dialect is csv.hpp's (a byte order mark, CRLF, blank lines and blanks around cells are
+/// accepted; cells are numbers in numbers.hpp's syntax).
 inline Plan read_plan(std::istream& in, int links, double u_max, const std::string& source) {
   const std::vector<std::string> c = plan_columns(links);
   auto error = [&](const std::string& what) { detail::fail(source, what); };
@@ -645,6 +646,11 @@ inline Plan read_plan(std::istream& in, int links, double u_max, const std::stri
     detail::fail(
         csv::where(source, line_of[1]) + ": t",
         "must increase, got " + format_number(rows[1][0]) + " after " + format_number(rows[0][0]));
+  // Two finite times can be a step that overflows (-1e308, then 1e308): dt would be inf.
+  if (!std::isfinite(plan.dt))
+    detail::fail(csv::where(source, line_of[1]) + ": t",
+                 "the step from " + format_number(rows[0][0]) + " to " + format_number(rows[1][0]) +
+                     " overflows a double");
   const Eigen::Index n = static_cast<Eigen::Index>(rows.size());
   plan.maneuver_rows = static_cast<int>(n);
   plan.z.resize(nz, n);
@@ -653,6 +659,11 @@ inline Plan read_plan(std::istream& in, int links, double u_max, const std::stri
   for (Eigen::Index k = 0; k < n; ++k) {
     const std::vector<double>& r = rows[static_cast<std::size_t>(k)];
     const double t = plan.time(k);
+    // An overflowing t0 + k dt is refused by name: the grid test would pass it (inf > inf).
+    if (!std::isfinite(t))
+      detail::fail(csv::where(source, line_of[static_cast<std::size_t>(k)]) + ": t",
+                   "t0 + k dt overflows a double (t0 = " + format_number(plan.t0) +
+                       ", dt = " + format_number(plan.dt) + ")");
     if (std::abs(r[0] - t) > 1e-9 * std::max(1.0, std::abs(t)))
       detail::fail(csv::where(source, line_of[static_cast<std::size_t>(k)]) + ": t",
                    format_number(r[0]) + " is off the sample grid t0 + k dt = " + format_number(t));
