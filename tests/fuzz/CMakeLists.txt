@@ -12,10 +12,11 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
                       "configure with -DCMAKE_CXX_COMPILER=clang++")
 endif()
 
-# Runs per CTest entry: each takes at most 20 s at -O0 -g1 under ASan+UBSan (docs/FUZZING.md).
+# Runs per CTest entry: each takes at most 20 s (the CLI inputs' at most 15 s) at -O0 -g1 under
+# ASan+UBSan on the loaded 2-core development machine (docs/FUZZING.md has the measured times).
 set(IPEND_FUZZ_RUNS_MODEL_FILE 6000 CACHE STRING "inputs fuzz_model_file runs as a test")
 set(IPEND_FUZZ_RUNS_NUMBER_LIST 100000 CACHE STRING "inputs fuzz_number_list runs as a test")
-set(IPEND_FUZZ_RUNS_CLI_INPUTS 20000 CACHE STRING "inputs fuzz_cli_inputs runs as a test")
+set(IPEND_FUZZ_RUNS_CLI_INPUTS 12000 CACHE STRING "inputs fuzz_cli_inputs runs as a test")
 
 set(IPEND_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
 
