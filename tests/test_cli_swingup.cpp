@@ -198,7 +198,7 @@ TEST_CASE("cli: swingup and simulate closed loops refuse bad input with one line
     std::ofstream(plan) << text;
   }
   refused(ipend_cli("simulate " + quote(model) + " --u-max 8.6 --controller " + quote(plan)),
-          "line 3: column x: 'nan' is not a finite number");
+          ":3: x: 'nan' is not a finite number");
   refused(ipend_cli("simulate " + quote(model) + " --u-max 8.6 --controller /nonexistent/plan.csv"),
           "cannot open");
   refused(ipend_cli("simulate " + quote(model) + " --controller " + quote(plan) +

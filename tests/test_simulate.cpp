@@ -281,7 +281,12 @@ TEST_CASE("simulate: bad arguments name the option - a run that cannot go on thr
         [](double t, const StateRef&) { return 1.0 / ((0.5 - t) * (0.5 - t)); });
     CHECK_THROWS_AS(run(o, blow_up), SimulationError);
     o.max_steps = 5;
-    CHECK_THROWS_WITH_AS(run(o), doctest::Contains("no progress"), SimulationError);
+    if (s == Stepper::rk4)  // rk4 knows its step count before it starts
+      CHECK_THROWS_WITH_AS(
+          run(o), "step: gives more than max_steps = 5 rk4 steps over [t0, t_end], got 0.001",
+          InvalidArgument);
+    else
+      CHECK_THROWS_WITH_AS(run(o), doctest::Contains("no progress"), SimulationError);
     o.max_steps = SimulationOptions{}.max_steps;
   }
 }
