@@ -190,6 +190,7 @@ void run_without_malloc(const Description& d) {
     kinetic_energy(model, data, q, v);
     potential_energy(model, data, q);
     positions(model, data, q);
+    mass_matrix_condition_estimate(model, q);
     if constexpr (std::is_same_v<Scalar, double>)
       step_rows(model, step, rows.data(), inputs, 0, 5, 0.01, 2, StepMethod::rk4);
   });

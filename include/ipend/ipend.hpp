@@ -6,6 +6,7 @@
 
 #include "check.hpp"
 #include "closed_form.hpp"
+#include "conditioning.hpp"
 #include "crba.hpp"
 #include "description.hpp"
 #include "forward_dynamics.hpp"

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <string>
@@ -105,13 +106,17 @@ class Model {
     alpha_.resize(nv);
     beta_(0) = Scalar(0);
     alpha_(0) = Scalar(0);
-    double outboard = 0.0;
+    double outboard = 0.0, worst = 0.0;
     for (int j = n_; j >= 1; --j) {
       const double L = d.links[j - 1].length;
       beta_(j) = Scalar(body_first[j] + L * outboard);
       alpha_(j) = Scalar(body_inertia[j] + L * L * outboard);
+      worst = std::max(worst, (body_inertia[j] + L * L * outboard) / body_inertia[j]);
       outboard += body_mass[j];
     }
+    carried_inertia_ratio_ = Scalar(d.input == Input::acceleration || d.simplified
+                                        ? worst
+                                        : std::max(worst, total / d.cart.mass));
     gravity_ = Scalar(d.gravity);
     sign_ = Scalar(d.frame.direction == Direction::cw ? 1 : -1);
     quarter_ = quarter_turns(d.frame.reference);
@@ -166,6 +171,15 @@ class Model {
   const VectorV& beta() const { return beta_; }
   const VectorV& alpha() const { return alpha_; }
   const ClosedFormConstants& closed_form_constants() const { return closed_form_; }
+  /// What the bodies carry over what they are, fixed at construction:
+  ///   max(M_00 / m0, max_j α_j / Io_j)   (with a known cart acceleration: max_j α_j / Io_j),
+  /// α_j = Io_j + L_j² Σ_{k>j} m_k (link j moving the outer links with it) against its own inertia
+  /// about its pivot, and the total mass against the cart's. The articulated inertia of the outer
+  /// links is positive semidefinite, so every articulated pivot d_j ≥ Io_j and D_0 ≥ m0: the pivot
+  /// terms of mass_matrix_condition_estimate never exceed this ratio (may_be_ill_conditioned).
+  /// A large ratio says only that M(q) can be ill-conditioned: a light link between heavy bodies
+  /// is so at some angles, or at none (a 1e12 kg cart under two light rods: the ratio is 4).
+  const Scalar& carried_inertia_ratio() const { return carried_inertia_ratio_; }
   /// m0 + Σ m_i + Σ m_w.
   const Scalar& total_mass() const { return total_mass_; }
   const Scalar& gravity() const { return gravity_; }
@@ -184,7 +198,7 @@ class Model {
   VectorV mass_, com_, weight_position_, first_moment_, pivot_inertia_, length_, damping_, beta_,
       alpha_;
   std::vector<bool> has_weight_;
-  Scalar total_mass_{0}, gravity_{0}, sign_{1};
+  Scalar total_mass_{0}, gravity_{0}, sign_{1}, carried_inertia_ratio_{0};
   ClosedFormConstants closed_form_;
   int quarter_ = 0;
 };
