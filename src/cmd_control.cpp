@@ -195,6 +195,8 @@ void run_linearize(const LinearizeOptions& o) {
   const double dt = discrete ? sample_time(o.point) : 0.0;
   const std::vector<int> measured =
       o.measure_opt->count() ? parse_indices("--measure", o.measure) : std::vector<int>();
+  ipend::cli::warn_ill_conditioned("linearize", ipend::mass_matrix_condition_estimate(model, op.q),
+                                   "at the operating point");
   const int n = model.links();
   stage(o.point, n, 200, "linearize: derivatives of a " + std::to_string(n) + "-link model");
   ipend::Data<double> data(model);
@@ -398,6 +400,8 @@ void run_lqr(const LqrOptions& o) {
   const double r = parse_number("--r", o.r);
   if (!(r > 0)) throw UsageError("--r: must be > 0, got " + ipend::format_number(r));
   const double dt = o.point.dt_opt->count() ? sample_time(o.point) : 0.0;
+  ipend::cli::warn_ill_conditioned("lqr", ipend::mass_matrix_condition_estimate(model, op.q),
+                                   "at the operating point");
   {
     // An LQR holds z at z* only if z* is a rest point: ż(z*, u*) = 0.
     ipend::Data<double> data(model);

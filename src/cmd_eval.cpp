@@ -142,16 +142,22 @@ std::vector<bool> chosen_fields(const Options& o) {
   return on;
 }
 
+/// One state's JSON object; `condition` receives mass_matrix_condition_estimate at s.q (a qdd
+/// that is not finite where it is above the threshold is reported as M's conditioning).
 Json evaluate(const ipend::Model<double>& model, ipend::Data<double>& data, const State& s,
-              const std::vector<bool>& on) {
+              const std::vector<bool>& on, double& condition) {
   Json out;
   const Eigen::MatrixXd M = on[0] ? ipend::mass_matrix(model, data, s.q) : Eigen::MatrixXd();
   const Eigen::VectorXd h = on[1] ? ipend::bias_forces(model, data, s.q, s.v) : Eigen::VectorXd();
   const Eigen::VectorXd qdd = ipend::forward_dynamics(model, data, s.q, s.v, s.force);
   const double T = ipend::kinetic_energy(model, data, s.q, s.v);
   const double V = ipend::potential_energy(model, data, s.q);
+  condition = ipend::mass_matrix_condition_estimate(model, s.q);
   require_finite(M, "M");
   require_finite(h, "h");
+  if (!qdd.allFinite() && condition > ipend::mass_matrix_condition_threshold)
+    throw UsageError("the result qdd is not finite: " +
+                     ipend::ill_conditioned_message(condition, "", false));
   require_finite(qdd, "qdd");
   require_finite(Eigen::Vector2d(T, V), "energy");
   if (on[0]) out["M"] = matrix_json(M);
@@ -196,13 +202,27 @@ void run(const Options& o) {
     const std::vector<State> states = read_states(o.states, n);
     ipend::Data<double> data(model);
     Json all = Json::array();
+    double worst = 0.0, condition = 0.0;
+    std::size_t worst_at = 0, ill = 0;
     for (std::size_t k = 0; k < states.size(); ++k) {
       try {
-        all.push_back(evaluate(model, data, states[k], on));
+        all.push_back(evaluate(model, data, states[k], on, condition));
       } catch (const std::exception& e) {
         throw UsageError(o.states + ": states[" + std::to_string(k) + "]: " + e.what());
       }
+      if (condition > ipend::mass_matrix_condition_threshold) ++ill;
+      if (condition > worst) {
+        worst = condition;
+        worst_at = k;
+      }
     }
+    // One line for the run: how many states, and the worst of them.
+    ipend::cli::warn_ill_conditioned(
+        "eval", worst,
+        (ill > 1 ? "at " + std::to_string(ill) + " of " + std::to_string(states.size()) +
+                       " states, worst "
+                 : std::string("at ")) +
+            "states[" + std::to_string(worst_at) + "]");
     print(all, o);
     return;
   }
@@ -211,7 +231,10 @@ void run(const Options& o) {
   s.v = o.has_v() ? ipend::cli::rates(n, "--v", o.v) : Eigen::VectorXd::Zero(n + 1);
   if (o.has_force()) s.force = ipend::cli::parse_number("--u", o.force);
   ipend::Data<double> data(model);
-  print(evaluate(model, data, s, on), o);
+  double condition = 0.0;
+  const Json out = evaluate(model, data, s, on, condition);
+  ipend::cli::warn_ill_conditioned("eval", condition, "at --q");
+  print(out, o);
 }
 
 const ipend::cli::Registration reg{
@@ -232,7 +255,9 @@ const ipend::cli::Registration reg{
            "of each qdd entry) and \"dqdd_du\", analytic (docs/DERIVATIVES.md). --fields picks "
            "fields (M is (n+1)^2 numbers: 545 MB of text at 5000 links). Lists and names: "
            "docs/CLI.md.\n"
-           "Errors: one line on stderr, exit code 2.\n"
+           "Errors: one line on stderr, exit code 2. Where M(q) is ill-conditioned (condition "
+           "estimate above 1e12, docs/MODEL_FILES.md), one warning line on stderr; the output "
+           "and exit code 0 stay.\n"
            "Example: ipend eval examples/models/double.json --q 0,0.1,-0.2 --v 0,0,0.5");
        app.add_option("model", o->model,
                       "model file (JSON, see docs/MODEL_FILES.md; - for standard input)")

@@ -360,6 +360,8 @@ void run(const Options& o) {
       throw UsageError("--u-table: " + o.u_table + ": " + e.what());
     }
   }
+  ipend::cli::warn_ill_conditioned("simulate", ipend::mass_matrix_condition_estimate(model, q0),
+                                   "at the initial state");
 
   Progress progress(so.t0, so.t_end, !o.quiet);
   so.on_step = [&progress](double t) { progress(t); };

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <functional>
 #include <iostream>
+#include <ipend/conditioning.hpp>
 #include <ipend/equilibria.hpp>
 #include <ipend/json.hpp>
 #include <iterator>
@@ -139,6 +140,17 @@ inline void warn_large_output(const std::string& command, std::size_t bytes,
   if (bytes <= large_output_bytes || isatty(fileno(stdout)) == 0) return;
   std::fprintf(stderr, "ipend %s: printing %.0f MB to the terminal; %s\n", command.c_str(),
                static_cast<double>(bytes) / 1e6, hint.c_str());
+}
+
+/// One warning line on stderr when `estimate` (mass_matrix_condition_estimate at the state
+/// `where` names) is above mass_matrix_condition_threshold; the command goes on, its output and
+/// exit code unchanged: "ipend eval: warning: M(q) is ill-conditioned at --q (condition estimate
+/// 3.6e+15 > 1e+12): qdd may have no correct digits (docs/MODEL_FILES.md, …)".
+inline void warn_ill_conditioned(const std::string& command, double estimate,
+                                 const std::string& where) {
+  if (!(estimate > mass_matrix_condition_threshold)) return;
+  std::fprintf(stderr, "ipend %s: warning: %s\n", command.c_str(),
+               ill_conditioned_message(estimate, " " + where).c_str());
 }
 
 /// A subcommand: `setup` adds its options to the subcommand App and returns the action run
