@@ -65,6 +65,17 @@ py::dict equilibrium_out(const Equilibrium<double>& e) {
   return d;
 }
 
+/// A RuntimeWarning when M(q) is ill-conditioned at q (docs/PYTHON.md), attributed to the caller
+/// `stacklevel` frames up: one comparison for a model that cannot be (may_be_ill_conditioned), so
+/// the one-state calls stay as fast, else the O(n) estimate.
+void warn_if_ill_conditioned(const Model<double>& model, const double* q, int stacklevel = 1) {
+  if (!may_be_ill_conditioned(model)) return;
+  const double k = mass_matrix_condition_estimate(model, VecMap(q, model.nv()));
+  if (k > mass_matrix_condition_threshold &&
+      PyErr_WarnEx(PyExc_RuntimeWarning, ill_conditioned_message(k).c_str(), stacklevel) < 0)
+    throw py::error_already_set();
+}
+
 /// The input of ipend.simulate: at most one of the keyword forms (docs/PYTHON.md).
 InputSignal input_signal(const py::dict& kw) {
   std::vector<std::string> given;
@@ -113,6 +124,7 @@ py::dict simulate_py(const PyModel& pm, double t_end, py::handle q0, py::handle 
   Eigen::VectorXd z0 = Eigen::VectorXd::Zero(2 * nv);
   if (!q0.is_none()) z0.head(nv) = VecMap(ArrayArg("q0", q0, {nv}).data(), nv);
   if (!v0.is_none()) z0.tail(nv) = VecMap(ArrayArg("v0", v0, {nv}).data(), nv);
+  warn_if_ill_conditioned(model, z0.data(), 2);  // through ipend.simulate
   SimulationOptions o;
   o.t_end = t_end;
   static const char* const known[] = {"t0",        "dt",           "stepper",   "rtol",      "atol",
@@ -260,6 +272,7 @@ PYBIND11_MODULE(_ipend, m) {
             const ArrayArg qa("q", q, {nv}), va("v", v, {nv});
             const Eigen::VectorXd& qdd =
                 forward_dynamics(p.model, p.data, VecMap(qa.data(), nv), VecMap(va.data(), nv), uu);
+            warn_if_ill_conditioned(p.model, qa.data());
             return vector_out(qdd.data(), nv);
           },
           py::arg("q"), py::arg("v"), py::arg("u") = 0.0)
@@ -305,6 +318,7 @@ PYBIND11_MODULE(_ipend, m) {
             const ArrayArg qa("q", q, {nv}), va("v", v, {nv});
             forward_dynamics_derivatives(p.model, p.data, VecMap(qa.data(), nv),
                                          VecMap(va.data(), nv), uu);
+            warn_if_ill_conditioned(p.model, qa.data());
             return py::make_tuple(vector_out(p.data.qdd.data(), nv), matrix_out(p.data.dqdd_dq),
                                   matrix_out(p.data.dqdd_dv),
                                   vector_out(p.data.dqdd_du.data(), nv));
@@ -337,6 +351,7 @@ PYBIND11_MODULE(_ipend, m) {
             else
               jacobians ? semi_implicit_euler_step_derivatives(p.model, p.step, zz, uu, h)
                         : semi_implicit_euler_step(p.model, p.step, zz, uu, h);
+            warn_if_ill_conditioned(p.model, za.data());
             py::array_t<double> next = vector_out(p.step.next.data(), nz);
             if (!jacobians) return py::object(next);
             return py::object(
@@ -354,6 +369,7 @@ PYBIND11_MODULE(_ipend, m) {
                             : Eigen::VectorXd(VecMap(ArrayArg("v", v, {nv}).data(), nv));
             const Linearization<double> lin =
                 linearize(p.model, VecMap(qa.data(), nv), vv, scalar_arg("u", u));
+            warn_if_ill_conditioned(p.model, qa.data());
             py::dict d;
             d["A"] = matrix_out(lin.A);
             d["B"] = matrix_out(lin.B);
