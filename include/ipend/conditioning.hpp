@@ -119,10 +119,11 @@ Scalar mass_matrix_condition_estimate(const Model<Scalar, N>& model,
 
 /// Whether mass_matrix_condition_estimate can exceed `threshold` at some q, from the model alone:
 /// 4 nv · Model::carried_inertia_ratio() > threshold. Its pivot terms are ≤ the ratio at every q
-/// (proved there); the probe, ≤ λ_max(S⁻¹), stays below 0.9 nv times it in the tests' random and
-/// folded models (one link: at most 2 = nv times, as M's 2 × 2 form shows), so the factor 4 is a
-/// margin, measured, not proved. False for every model of examples/models by 8 orders of
-/// magnitude: a caller that checks every call (the Python bindings) pays one comparison for them.
+/// (proved there); the probe, ≤ λ_max(S⁻¹), stayed below nv times it wherever measured (0.44 nv
+/// on the tests' folded chains; one link: at most 2 = nv times, as M's 2 × 2 form shows), so the
+/// factor 4 is a margin, measured, not proved. False for every model of examples/models by 8 orders
+/// of magnitude: a caller that checks every call (the Python bindings) pays one comparison for
+/// them.
 template <typename Scalar, int N>
 bool may_be_ill_conditioned(const Model<Scalar, N>& model,
                             double threshold = mass_matrix_condition_threshold) {
