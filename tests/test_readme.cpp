@@ -8,7 +8,7 @@
 #include "support.hpp"
 
 namespace {
-std::string slurp(const std::string& path) {
+std::string readme_test_text(const std::string& path) {
   std::ifstream in(path);
   REQUIRE(in.good());
   std::stringstream s;
@@ -18,8 +18,8 @@ std::string slurp(const std::string& path) {
 }  // namespace
 
 TEST_CASE("the README's usage example is examples/quickstart.cpp - verbatim") {
-  const std::string readme = slurp(IPEND_SOURCE_DIR "/README.md");
-  std::string code = slurp(IPEND_SOURCE_DIR "/examples/quickstart.cpp");
+  const std::string readme = readme_test_text(IPEND_SOURCE_DIR "/README.md");
+  std::string code = readme_test_text(IPEND_SOURCE_DIR "/examples/quickstart.cpp");
   code = code.substr(code.find('\n') + 1);  // the SPDX line is not shown in the README
   CHECK(readme.find("```cpp\n" + code + "```") != std::string::npos);
 }
