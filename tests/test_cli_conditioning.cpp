@@ -116,7 +116,7 @@ TEST_CASE("cli conditioning: a qdd that is not finite is blamed on M's condition
                        "(singular in double precision: condition estimate inf > 1e+12)");
 }
 
-TEST_CASE("cli conditioning: simulate, linearize and lqr warn about their starting state") {
+TEST_CASE("cli conditioning: simulate linearize and lqr warn about their starting state") {
   ScratchFolder dir("cond");
   const std::string model_file = (dir / "issue.json").string(), csv = (dir / "run.csv").string();
   std::ofstream(model_file) << issue_model;
@@ -139,7 +139,7 @@ TEST_CASE("cli conditioning: simulate, linearize and lqr warn about their starti
   }
 }
 
-TEST_CASE("cli conditioning: no example model warns, at its equilibria and at random states") {
+TEST_CASE("cli conditioning: no example model warns at its equilibria or at random states") {
   std::mt19937 rng(3);
   ScratchFolder dir("cond");
   int files = 0;
