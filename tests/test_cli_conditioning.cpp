@@ -29,8 +29,8 @@ using nlohmann::json;
 
 namespace {
 
-/// The issue's model: a cart and two 1 m links of 1e-12 kg under a 1e12 kg point tip.
-constexpr const char* issue_model =
+/// The heavy-tip model: a cart and two 1 m links of 1e-12 kg under a 1e12 kg point tip.
+constexpr const char* heavy_tip_model =
     R"({"cart": {"mass": 1e-12}, "links": [{"mass": 1e-12, "length": 1},
         {"mass": 1e-12, "length": 1, "weight": {"shape": "point", "mass": 1e12}}]})";
 
@@ -67,10 +67,11 @@ Eigen::VectorXd vector_of(const json& j) {
 
 }  // namespace
 
-TEST_CASE("cli conditioning: eval warns once for the issue's model and prints its JSON as always") {
+TEST_CASE(
+    "cli conditioning: eval warns once for the heavy-tip model and prints its JSON as always") {
   ScratchFolder dir("cond");
-  const std::string model_file = (dir / "issue.json").string();
-  std::ofstream(model_file) << issue_model;
+  const std::string model_file = (dir / "heavy_tip.json").string();
+  std::ofstream(model_file) << heavy_tip_model;
   const Model<double> model(load_model(model_file));
   Data<double> data(model);
   const Eigen::Vector3d q(0.0, 0.3, 0.5), v = Eigen::Vector3d::Zero();
@@ -94,9 +95,9 @@ TEST_CASE("cli conditioning: eval warns once for the issue's model and prints it
 
 TEST_CASE("cli conditioning: eval --states warns once for the run and names the worst state") {
   ScratchFolder dir("cond");
-  const std::string model_file = (dir / "issue.json").string(),
+  const std::string model_file = (dir / "heavy_tip.json").string(),
                     states = (dir / "states.json").string();
-  std::ofstream(model_file) << issue_model;
+  std::ofstream(model_file) << heavy_tip_model;
   std::ofstream(states) << R"([{"q": [0, 0.3, 0.5]}, {"q": [0, 0.3, 0.5]}, {"q": [1, 0.3, 0.5]}])";
   const Result r = ipend_cli("eval " + quote(model_file) + " --states " + quote(states));
   CHECK(r.code == 0);
@@ -105,11 +106,11 @@ TEST_CASE("cli conditioning: eval --states warns once for the run and names the 
 }
 
 TEST_CASE("cli conditioning: a qdd that is not finite is blamed on M's conditioning") {
-  // Upright, the issue's model factors to a pivot <= 0 in double: the one-line error says so,
+  // Upright, the heavy-tip model factors to a pivot <= 0 in double: the one-line error says so,
   // rather than "too large for double precision".
   ScratchFolder dir("cond");
-  const std::string model_file = (dir / "issue.json").string();
-  std::ofstream(model_file) << issue_model;
+  const std::string model_file = (dir / "heavy_tip.json").string();
+  std::ofstream(model_file) << heavy_tip_model;
   const Result r = ipend_cli("eval " + quote(model_file) + " --q upright");
   check_one_line_error(r,
                        "ipend: the result qdd is not finite: M(q) is ill-conditioned "
@@ -118,8 +119,9 @@ TEST_CASE("cli conditioning: a qdd that is not finite is blamed on M's condition
 
 TEST_CASE("cli conditioning: simulate linearize and lqr warn about their starting state") {
   ScratchFolder dir("cond");
-  const std::string model_file = (dir / "issue.json").string(), csv = (dir / "run.csv").string();
-  std::ofstream(model_file) << issue_model;
+  const std::string model_file = (dir / "heavy_tip.json").string(),
+                    csv = (dir / "run.csv").string();
+  std::ofstream(model_file) << heavy_tip_model;
   // linearize completes (exit 0) with the warning.
   const Result lin = ipend_cli("linearize " + quote(model_file) + " --at 0,0.3,0.5");
   CHECK(lin.code == 0);
@@ -128,8 +130,15 @@ TEST_CASE("cli conditioning: simulate linearize and lqr warn about their startin
   const Result sim = ipend_cli("simulate " + quote(model_file) +
                                " --q0 0,0.3,0.5 --t-end 0.01 -q -o " + quote(csv));
   const Result lqr = ipend_cli("lqr " + quote(model_file) + " --at 0,0.3,0.5");
-  for (const auto& [r, command, where] : {std::tuple{&sim, "simulate", "at the initial state"},
-                                          std::tuple{&lqr, "lqr", "at the operating point"}}) {
+  // (No structured binding: Clang 14 refuses to capture one in INFO's lambda.)
+  for (const std::tuple<const Result*, const char*, const char*>& c :
+       {std::tuple<const Result*, const char*, const char*>{&sim, "simulate",
+                                                            "at the initial state"},
+        std::tuple<const Result*, const char*, const char*>{&lqr, "lqr",
+                                                            "at the operating point"}}) {
+    const Result* r = std::get<0>(c);
+    const char* command = std::get<1>(c);
+    const char* where = std::get<2>(c);
     INFO(command << " stderr: " << r->err);
     const std::vector<std::string> l = lines(r->err);
     REQUIRE(!l.empty());

@@ -2,8 +2,8 @@
 // mass_matrix_condition_estimate and may_be_ill_conditioned (ipend/conditioning.hpp): the
 // estimate against its definition (Schur pivots and the greedy probe of crba's M, dense) for every
 // model option and scalar type, against the exact cond₂(M) on random models, folded chains and the
-// issue's model (cond₂ ≈ 1e25, computed in 50-digit arithmetic from the model's description, since
-// double cannot even hold that model's constants), and the error of q̈ against κ̂·ε behind the
+// heavy-tip model (cond₂ ≈ 1e25, computed in 50-digit arithmetic from the model's description,
+// since double cannot even hold that model's constants), and the error of q̈ against κ̂·ε behind the
 // warning threshold (docs/MODEL_FILES.md, "Ill-conditioned models").
 #include <filesystem>
 #include <ipend/equilibria.hpp>
@@ -24,15 +24,15 @@ namespace {
 
 using LD = long double;
 using MatLD = Eigen::Matrix<LD, Eigen::Dynamic, Eigen::Dynamic>;
-/// 50 significant digits: the issue's model mixes 1e-12 and 1e12 kg, and its smallest eigenvalue
+/// 50 significant digits: the heavy-tip model mixes 1e-12 and 1e12 kg, and its smallest eigenvalue
 /// (~1e-12) sits 24 digits below its largest.
 using HP = boost::multiprecision::number<boost::multiprecision::cpp_bin_float<50>,
                                          boost::multiprecision::et_off>;
 using MatHP = Eigen::Matrix<HP, Eigen::Dynamic, Eigen::Dynamic>;
 using VecHP = Eigen::Matrix<HP, Eigen::Dynamic, 1>;
 
-/// The issue's model: a cart and two 1 m links of 1e-12 kg under a 1e12 kg point tip.
-Description issue_model() {
+/// The heavy-tip model: a cart and two 1 m links of 1e-12 kg under a 1e12 kg point tip.
+Description heavy_tip_model() {
   Description d;
   d.cart.mass = 1e-12;
   d.links = {rod(1e-12, 1.0), rod(1e-12, 1.0)};
@@ -424,14 +424,14 @@ TEST_CASE("conditioning: no example model can be ill-conditioned") {
   CHECK(largest < 1e6);
 }
 
-TEST_CASE("conditioning: the issue's model is flagged and its qdd is wrong") {
-  const Description d = issue_model();
+TEST_CASE("conditioning: the heavy-tip model is flagged and its qdd is wrong") {
+  const Description d = heavy_tip_model();
   const Model<double> model(d);
   Data<double> data(model);
   const Eigen::VectorXd q = (Eigen::VectorXd(3) << 0.0, 0.3, 0.5).finished();
   const ExactSystem e = exact_at_rest(d, q, 0.0);
   const double exact_cond = cond2(e.M), exact_estimate = dense_estimate(e.M, true);
-  MESSAGE("issue's model at q = (0, 0.3, 0.5): cond2(M) "
+  MESSAGE("heavy-tip model at q = (0, 0.3, 0.5): cond2(M) "
           << exact_cond << ", cond2(S) " << scaled_cond2(e.M) << ", exact estimate "
           << exact_estimate);
   CHECK(exact_cond > 1e24);

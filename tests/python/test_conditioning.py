@@ -13,7 +13,7 @@ import pytest
 import ipend
 from conftest import MODELS
 
-# The issue's model: a cart and two links of 1e-12 kg under a 1e12 kg tip.
+# The heavy-tip model: a cart and two links of 1e-12 kg under a 1e12 kg tip.
 ISSUE = {"cart": {"mass": 1e-12},
          "links": [{"mass": 1e-12, "length": 1.0},
                    {"mass": 1e-12, "length": 1.0, "weight": {"shape": "point", "mass": 1e12}}]}
@@ -36,7 +36,7 @@ def calls(model, q):
 
 @pytest.mark.parametrize("name", ["forward_dynamics", "forward_dynamics_derivatives", "step",
                                   "linearize", "simulate"])
-def test_the_issues_model_warns(name):
+def test_the_heavy_tip_model_warns(name):
     model = ipend.Model.from_dict(ISSUE)
     with pytest.warns(RuntimeWarning, match=r"M\(q\) is ill-conditioned \(.*condition estimate .* > 1e\+12\)"):
         calls(model, Q)[name]()
