@@ -232,6 +232,13 @@ void run_linearize(const LinearizeOptions& o) {
       ipend::StepData<double> step(model);
       Eigen::VectorXd z(nz);
       z << op.q, op.v;
+      const auto overflow = [&](const std::string& detail) {
+        return UsageError("--sample-time: one " + o.discretization + " step of " +
+                          ipend::format_number(dt) +
+                          " s from the operating point (--at, --v, --u) leaves the range of a "
+                          "double" +
+                          detail + "; give a smaller --u, --v or sample time");
+      };
       try {
         if (o.discretization == "rk4")
           ipend::rk4_step_derivatives(model, step, z, op.u, dt);
@@ -239,20 +246,13 @@ void run_linearize(const LinearizeOptions& o) {
           ipend::semi_implicit_euler_step_derivatives(model, step, z, op.u, dt);
       } catch (const ipend::InvalidArgument& e) {
         // An inner stage of the step left double precision ("v[0]: must be finite, got nan").
-        throw UsageError("--sample-time: one " + o.discretization + " step of " +
-                         ipend::format_number(dt) +
-                         " s from the operating point (--at, --v, --u) leaves the range of a "
-                         "double (" +
-                         e.what() + "); give a smaller --u, --v or sample time");
+        throw overflow(std::string(" (") + e.what() + ")");
       }
+      if (!step.A.allFinite() || !step.B.allFinite()) throw overflow("");
       A = step.A;
       B = step.B;
     }
-    if (!A.allFinite() || !B.allFinite())
-      throw UsageError("--sample-time: one " + o.discretization + " step of " +
-                       ipend::format_number(dt) +
-                       " s from the operating point (--at, --v, --u) leaves the range of a "
-                       "double; give a smaller --u, --v or sample time");
+    // (zoh: c2d itself refuses an e^(A dt) that overflows.)
     j["dt"] = dt;
     j["discretization"] = o.discretization;
   }

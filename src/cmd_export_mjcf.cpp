@@ -30,8 +30,7 @@ void run(const Options& o) {
   try {
     xml = ipend::to_mjcf(d, o.name);
   } catch (const ipend::InvalidArgument& e) {
-    throw ipend::cli::UsageError(std::string(o.model == "-" ? "<stdin>" : o.model) + ": " +
-                                 e.what());
+    throw ipend::cli::UsageError(ipend::cli::input_name(o.model) + ": " + e.what());
   }
   if (d.links.size() > mujoco_max_links)
     std::fprintf(stderr,

@@ -162,7 +162,7 @@ class Progress {
 void read_input_table(const std::string& path, bool force_input, std::vector<double>& times,
                       std::vector<double>& values) {
   ipend::cli::TextStream in(ipend::cli::read_text(path, ipend::cli::FileKind::csv));
-  const std::string source = path == "-" ? "<stdin>" : path;
+  const std::string source = ipend::cli::input_name(path);
   std::string line;
   long number = 0;
   if (!ipend::csv::next_line(in, line, number))
@@ -203,7 +203,7 @@ void read_input_table(const std::string& path, bool force_input, std::vector<dou
 ipend::Plan load_plan(const std::string& path, const ipend::Model<double>& model, double u_max) {
   ipend::cli::TextStream in(ipend::cli::read_text(path, ipend::cli::FileKind::csv));
   try {
-    return ipend::read_plan(in, model.links(), u_max, path == "-" ? "<stdin>" : path);
+    return ipend::read_plan(in, model.links(), u_max, ipend::cli::input_name(path));
   } catch (const ipend::InvalidArgument& e) {
     throw UsageError(std::string("--controller: ") + e.what());
   }

@@ -32,7 +32,7 @@ namespace ipend::cli {
 /// links. Every error names the file.
 inline Description load_model(const std::string& path) {
   const std::string text = read_text(path, FileKind::model);
-  const std::string name = path == "-" ? "<stdin>" : path;
+  const std::string name = input_name(path);
   Description d;
   try {
     d = parse_model(parse_json(text));

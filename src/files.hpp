@@ -71,6 +71,9 @@ inline void refuse_control_characters(const std::string& option, const std::stri
                    "); refusing it");
 }
 
+/// How an input path is named in messages: "<stdin>" for "-", else the path.
+inline std::string input_name(const std::string& path) { return path == "-" ? "<stdin>" : path; }
+
 /// The text of an input file ("-": standard input), at most file_cap(kind) bytes. Errors name the
 /// file and the reason in one line: "nosuch.json: cannot open: No such file or directory",
 /// "run.csv: cannot open: Is a directory", "/dev/zero: not a regular file (a device)", "big.csv:
@@ -79,7 +82,7 @@ inline void refuse_control_characters(const std::string& option, const std::stri
 /// rest is read ("not a CSV: ...").
 inline std::string read_text(const std::string& path, FileKind kind = FileKind::model) {
   const bool standard_input = path == "-";
-  const std::string name = standard_input ? "<stdin>" : path;
+  const std::string name = input_name(path);
   const std::size_t cap = file_cap(kind);
   const auto too_large = [&](const std::string& size) {
     return UsageError(name + ": larger than the " + std::to_string(cap >> 20) +
