@@ -27,7 +27,7 @@ endif()
 include(GNUInstallDirs)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
-# The library: header-only, Eigen only. ipend/simulate.hpp also needs Boost.Odeint (headers).
+# The library: header-only, Eigen only. ipend/integration/simulate.hpp also needs Boost.Odeint (headers).
 # The target is ipend_headers (exported and aliased as ipend::ipend), so that `ipend` names the
 # command-line tool: `cmake --build build --target ipend` builds build/src/ipend.
 add_library(ipend_headers INTERFACE)
@@ -52,7 +52,7 @@ if(IPEND_BUILD_CLI OR IPEND_BUILD_EXAMPLES OR IPEND_BUILD_TESTS OR IPEND_BUILD_B
   find_package(nlohmann_json 3.10 REQUIRED)
 endif()
 
-# ipend/control.hpp's and linearize.hpp's double instantiations, compiled once (two files, built
+# ipend/control/lqr.hpp's and linearize.hpp's double instantiations, compiled once (two files, built
 # in parallel) and linked into our own programs, which declare them extern (a minute of compile
 # time per including file otherwise).
 if(IPEND_BUILD_CLI OR IPEND_BUILD_EXAMPLES OR IPEND_BUILD_TESTS OR IPEND_BUILD_BENCHMARKS)

@@ -5,20 +5,20 @@
 // compile-time n ≤ 5): M(q) by CRBA and from the Lagrangian, h(q, v) by RNEA and from the
 // Lagrangian, inverse dynamics, forward dynamics by
 // CRBA + Cholesky, by ABA and by the default dispatch, and the linearization A, B when
-// ipend/linearize.hpp exists. Whole jobs: the paper's experiments through ipend/simulate.hpp and
+// ipend/control/linearize.hpp exists. Whole jobs: the paper's experiments through ipend/integration/simulate.hpp and
 // one RHS evaluation. With MuJoCo: the same model as MJCF, checked once against ipend, then
 // mj_forward, the dynamics stages alone and the mass matrix, n ≤ 50.
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
 #include <ipend/ipend.hpp>
-#include <ipend/simulate.hpp>
-#include <ipend/step.hpp>
+#include <ipend/integration/simulate.hpp>
+#include <ipend/integration/step.hpp>
 #include <random>
 #include <string>
 #include <vector>
-#if __has_include(<ipend/linearize.hpp>)
-#include <ipend/linearize.hpp>
+#if __has_include(<ipend/control/linearize.hpp>)
+#include <ipend/control/linearize.hpp>
 #define IPEND_BENCH_LINEARIZE 1
 #endif
 #ifdef IPEND_HAVE_MUJOCO

@@ -5,8 +5,8 @@
 // forward dynamics as the baseline of the same run. bench/run.sh runs it and prints the ratios.
 #include <benchmark/benchmark.h>
 
-#include <ipend/json.hpp>
-#include <ipend/trajectory.hpp>
+#include <ipend/io/json.hpp>
+#include <ipend/control/trajectory_optimization.hpp>
 #include <string>
 
 #include <unsupported/Eigen/AutoDiff>

@@ -12,7 +12,7 @@
 
 #include <Eigen/Core>
 #include <ipend/ipend.hpp>
-#include <ipend/mjcf.hpp>
+#include <ipend/io/mjcf.hpp>
 
 namespace ipend::peer {
 

@@ -7,11 +7,11 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <ipend/control.hpp>
-#include <ipend/equilibria.hpp>
-#include <ipend/json.hpp>
-#include <ipend/linearize.hpp>
-#include <ipend/simulate.hpp>
+#include <ipend/control/lqr.hpp>
+#include <ipend/control/equilibria.hpp>
+#include <ipend/io/json.hpp>
+#include <ipend/control/linearize.hpp>
+#include <ipend/integration/simulate.hpp>
 #include <string>
 #include <vector>
 

@@ -8,8 +8,8 @@
 #include <fstream>
 #include <iostream>
 #include <ipend/ipend.hpp>
-#include <ipend/json.hpp>
-#include <ipend/simulate.hpp>
+#include <ipend/io/json.hpp>
+#include <ipend/integration/simulate.hpp>
 #include <string>
 #include <vector>
 

@@ -11,7 +11,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
-#include <ipend/trajectory.hpp>
+#include <ipend/control/trajectory_optimization.hpp>
 
 #include "control_common.hpp"
 #include "swingup_examples.hpp"

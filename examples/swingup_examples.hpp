@@ -4,8 +4,8 @@
 /// The three swing-up examples of docs/SWINGUP.md, shared by examples/swingup.cpp, the tests and
 /// the benchmark: model file, horizon, sample time and limits.
 
-#include <ipend/equilibria.hpp>
-#include <ipend/trajectory.hpp>
+#include <ipend/control/equilibria.hpp>
+#include <ipend/control/trajectory_optimization.hpp>
 #include <string>
 #include <vector>
 

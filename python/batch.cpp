@@ -7,7 +7,7 @@
 // Model<double, 1> and Model<double, 2>, and their steps by ipend::step_rows in SIMD lanes.
 #include <cmath>
 #include <exception>
-#include <ipend/batch.hpp>
+#include <ipend/integration/batch.hpp>
 #include <limits>
 #include <new>
 #include <string>

@@ -10,7 +10,7 @@
 
 #include <cstring>
 #include <ipend/ipend.hpp>
-#include <ipend/step.hpp>
+#include <ipend/integration/step.hpp>
 #include <limits>
 #include <optional>
 #include <string>

@@ -5,11 +5,11 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
-#include <ipend/control.hpp>
-#include <ipend/equilibria.hpp>
-#include <ipend/json.hpp>
-#include <ipend/linearize.hpp>
-#include <ipend/simulate.hpp>
+#include <ipend/control/lqr.hpp>
+#include <ipend/control/equilibria.hpp>
+#include <ipend/io/json.hpp>
+#include <ipend/control/linearize.hpp>
+#include <ipend/integration/simulate.hpp>
 #include <optional>
 #include <string>
 #include <thread>

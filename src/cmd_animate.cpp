@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // `ipend animate RUN.csv --model MODEL.json -o run.gif`: an animated GIF of a recorded run, drawn
-// by gnuplot's `gif animate` terminal from the script ipend/animation.hpp writes.
+// by gnuplot's `gif animate` terminal from the script ipend/io/animation.hpp writes.
 #include <unistd.h>
 
 #include <cerrno>
@@ -9,8 +9,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <ipend/animation.hpp>
-#include <ipend/json.hpp>
+#include <ipend/io/animation.hpp>
+#include <ipend/io/json.hpp>
 #include <iterator>
 #include <memory>
 #include <string>

@@ -8,11 +8,11 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
-#include <ipend/control.hpp>
-#include <ipend/equilibria.hpp>
-#include <ipend/json.hpp>
-#include <ipend/linearize.hpp>
-#include <ipend/step.hpp>
+#include <ipend/control/lqr.hpp>
+#include <ipend/control/equilibria.hpp>
+#include <ipend/io/json.hpp>
+#include <ipend/control/linearize.hpp>
+#include <ipend/integration/step.hpp>
 #include <memory>
 #include <string>
 #include <system_error>

@@ -9,8 +9,8 @@
 #include <cstring>
 #include <filesystem>
 #include <iostream>
-#include <ipend/equations.hpp>
-#include <ipend/json.hpp>
+#include <ipend/io/equations.hpp>
+#include <ipend/io/json.hpp>
 #include <memory>
 #include <string>
 #include <vector>

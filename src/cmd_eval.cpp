@@ -6,7 +6,7 @@
 #include <fstream>
 #include <iostream>
 #include <ipend/ipend.hpp>
-#include <ipend/json.hpp>
+#include <ipend/io/json.hpp>
 #include <iterator>
 #include <memory>
 #include <sstream>

@@ -3,8 +3,8 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
-#include <ipend/json.hpp>
-#include <ipend/mjcf.hpp>
+#include <ipend/io/json.hpp>
+#include <ipend/io/mjcf.hpp>
 #include <memory>
 #include <string>
 

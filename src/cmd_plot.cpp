@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // `ipend plot RUN.csv -o run.png [--model MODEL.json]`: a PNG of a run CSV in two panels, x(t)
-// and the angles θ_i(t), drawn by gnuplot from the script ipend/plot.hpp writes.
+// and the angles θ_i(t), drawn by gnuplot from the script ipend/io/plot.hpp writes.
 #include <unistd.h>
 
 #include <cerrno>
@@ -8,8 +8,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <ipend/json.hpp>
-#include <ipend/plot.hpp>
+#include <ipend/io/json.hpp>
+#include <ipend/io/plot.hpp>
 #include <iterator>
 #include <memory>
 #include <sstream>

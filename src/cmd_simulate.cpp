@@ -10,10 +10,10 @@
 #include <cstring>
 #include <fstream>
 #include <iostream>
-#include <ipend/json.hpp>
-#include <ipend/linearize.hpp>
-#include <ipend/simulate.hpp>
-#include <ipend/trajectory.hpp>
+#include <ipend/io/json.hpp>
+#include <ipend/control/linearize.hpp>
+#include <ipend/integration/simulate.hpp>
+#include <ipend/control/trajectory_optimization.hpp>
 #include <limits>
 #include <memory>
 #include <sstream>
@@ -157,7 +157,7 @@ class Progress {
   std::chrono::steady_clock::time_point start_, last_;
 };
 
-/// The (t, u) columns of a recorded-input CSV (ipend/csv.hpp's dialect): a header naming `t` and
+/// The (t, u) columns of a recorded-input CSV (ipend/io/csv.hpp's dialect): a header naming `t` and
 /// `u` (or, for force-input models, `force`: a simulate CSV), then one row of numbers per sample.
 void read_input_table(const std::string& path, bool force_input, std::vector<double>& times,
                       std::vector<double>& values) {

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
-#include <ipend/json.hpp>
-#include <ipend/trajectory.hpp>
+#include <ipend/io/json.hpp>
+#include <ipend/control/trajectory_optimization.hpp>
 #include <memory>
 #include <string>
 

@@ -11,9 +11,9 @@
 #include <fstream>
 #include <functional>
 #include <iostream>
-#include <ipend/conditioning.hpp>
-#include <ipend/equilibria.hpp>
-#include <ipend/json.hpp>
+#include <ipend/algorithm/conditioning.hpp>
+#include <ipend/control/equilibria.hpp>
+#include <ipend/io/json.hpp>
 #include <iterator>
 #include <sstream>
 #include <stdexcept>
@@ -177,7 +177,7 @@ inline std::string exact_text(double x) {
   return buf;
 }
 
-/// Makes a real-number option read its text in the one number syntax (ipend/numbers.hpp,
+/// Makes a real-number option read its text in the one number syntax (ipend/io/numbers.hpp,
 /// docs/CLI.md "Numbers and lists": a decimal or a multiple of pi; never inf, nan, hexadecimal or
 /// out of range) before CLI11 stores it: `real(app.add_option("--u-max", o.u_max, "..."))`. The
 /// option then holds exactly the double parse_number read (handed to CLI11 as exact_text).

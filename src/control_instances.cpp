@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
-// The double instantiations of ipend/control.hpp, compiled once for ipend's own programs (CLI,
+// The double instantiations of ipend/control/lqr.hpp, compiled once for ipend's own programs (CLI,
 // tests, examples), which declare them extern (IPEND_EXTERN_CONTROL, CMake target
 // ipend_control_instances): up to a minute of compile time per including file otherwise.
-// linearize_instances.cpp holds those of ipend/linearize.hpp.
-#include <ipend/control.hpp>
+// linearize_instances.cpp holds those of ipend/control/linearize.hpp.
+#include <ipend/control/lqr.hpp>
 
 namespace ipend {
 IPEND_CONTROL_INSTANCES(template)

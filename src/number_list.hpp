@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-// The CLI's usage error and its number and list readers: ipend/numbers.hpp's one syntax
+// The CLI's usage error and its number and list readers: ipend/io/numbers.hpp's one syntax
 // (docs/CLI.md, "Numbers and lists"), throwing UsageError. No CLI11: the fuzzer includes it alone.
 
-#include <ipend/numbers.hpp>
+#include <ipend/io/numbers.hpp>
 #include <stdexcept>
 #include <string>
 

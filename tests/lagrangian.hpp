@@ -10,7 +10,7 @@
 
 #include <Eigen/Core>
 #include <unsupported/Eigen/AutoDiff>
-#include <ipend/description.hpp>
+#include <ipend/model/description.hpp>
 
 namespace ipend::test {
 

@@ -42,10 +42,10 @@ inline void eigen_assertion_failed(const char* what, const char* file, int line)
 #endif
 #include <doctest/doctest.h>
 
-#include <ipend/batch.hpp>
+#include <ipend/integration/batch.hpp>
 #include <ipend/ipend.hpp>
-#include <ipend/simulate.hpp>
-#include <ipend/step.hpp>
+#include <ipend/integration/simulate.hpp>
+#include <ipend/integration/step.hpp>
 
 #include <Eigen/Core>
 

@@ -10,7 +10,7 @@
 //    1e-12 (‖M‖‖q̈‖ + ‖h‖ + |F|);
 //  - forward against CRBA + Cholesky in long double (n ≤ 200): ‖q̈_aba − q̈_ref‖ ≤ 1e-12 ‖q̈_ref‖.
 #include <Eigen/LU>
-#include <ipend/aba.hpp>
+#include <ipend/algorithm/aba.hpp>
 
 #include "support.hpp"
 

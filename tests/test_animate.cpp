@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Animations (ipend/animation.hpp, `ipend animate`): frame geometry against the closed form of
+// Animations (ipend/io/animation.hpp, `ipend animate`): frame geometry against the closed form of
 // the chain, the resampling times, the CSV reader's checks, the gnuplot script's frames and
 // delay; the CLI's GIF parsed byte by byte (signature, size, frame count, delays), and bad input
 // giving exit code 2 and one line on stderr with no file left behind.
@@ -10,7 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <ipend/animation.hpp>
+#include <ipend/io/animation.hpp>
 #include <sstream>
 #include <string>
 #include <system_error>

@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
-// step_rows (ipend/batch.hpp) against rk4_step and semi_implicit_euler_step row by row: the same
+// step_rows (ipend/integration/batch.hpp) against rk4_step and semi_implicit_euler_step row by row: the same
 // bits for every model option, lane width (SSE2 and AVX2 kernels called directly), row count,
 // substep count and model size, including rows that leave the SIMD path; its errors.
 #include <cstring>
-#include <ipend/batch.hpp>
+#include <ipend/integration/batch.hpp>
 
 #include "support.hpp"
 

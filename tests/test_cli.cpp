@@ -18,7 +18,7 @@ TEST_CASE("cli: not built") { ipend::test::skip_test("IPEND_BUILD_CLI is off: no
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <ipend/json.hpp>
+#include <ipend/io/json.hpp>
 #include <iterator>
 #include <sstream>
 #include <string>

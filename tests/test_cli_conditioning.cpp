@@ -15,7 +15,7 @@ TEST_CASE("cli conditioning: not built") {
 
 #include <filesystem>
 #include <fstream>
-#include <ipend/json.hpp>
+#include <ipend/io/json.hpp>
 #include <string>
 #include <tuple>
 #include <vector>

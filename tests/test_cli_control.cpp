@@ -20,9 +20,9 @@ TEST_CASE("cli control: not built") {
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <ipend/control.hpp>
-#include <ipend/equilibria.hpp>
-#include <ipend/json.hpp>
+#include <ipend/control/lqr.hpp>
+#include <ipend/control/equilibria.hpp>
+#include <ipend/io/json.hpp>
 #include <iterator>
 #include <string>
 

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// `ipend plot` and ipend/plot.hpp: the CSV columns read against hand-written files (any column
+// `ipend plot` and ipend/io/plot.hpp: the CSV columns read against hand-written files (any column
 // order, extra columns, a swing-up plan's header), the errors naming file, line and column, the
 // gnuplot script's data and panels; the CLI's PNG parsed (signature, IHDR size, IEND) for a real
 // `ipend simulate` CSV, and bad input giving exit code 2, one line on stderr and no file.
@@ -9,7 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <ipend/plot.hpp>
+#include <ipend/io/plot.hpp>
 #include <sstream>
 #include <string>
 #include <system_error>

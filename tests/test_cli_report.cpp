@@ -5,8 +5,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <ipend/json.hpp>
-#include <ipend/simulate.hpp>
+#include <ipend/io/json.hpp>
+#include <ipend/integration/simulate.hpp>
 #include <random>
 #include <string>
 

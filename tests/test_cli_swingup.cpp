@@ -18,7 +18,7 @@ TEST_CASE("cli swingup: not built") {
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <ipend/equilibria.hpp>
+#include <ipend/control/equilibria.hpp>
 #include <sstream>
 #include <string>
 #include <vector>

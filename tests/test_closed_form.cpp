@@ -2,7 +2,7 @@
 // closed_form_dynamics (n ≤ 2, the default forward dynamics there) against the two independent
 // O(n) / O(n³) algorithms, aba and CRBA + RNEA + Cholesky, for every model option, frame and
 // weight shape; its Lagrangian constants against a hand derivation; its scalar types and errors.
-#include <ipend/closed_form.hpp>
+#include <ipend/algorithm/closed_form.hpp>
 
 #include "support.hpp"
 

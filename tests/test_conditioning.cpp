@@ -1,13 +1,13 @@
 // SPDX-License-Identifier: MIT
-// mass_matrix_condition_estimate and may_be_ill_conditioned (ipend/conditioning.hpp): the
+// mass_matrix_condition_estimate and may_be_ill_conditioned (ipend/algorithm/conditioning.hpp): the
 // estimate against its definition (Schur pivots and the greedy probe of crba's M, dense) for every
 // model option and scalar type, against the exact cond₂(M) on random models, folded chains and the
 // heavy-tip model (cond₂ ≈ 1e25, computed in 50-digit arithmetic from the model's description,
 // since double cannot even hold that model's constants), and the error of q̈ against κ̂·ε behind the
 // warning threshold (docs/MODEL_FILES.md, "Ill-conditioned models").
 #include <filesystem>
-#include <ipend/equilibria.hpp>
-#include <ipend/json.hpp>
+#include <ipend/control/equilibria.hpp>
+#include <ipend/io/json.hpp>
 
 #include <Eigen/Dense>
 #include <boost/multiprecision/cpp_bin_float.hpp>

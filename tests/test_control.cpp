@@ -2,9 +2,9 @@
 // Riccati, Lyapunov, LQR, controllability and observability against closed forms derived by
 // hand below, Riccati residuals, closed-loop stability, and the continuous limit of the
 // discrete design (two different algorithms: Hamiltonian Schur vs. doubling).
-#include <ipend/control.hpp>
-#include <ipend/equilibria.hpp>
-#include <ipend/json.hpp>
+#include <ipend/control/lqr.hpp>
+#include <ipend/control/equilibria.hpp>
+#include <ipend/io/json.hpp>
 
 #include "support.hpp"
 

@@ -8,7 +8,7 @@
 // for every option combination and weight shape, n = 1 … 12 and 50, at random states far from
 // the equilibria; the other scalar types and compile-time link counts; argument checks.
 #include <algorithm>
-#include <ipend/derivatives.hpp>
+#include <ipend/algorithm/derivatives.hpp>
 #include <limits>
 
 #include "support.hpp"

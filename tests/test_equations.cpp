@@ -9,10 +9,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <ipend/equations.hpp>
-#include <ipend/forward_dynamics.hpp>
-#include <ipend/json.hpp>
-#include <ipend/lagrangian_form.hpp>
+#include <ipend/io/equations.hpp>
+#include <ipend/algorithm/forward_dynamics.hpp>
+#include <ipend/io/json.hpp>
+#include <ipend/algorithm/lagrangian_form.hpp>
 #include <random>
 #include <sstream>
 #include <string>

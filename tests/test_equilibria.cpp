@@ -4,7 +4,7 @@
 // inertia theorem: with M > 0 and damping D ≥ 0, M s² + D s + K has as many right-half-plane
 // roots as K (the potential's Hessian) has negative eigenvalues; here V = Σ w_i cos φ_i with
 // w_i > 0, so K = diag(−w_i cos φ_i*) and the count is the number of links pointing up.
-#include <ipend/equilibria.hpp>
+#include <ipend/control/equilibria.hpp>
 
 #include "support.hpp"
 

@@ -10,7 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <ipend/simulate.hpp>
+#include <ipend/integration/simulate.hpp>
 #include <sstream>
 #include <string>
 #include <vector>

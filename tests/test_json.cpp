@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <ipend/json.hpp>
+#include <ipend/io/json.hpp>
 #include <limits>
 
 #include "support.hpp"

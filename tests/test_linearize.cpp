@@ -5,8 +5,8 @@
 // linearized by hand, frame transforms, and the zero-order hold against closed forms.
 #include <algorithm>
 #include <complex>
-#include <ipend/equilibria.hpp>
-#include <ipend/linearize.hpp>
+#include <ipend/control/equilibria.hpp>
+#include <ipend/control/linearize.hpp>
 #include <limits>
 
 #include "support.hpp"

@@ -5,9 +5,9 @@
 // M against the kinetic energy of the independent Lagrangian (tests/lagrangian.hpp); exact
 // symmetry; every scalar type; compile-time link counts; argument checks.
 #include <algorithm>
-#include <ipend/crba.hpp>
-#include <ipend/lagrangian_form.hpp>
-#include <ipend/rnea.hpp>
+#include <ipend/algorithm/crba.hpp>
+#include <ipend/algorithm/lagrangian_form.hpp>
+#include <ipend/algorithm/rnea.hpp>
 #include <limits>
 
 #include "lagrangian.hpp"

@@ -6,8 +6,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <ipend/json.hpp>
-#include <ipend/mjcf.hpp>
+#include <ipend/io/json.hpp>
+#include <ipend/io/mjcf.hpp>
 #include <sstream>
 
 #include "support.hpp"

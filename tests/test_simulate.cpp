@@ -9,7 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <ipend/simulate.hpp>
+#include <ipend/integration/simulate.hpp>
 #include <iterator>
 #include <sstream>
 #include <string>

@@ -5,7 +5,7 @@
 // semi_implicit_euler_step_derivatives against central finite differences of the steps in long
 // double; run-time and compile-time link counts; argument checks.
 #include <algorithm>
-#include <ipend/step.hpp>
+#include <ipend/integration/step.hpp>
 #include <limits>
 
 #include "support.hpp"

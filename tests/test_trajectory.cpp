@@ -6,9 +6,9 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
-#include <ipend/json.hpp>
-#include <ipend/simulate.hpp>
-#include <ipend/trajectory.hpp>
+#include <ipend/io/json.hpp>
+#include <ipend/integration/simulate.hpp>
+#include <ipend/control/trajectory_optimization.hpp>
 #include <sstream>
 #include <string>
 

@@ -2,17 +2,17 @@
 #pragma once
 
 /// ipend: exact equations of motion M(q) q̈ + h(q, q̇) = Q of a cart carrying n pendulum links.
-/// Everything but the simulation (ipend/simulate.hpp) and model files (ipend/json.hpp).
+/// Everything but the simulation (ipend/integration/simulate.hpp) and model files (ipend/io/json.hpp).
 
-#include "check.hpp"
-#include "closed_form.hpp"
-#include "conditioning.hpp"
-#include "crba.hpp"
-#include "description.hpp"
-#include "forward_dynamics.hpp"
-#include "derivatives.hpp"
-#include "kinematics.hpp"
-#include "lagrangian_form.hpp"
-#include "model.hpp"
-#include "rnea.hpp"
-#include "spatial.hpp"
+#include "ipend/core/check.hpp"
+#include "ipend/algorithm/closed_form.hpp"
+#include "ipend/algorithm/conditioning.hpp"
+#include "ipend/algorithm/crba.hpp"
+#include "ipend/model/description.hpp"
+#include "ipend/algorithm/forward_dynamics.hpp"
+#include "ipend/algorithm/derivatives.hpp"
+#include "ipend/model/kinematics.hpp"
+#include "ipend/algorithm/lagrangian_form.hpp"
+#include "ipend/model/model.hpp"
+#include "ipend/algorithm/rnea.hpp"
+#include "ipend/core/spatial.hpp"

@@ -3,7 +3,7 @@
 // the first byte picks a reader, the rest of the input is its text. Option values go through the
 // CLI's own real()/whole() transforms as CLI11 runs them (src/commands.hpp), through
 // parse_number_list and through the equilibrium names of --at/--q; file contents through
-// read_motion, read_run_series, read_plan and the CSV dialect itself (ipend/csv.hpp). The
+// read_motion, read_run_series, read_plan and the CSV dialect itself (ipend/io/csv.hpp). The
 // documented outcome of bad text is an ipend::InvalidArgument, an ipend::cli::UsageError or (on
 // the CLI11 path) a CLI::ParseError with a one-line message; any other exception, a crash, a
 // sanitizer report or a leak is a finding and aborts. So is accepted text that breaks a property:
@@ -16,11 +16,11 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
-#include <ipend/animation.hpp>
-#include <ipend/csv.hpp>
-#include <ipend/equilibria.hpp>
-#include <ipend/plot.hpp>
-#include <ipend/trajectory.hpp>
+#include <ipend/io/animation.hpp>
+#include <ipend/io/csv.hpp>
+#include <ipend/control/equilibria.hpp>
+#include <ipend/io/plot.hpp>
+#include <ipend/control/trajectory_optimization.hpp>
 #include <sstream>
 #include <string>
 #include <typeinfo>

@@ -9,7 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ipend/ipend.hpp>
-#include <ipend/json.hpp>
+#include <ipend/io/json.hpp>
 #include <string>
 
 namespace {

@@ -11,7 +11,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <ipend/check.hpp>
+#include <ipend/core/check.hpp>
 #include <string>
 
 #include "number_list.hpp"

@@ -3,13 +3,13 @@
 // (argv[1]) and a JSON list of cases from stdin ({"q", "v", "u", "qdd", "dt"}), writes one JSON
 // object per case with every result the bindings return, at full precision (17 digits).
 #include <iostream>
-#include <ipend/control.hpp>
-#include <ipend/equilibria.hpp>
+#include <ipend/control/lqr.hpp>
+#include <ipend/control/equilibria.hpp>
 #include <ipend/ipend.hpp>
-#include <ipend/json.hpp>
-#include <ipend/linearize.hpp>
-#include <ipend/simulate.hpp>
-#include <ipend/step.hpp>
+#include <ipend/io/json.hpp>
+#include <ipend/control/linearize.hpp>
+#include <ipend/integration/simulate.hpp>
+#include <ipend/integration/step.hpp>
 #include <iterator>
 #include <string>
 

@@ -1,0 +1,704 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+/// Point-to-point motions of the cart pendulum (the swing-up: hanging at rest → upright at rest)
+/// by trajectory optimization on the RK4 step z_{k+1} = Φ(z_k, u_k; dt), and the plan that
+/// executes them: nominal states z*_k, inputs u*_k and time-varying LQR gains K_k, then the LQR
+/// hold at the target (docs/SWINGUP.md). Eigen only.
+///
+/// The optimizer is control-limited iLQR (Tassa, Mansard & Todorov, ICRA 2014; for one input the
+/// box QP of the backward pass is a clamp) inside an augmented Lagrangian for the track limit
+/// |x_k| ≤ x_max and the final state z_N = z_target (the ALTRO scheme of Howell, Jackson &
+/// Manchester, IROS 2019). The Jacobians of Φ are analytic (rk4_step_derivatives).
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <istream>
+#include <limits>
+#include <ostream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "ipend/core/check.hpp"
+#include "ipend/control/lqr.hpp"
+#include "ipend/io/csv.hpp"
+#include "ipend/control/equilibria.hpp"
+#include "ipend/model/model.hpp"
+#include "ipend/integration/step.hpp"
+
+namespace ipend {
+
+/// No trajectory meets the problem's conditions (what() gives the best final-state error).
+class TrajectoryError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Move from z_initial to z_target in t_final = N dt under |u_k| ≤ u_max and |x_k| ≤ x_max.
+struct TrajectoryProblem {
+  Eigen::VectorXd z_initial;  ///< z_0 = (q, v), the model's coordinates
+  Eigen::VectorXd z_target;   ///< z_N wanted (a rest equilibrium for a swing-up)
+  double u_target = 0.0;      ///< the input that holds z_target (0 at a rest equilibrium)
+  double t_final = 0.0;       ///< T [s]: a whole number N of samples dt
+  double dt = 0.0;            ///< sample time [s]: u is held over [t_k, t_k + dt)
+  double u_max = std::numeric_limits<double>::infinity();  ///< input bound (N or m/s²), ≤ 1e150
+  double x_max = std::numeric_limits<double>::infinity();  ///< track half-length [m]
+};
+
+/// Cost, margins and solver settings. The cost is, with e_k = z_k − z_target,
+///   J = Σ_{k<N} dt [½ e_kᵀ Q e_k + ½ r ((u_k − u_target)/u_max)²],  Q = diag(state_weights),
+/// and the conditions z_N = z_target, |x_k| ≤ (1 − margin) x_max, |u_k| ≤ (1 − margin) u_max
+/// (the margin leaves the feedback room to act within the true limits).
+struct TrajectoryOptions {
+  Eigen::VectorXd state_weights;  ///< diag Q, 2n+2 entries ≥ 0; empty: 0 (minimum effort)
+  double input_weight = 1.0;      ///< r > 0, on the input normalized by u_max
+  double margin = 0.1;            ///< in [0, 1): fraction of u_max and x_max kept for feedback
+  int max_iterations = 2000;      ///< iLQR iterations in all (backward + forward passes)
+  int max_outer_iterations = 40;  ///< multiplier updates of the augmented Lagrangian
+  double tolerance = 1e-6;        ///< on |z_N − z_target|_∞ and the track violation
+  double penalty = 10.0;          ///< initial penalty μ of the augmented Lagrangian
+  double penalty_factor = 10.0;   ///< μ ← min(φ μ, penalty_max) while not feasible
+  double penalty_max = 1e10;
+  Eigen::VectorXd initial_inputs;  ///< warm start u_0..u_{N−1}; empty: all u_target
+  /// Feedback along the plan (TVLQR) and at the hold: per-second weights, diag Q_fb
+  /// (empty: 10 on x, 100 on every angle, 1 on the rates) and r_fb.
+  Eigen::VectorXd feedback_state_weights;
+  double feedback_input_weight = 0.1;
+};
+
+/// What the optimizer found: N inputs, N + 1 states (columns), and how it got there.
+struct TrajectoryResult {
+  Eigen::MatrixXd z;  ///< 2n+2 × N+1, z_0 = z_initial
+  Eigen::VectorXd u;  ///< N inputs
+  bool converged = false;
+  int iterations = 0;                 ///< iLQR iterations
+  int outer_iterations = 0;           ///< augmented-Lagrangian updates
+  double cost = 0.0;                  ///< J (without the constraint terms)
+  double final_state_error = 0.0;     ///< |z_N − z_target|_∞ (angles wrapped)
+  double constraint_violation = 0.0;  ///< max(0, max_k |x_k| − (1 − margin) x_max)
+};
+
+/// The RK4 step Φ(z, u; dt) and its analytic Jacobians, as the optimizer uses them. Any type
+/// with this interface can replace it (e.g. one built on automatic differentiation): NZ, the
+/// VectorZ/MatrixZ types, state_size(), dt(), step(z, u, next) and step_derivatives(z, u, next,
+/// A, B).
+template <int N = Eigen::Dynamic>
+class Rk4Discretization {
+ public:
+  static constexpr int NZ = StepData<double, N>::NZ;
+  using VectorZ = Eigen::Matrix<double, NZ, 1>;
+  using MatrixZ = Eigen::Matrix<double, NZ, NZ>;
+
+  Rk4Discretization(const Model<double, N>& model, double dt)
+      : model_(model), step_(model), dt_(dt) {}
+  int state_size() const { return 2 * model_.nv(); }
+  double dt() const { return dt_; }
+  /// next = Φ(z, u).
+  template <typename DZ>
+  void step(const Eigen::MatrixBase<DZ>& z, double u, VectorZ& next) {
+    next = rk4_step(model_, step_, z, u, dt_);
+  }
+  /// next = Φ(z, u), A = ∂Φ/∂z, B = ∂Φ/∂u.
+  template <typename DZ>
+  void step_derivatives(const Eigen::MatrixBase<DZ>& z, double u, VectorZ& next, MatrixZ& A,
+                        VectorZ& B) {
+    next = rk4_step_derivatives(model_, step_, z, u, dt_);
+    A = step_.A;
+    B = step_.B;
+  }
+
+ private:
+  const Model<double, N>& model_;
+  StepData<double, N> step_;
+  double dt_;
+};
+
+namespace detail {
+
+/// The number of samples N = T/dt; throws unless T, dt > 0 and T is a whole multiple of dt.
+inline int sample_count(double t_final, double dt) {
+  if (!(std::isfinite(dt) && dt > 0))
+    fail("dt", "must be > 0 and finite, got " + format_number(dt));
+  if (!(std::isfinite(t_final) && t_final > 0))
+    fail("t_final", "must be > 0 and finite, got " + format_number(t_final));
+  const double count = std::round(t_final / dt);
+  if (count < 1 || std::abs(count * dt - t_final) > 1e-9 * t_final)
+    fail("t_final", "must be a whole number of samples dt = " + format_number(dt) + ", got " +
+                        format_number(t_final));
+  if (count > 1e7)
+    fail("t_final", "gives more than 1e7 samples of dt, got " + format_number(t_final));
+  return static_cast<int>(count);
+}
+
+/// The rows of a plan's hold of `hold` seconds at sample time dt: round(hold / dt), at least one.
+/// Throws InvalidArgument naming `hold` for hold < 0, not finite, or more than 1e7 rows.
+inline long hold_rows(double hold, double dt) {
+  if (!(hold >= 0) || !std::isfinite(hold))
+    fail("hold", "must be >= 0 and finite, got " + format_number(hold));
+  if (!(dt > 0)) return 1;  // a bad dt is sample_count's to name
+  const double rows = hold / dt;
+  if (!(rows <= 1e7))
+    fail("hold", "gives more than 1e7 rows of the sample time " + format_number(dt) + ", got " +
+                     format_number(hold));
+  return std::max(1L, std::lround(rows));
+}
+
+/// |z − z*|_∞ with every angle entry (positions 1..links of z) wrapped into (−π, π].
+template <typename DZ, typename DT>
+double wrapped_error_norm(const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DT>& target,
+                          int links) {
+  double worst = 0.0;
+  for (Eigen::Index i = 0; i < z.size(); ++i) {
+    const double d = z(i) - target(i);
+    worst = std::max(worst, std::abs(i >= 1 && i <= links ? wrap_angle(d) : d));
+  }
+  return worst;
+}
+
+inline void check_problem(const TrajectoryProblem& p, int nz, const TrajectoryOptions& o) {
+  require_vector("z_initial", p.z_initial, nz);
+  require_vector("z_target", p.z_target, nz);
+  require_finite("u_target", p.u_target);
+  sample_count(p.t_final, p.dt);
+  if (!(p.u_max > 0) || std::isnan(p.u_max))
+    fail("u_max", "must be > 0, got " + format_number(p.u_max));
+  // The input weight is r / u_max²: past 1e150 it would underflow to 0 and the effort vanish.
+  if (std::isfinite(p.u_max) && !(p.u_max <= 1e150))
+    fail("u_max", "must be at most 1e150, got " + format_number(p.u_max));
+  if (!(p.x_max > 0) || std::isnan(p.x_max))
+    fail("x_max", "must be > 0, got " + format_number(p.x_max));
+  if (!(o.margin >= 0 && o.margin < 1))
+    fail("margin", "must be in [0, 1), got " + format_number(o.margin));
+  const double x_lim = (1 - o.margin) * p.x_max, u_lim = (1 - o.margin) * p.u_max;
+  if (std::abs(p.z_initial(0)) > x_lim)
+    fail("z_initial[0]", "|x| must be <= (1 - margin) x_max = " + format_number(x_lim) + ", got " +
+                             format_number(p.z_initial(0)));
+  if (std::abs(p.z_target(0)) > x_lim)
+    fail("z_target[0]", "|x| must be <= (1 - margin) x_max = " + format_number(x_lim) + ", got " +
+                            format_number(p.z_target(0)));
+  if (std::abs(p.u_target) > u_lim)
+    fail("u_target", "|u| must be <= (1 - margin) u_max = " + format_number(u_lim) + ", got " +
+                         format_number(p.u_target));
+  if (o.state_weights.size() != 0) {
+    require_vector("state_weights", o.state_weights, nz);
+    for (Eigen::Index i = 0; i < nz; ++i)
+      if (o.state_weights(i) < 0)
+        fail("state_weights[" + std::to_string(i) + "]",
+             "must be >= 0, got " + format_number(o.state_weights(i)));
+  }
+  if (!(o.input_weight > 0) || !std::isfinite(o.input_weight))
+    fail("input_weight", "must be > 0, got " + format_number(o.input_weight));
+  if (o.max_iterations < 1)
+    fail("max_iterations", "must be >= 1, got " + std::to_string(o.max_iterations));
+  if (o.max_outer_iterations < 1)
+    fail("max_outer_iterations", "must be >= 1, got " + std::to_string(o.max_outer_iterations));
+  if (!(o.tolerance > 0)) fail("tolerance", "must be > 0, got " + format_number(o.tolerance));
+  if (!(o.penalty > 0) || !(o.penalty_factor > 1) || !(o.penalty_max >= o.penalty))
+    fail("penalty", "needs penalty > 0, penalty_factor > 1, penalty_max >= penalty, got " +
+                        format_number(o.penalty) + ", " + format_number(o.penalty_factor) + ", " +
+                        format_number(o.penalty_max));
+  if (o.initial_inputs.size() != 0)
+    require_vector("initial_inputs", o.initial_inputs, sample_count(p.t_final, p.dt));
+}
+
+/// The augmented Lagrangian problem that one iLQR run minimizes: J plus, per sample k ≥ 1, the
+/// track terms λ c + ½ I_μ c² of c = ±x_k − x_lim ≤ 0 (I_μ = μ when c > 0 or λ > 0, else 0), and
+/// at k = N the terms νᵀ e + ½ μ |e|² of the final-state condition e = z_N − z_target = 0.
+template <int NZ>
+struct AugmentedLagrangian {
+  using VectorZ = Eigen::Matrix<double, NZ, 1>;
+  using Trajectory = Eigen::Matrix<double, NZ, Eigen::Dynamic>;
+  VectorZ Q;           ///< running state weights
+  double r = 0.0;      ///< input weight r / u_max²
+  double x_lim = 0.0;  ///< (1 − margin) x_max
+  double u_target = 0.0;
+  VectorZ target;
+  double mu = 0.0;
+  Eigen::VectorXd lambda_upper, lambda_lower;  ///< per sample, x ≤ x_lim and −x ≤ x_lim
+  VectorZ nu;                                  ///< final state
+
+  /// The objective J alone (no constraint terms).
+  double objective(const Trajectory& z, const Eigen::VectorXd& u, double dt) const {
+    double J = 0.0;
+    for (Eigen::Index k = 0; k < u.size(); ++k) {
+      double running = r * (u(k) - u_target) * (u(k) - u_target);
+      for (Eigen::Index i = 0; i < z.rows(); ++i)
+        running += Q(i) * (z(i, k) - target(i)) * (z(i, k) - target(i));
+      J += 0.5 * dt * running;
+    }
+    return J;
+  }
+  /// J plus the constraint terms.
+  double total(const Trajectory& z, const Eigen::VectorXd& u, double dt) const {
+    double L = objective(z, u, dt);
+    const Eigen::Index n = u.size();
+    for (Eigen::Index k = 1; k <= n; ++k) {
+      L += track_term(lambda_upper(k), z(0, k) - x_lim);
+      L += track_term(lambda_lower(k), -z(0, k) - x_lim);
+    }
+    for (Eigen::Index i = 0; i < z.rows(); ++i) {
+      const double e = z(i, n) - target(i);
+      L += nu(i) * e + 0.5 * mu * e * e;
+    }
+    return L;
+  }
+  /// Zero while inactive (c ≤ 0 and λ = 0), so an infinite track (c = −∞) costs nothing.
+  double track_term(double lambda, double c) const {
+    if (!(c > 0 || lambda > 0)) return 0.0;
+    return lambda * c + 0.5 * mu * c * c;
+  }
+  /// d/dc and d²/dc² of track_term.
+  void track_derivatives(double lambda, double c, double& g, double& H) const {
+    g = H = 0.0;
+    if (!(c > 0 || lambda > 0)) return;
+    g = lambda + mu * c;
+    H = mu;
+  }
+  /// Adds the track terms of sample k to the gradient and Hessian (entry x) of a state.
+  template <typename G, typename H>
+  void add_track(const Trajectory& z, Eigen::Index k, G& g, H& h) const {
+    double g1 = 0, h1 = 0, g2 = 0, h2 = 0;
+    track_derivatives(lambda_upper(k), z(0, k) - x_lim, g1, h1);
+    track_derivatives(lambda_lower(k), -z(0, k) - x_lim, g2, h2);
+    g(0) += g1 - g2;
+    h(0, 0) += h1 + h2;
+  }
+};
+
+}  // namespace detail
+
+/// Minimizes the cost of TrajectoryOptions over u_0..u_{N−1} subject to z_{k+1} = Φ(z_k, u_k),
+/// the input and track bounds and z_N = z_target (see the file's brief for the method).
+///
+/// Each iLQR iteration: a backward pass with V_zz regularized by ρ (Q̃_uu = Q_uu + ρ BᵀB,
+/// Q̃_uz = Q_uz + ρ BᵀA), feed-forward k = −Q_u/Q̃_uu clamped so that u + k stays within the
+/// bound (then K = 0: a saturated input has no feedback), else K = −Q̃_uz/Q̃_uu; a forward pass
+/// u = clamp(ū + α k + K (z − z̄)) for α = 1, ½, … 2⁻¹⁰ accepted when the decrease is at least
+/// 10⁻⁴ of the one predicted, α k Q_u + ½ α² k² Q_uu. ρ ×10 on a failed pass, ÷10 on success.
+/// An iLQR run ends when the relative decrease of its objective falls below 10⁻⁵ (or ρ exceeds
+/// 10¹⁰: about 18 failed passes in a row); then the multipliers are updated (λ ← max(0, λ + μ c), ν
+/// ← ν + μ e) and μ grows ×penalty_factor. Converged when z_N is within `tolerance` of z_target and
+/// the track is kept to `tolerance`. Throws InvalidArgument on a bad problem or options; returns
+/// converged = false when it runs out of iterations.
+template <typename Discretization>
+TrajectoryResult optimize_trajectory(Discretization& step, int links, const TrajectoryProblem& p,
+                                     const TrajectoryOptions& o = {}) {
+  constexpr int NZ = Discretization::NZ;
+  using VectorZ = typename Discretization::VectorZ;
+  using MatrixZ = typename Discretization::MatrixZ;
+  using Trajectory = Eigen::Matrix<double, NZ, Eigen::Dynamic>;
+  using RowZ = Eigen::Matrix<double, 1, NZ>;
+  const int nz = step.state_size();
+  detail::check_problem(p, nz, o);
+  if (!(std::abs(step.dt() - p.dt) <= 1e-12 * p.dt))
+    detail::fail("dt", "the discretization's step " + format_number(step.dt()) +
+                           " differs from the problem's " + format_number(p.dt));
+  const int n = detail::sample_count(p.t_final, p.dt);
+  const double dt = p.dt, u_lim = (1 - o.margin) * p.u_max;
+
+  detail::AugmentedLagrangian<NZ> al;
+  al.Q = o.state_weights.size() ? VectorZ(o.state_weights) : VectorZ(VectorZ::Zero(nz));
+  al.r = o.input_weight / (std::isfinite(p.u_max) ? p.u_max * p.u_max : 1.0);
+  al.x_lim = (1 - o.margin) * p.x_max;
+  al.u_target = p.u_target;
+  al.target = p.z_target;
+  al.mu = o.penalty;
+  al.lambda_upper = al.lambda_lower = Eigen::VectorXd::Zero(n + 1);
+  al.nu = VectorZ::Zero(nz);
+
+  Trajectory z(nz, n + 1), z_new(nz, n + 1);
+  Eigen::VectorXd u =
+      o.initial_inputs.size() ? o.initial_inputs : Eigen::VectorXd::Constant(n, p.u_target);
+  for (int k = 0; k < n; ++k) u(k) = std::clamp(u(k), -u_lim, u_lim);
+  Eigen::VectorXd u_new(n), kff(n);
+  std::vector<MatrixZ> A(static_cast<std::size_t>(n), MatrixZ::Zero(nz, nz));
+  std::vector<VectorZ> B(static_cast<std::size_t>(n), VectorZ::Zero(nz));
+  std::vector<RowZ> K(static_cast<std::size_t>(n), RowZ::Zero(nz));
+  VectorZ next(nz), Vz(nz), Qz(nz), Quz(nz), VB(nz), e(nz);
+  MatrixZ Vzz(nz, nz), Qzz(nz, nz), VA(nz, nz);
+
+  TrajectoryResult res;
+  // Rollout of the initial inputs.
+  z.col(0) = p.z_initial;
+  for (int k = 0; k < n; ++k) {
+    step.step(z.col(k), u(k), next);
+    if (!detail::all_finite(next))
+      throw TrajectoryError("trajectory: the initial inputs make the motion diverge at t = " +
+                            format_number((k + 1) * dt));
+    z.col(k + 1) = next;
+  }
+
+  auto violations = [&](double& track, double& final_err) {
+    track = 0.0;
+    for (int k = 1; k <= n; ++k) track = std::max(track, std::abs(z(0, k)) - al.x_lim);
+    final_err = detail::wrapped_error_norm(z.col(n), p.z_target, links);
+  };
+
+  double rho = 0.0;
+  double L = al.total(z, u, dt);
+  bool derivatives_current = false;  // A, B at the current (z, u)
+  for (int outer = 0; outer < o.max_outer_iterations && res.iterations < o.max_iterations;
+       ++outer) {
+    res.outer_iterations = outer + 1;
+    while (res.iterations < o.max_iterations) {
+      ++res.iterations;
+      if (!derivatives_current)
+        for (int k = 0; k < n; ++k)
+          step.step_derivatives(z.col(k), u(k), next, A[static_cast<std::size_t>(k)],
+                                B[static_cast<std::size_t>(k)]);
+      derivatives_current = true;
+      // Backward pass.
+      bool ok = true;
+      double dV1 = 0.0, dV2 = 0.0;
+      Vz = al.nu + al.mu * (z.col(n) - al.target);
+      Vzz.setZero();
+      Vzz.diagonal().setConstant(al.mu);
+      al.add_track(z, n, Vz, Vzz);
+      for (int k = n - 1; k >= 0; --k) {
+        const MatrixZ& Ak = A[static_cast<std::size_t>(k)];
+        const VectorZ& Bk = B[static_cast<std::size_t>(k)];
+        RowZ& Kk = K[static_cast<std::size_t>(k)];
+        e = z.col(k) - al.target;
+        Qz = dt * al.Q.cwiseProduct(e);
+        Qzz.setZero();
+        Qzz.diagonal() = dt * al.Q;
+        if (k >= 1) al.add_track(z, k, Qz, Qzz);
+        const double Qu = dt * al.r * (u(k) - p.u_target) + Bk.dot(Vz);
+        VA.noalias() = Vzz * Ak;
+        VB.noalias() = Vzz * Bk;
+        Qz.noalias() += Ak.transpose() * Vz;
+        Qzz.noalias() += Ak.transpose() * VA;
+        Quz.noalias() = Ak.transpose() * VB;
+        const double Quu = dt * al.r + Bk.dot(VB);
+        const double Quu_reg = Quu + rho * Bk.squaredNorm();
+        if (!(Quu_reg > 0) || !std::isfinite(Quu_reg)) {
+          ok = false;
+          break;
+        }
+        double kk = -Qu / Quu_reg;
+        const double unew = u(k) + kk;
+        if (unew > u_lim || unew < -u_lim) {
+          kk = std::clamp(unew, -u_lim, u_lim) - u(k);
+          Kk.setZero();
+        } else {
+          Kk.noalias() = (-1.0 / Quu_reg) * Quz.transpose();
+          if (rho > 0) Kk.noalias() -= (rho / Quu_reg) * (Ak.transpose() * Bk).transpose();
+        }
+        kff(k) = kk;
+        dV1 += kk * Qu;
+        dV2 += 0.5 * kk * kk * Quu;
+        // V_z = Q_z + Kᵀ (Q_uu k + Q_u) + Q_uz k; V_zz = Q_zz + Kᵀ Q_uu K + Kᵀ Q_uzᵀ + Q_uz K.
+        Vz = Qz;
+        Vz.noalias() += (Quu * kk + Qu) * Kk.transpose();
+        Vz.noalias() += kk * Quz;
+        Vzz = Qzz;
+        for (int j = 0; j < nz; ++j)
+          for (int i = 0; i < nz; ++i)
+            Vzz(i, j) += Quu * Kk(i) * Kk(j) + Kk(i) * Quz(j) + Quz(i) * Kk(j);
+      }
+      if (!ok) {
+        rho = std::max(rho * 10, 1e-6);
+        if (rho > 1e10) break;
+        continue;
+      }
+      // Forward pass with a backtracking line search.
+      bool accepted = false;
+      double L_new = L;
+      for (double alpha = 1.0; alpha >= 1.0 / 1024 && !accepted; alpha *= 0.5) {
+        z_new.col(0) = p.z_initial;
+        bool finite = true;
+        for (int k = 0; k < n && finite; ++k) {
+          double du = alpha * kff(k);
+          const RowZ& Kk = K[static_cast<std::size_t>(k)];
+          for (int i = 0; i < nz; ++i) du += Kk(i) * (z_new(i, k) - z(i, k));
+          u_new(k) = std::clamp(u(k) + du, -u_lim, u_lim);
+          step.step(z_new.col(k), u_new(k), next);
+          finite = detail::all_finite(next);
+          z_new.col(k + 1) = next;
+        }
+        if (!finite) continue;
+        L_new = al.total(z_new, u_new, dt);
+        const double expected = -(alpha * dV1 + alpha * alpha * dV2);
+        if (L_new < L && (expected <= 0 || (L - L_new) >= 1e-4 * expected)) accepted = true;
+      }
+      if (!accepted) {
+        rho = std::max(rho * 10, 1e-6);
+        if (rho > 1e10) break;
+        continue;
+      }
+      derivatives_current = false;
+      const double decrease = L - L_new;
+      z.swap(z_new);
+      u.swap(u_new);
+      L = L_new;
+      rho = rho > 1e-6 ? rho / 10 : 0.0;
+      if (decrease < 1e-5 * std::max(1.0, std::abs(L))) break;
+    }
+    double track = 0, final_err = 0;
+    violations(track, final_err);
+    if (track <= o.tolerance && final_err <= o.tolerance) {
+      res.converged = true;
+      break;
+    }
+    // Multiplier and penalty updates.
+    for (int k = 1; k <= n; ++k) {
+      al.lambda_upper(k) = std::max(0.0, al.lambda_upper(k) + al.mu * (z(0, k) - al.x_lim));
+      al.lambda_lower(k) = std::max(0.0, al.lambda_lower(k) + al.mu * (-z(0, k) - al.x_lim));
+    }
+    al.nu += al.mu * (z.col(n) - al.target);
+    al.mu = std::min(al.mu * o.penalty_factor, o.penalty_max);
+    rho = 0.0;
+    L = al.total(z, u, dt);
+  }
+  res.z = z;
+  res.u = u;
+  res.cost = al.objective(z, u, dt);
+  violations(res.constraint_violation, res.final_state_error);
+  res.constraint_violation = std::max(0.0, res.constraint_violation);
+  return res;
+}
+
+/// A plan: the controller u(t, z) = clamp(u*_k − K_k (z − z*_k), ±u_max) for t in
+/// [t_k, t_k + dt) (zero-order hold; angle errors wrapped into (−π, π]), rows k = 0 … N−1 the
+/// maneuver (TVLQR gains along the optimized trajectory) and then the hold rows at the target
+/// (its LQR gain). After the last row the last one applies.
+struct Plan {
+  double dt = 0.0;
+  double t0 = 0.0;
+  double u_max = std::numeric_limits<double>::infinity();
+  int links = 0;
+  int maneuver_rows = 0;          ///< rows of the maneuver; the rest hold the target
+  Eigen::MatrixXd z;              ///< 2n+2 × rows: z*_k
+  Eigen::VectorXd u;              ///< u*_k
+  Eigen::MatrixXd K;              ///< rows × 2n+2
+  TrajectoryResult optimization;  ///< how the maneuver was found (empty for a read plan)
+
+  Eigen::Index rows() const { return u.size(); }
+  double time(Eigen::Index k) const { return t0 + static_cast<double>(k) * dt; }
+  /// The row that applies at t: floor((t − t0)/dt) (to rounding), clamped to [0, rows − 1].
+  Eigen::Index row_at(double t) const {
+    const double s = std::floor((t - t0) / dt + 1e-9);
+    if (!(s > 0)) return 0;
+    return s >= static_cast<double>(rows() - 1) ? rows() - 1 : static_cast<Eigen::Index>(s);
+  }
+  /// u = clamp(u*_k − K_k (z − z*_k), ±u_max) with k = row_at(t).
+  double control(double t, const Eigen::Ref<const Eigen::VectorXd>& z) const {
+    const Eigen::Index k = row_at(t);
+    double u_k = u(k);
+    for (Eigen::Index i = 0; i < z.size(); ++i) {
+      double e = z(i) - this->z(i, k);
+      if (i >= 1 && i <= links) e = detail::wrap_angle(e);
+      u_k -= K(k, i) * e;
+    }
+    return std::clamp(u_k, -u_max, u_max);
+  }
+};
+
+namespace detail {
+inline Eigen::VectorXd feedback_weights(const TrajectoryOptions& o, int links) {
+  const int nz = 2 * (links + 1);
+  if (o.feedback_state_weights.size()) {
+    require_vector("feedback_state_weights", o.feedback_state_weights, nz);
+    for (int i = 0; i < nz; ++i)
+      if (o.feedback_state_weights(i) < 0)
+        fail("feedback_state_weights[" + std::to_string(i) + "]",
+             "must be >= 0, got " + format_number(o.feedback_state_weights(i)));
+    return o.feedback_state_weights;
+  }
+  Eigen::VectorXd w = Eigen::VectorXd::Ones(nz);
+  w(0) = 10;
+  w.segment(1, links).setConstant(100);
+  return w;
+}
+}  // namespace detail
+
+/// The plan of a maneuver found by optimize_trajectory: TVLQR gains along it and `hold` seconds
+/// of LQR at the target. With the per-sample weights Q_d = Q_fb dt, r_d = r_fb dt and the RK4
+/// step's Jacobians (A_k, B_k) along the nominal, the hold gain K_∞ comes from the DARE at
+/// (z_target, u_target) (dlqr) and the maneuver's from the Riccati recursion started at its
+/// solution P_N = X_∞:
+///   K_k = (r_d + B_kᵀ P_{k+1} B_k)⁻¹ B_kᵀ P_{k+1} A_k,
+///   P_k = Q_d + A_kᵀ P_{k+1} (A_k − B_k K_k)   (symmetrized),
+/// so the gains run smoothly into the hold's. Throws InvalidArgument for hold < 0 or a bad
+/// weight, and when the hold's LQR does not exist.
+template <typename Discretization>
+Plan make_plan(Discretization& step, int links, const TrajectoryProblem& p,
+               const TrajectoryResult& r, const TrajectoryOptions& o, double hold) {
+  // At least one hold row: after the plan's end the controller is the LQR at the target.
+  const long held = detail::hold_rows(hold, p.dt);
+  const int nz = step.state_size(), n = static_cast<int>(r.u.size());
+  const double dt = p.dt;
+  const Eigen::VectorXd w = detail::feedback_weights(o, links);
+  if (!(o.feedback_input_weight > 0) || !std::isfinite(o.feedback_input_weight))
+    detail::fail("feedback_input_weight",
+                 "must be > 0, got " + format_number(o.feedback_input_weight));
+  const Eigen::MatrixXd Qd = (dt * w).asDiagonal();
+  const double rd = dt * o.feedback_input_weight;
+  typename Discretization::VectorZ next(nz), B(nz);
+  typename Discretization::MatrixZ A(nz, nz);
+  step.step_derivatives(p.z_target, p.u_target, next, A, B);
+  const Lqr<double> hold_lqr =
+      dlqr(MatrixX<double>(A), MatrixX<double>(B), Qd, MatrixX<double>::Constant(1, 1, rd));
+
+  Plan plan;
+  plan.dt = dt;
+  plan.u_max = p.u_max;
+  plan.links = links;
+  plan.maneuver_rows = n;
+  plan.optimization = r;
+  const Eigen::Index rows = n + held;
+  plan.z.resize(nz, rows);
+  plan.u.resize(rows);
+  plan.K.resize(rows, nz);
+  Eigen::MatrixXd P = hold_lqr.X, Acl(nz, nz);
+  for (int k = n - 1; k >= 0; --k) {
+    step.step_derivatives(r.z.col(k), r.u(k), next, A, B);
+    const Eigen::VectorXd PB = P * B;
+    const double s = rd + B.dot(PB);
+    plan.K.row(k) = (A.transpose() * PB).transpose() / s;
+    Acl = A;
+    Acl.noalias() -= B * plan.K.row(k);
+    P = Qd + A.transpose() * P * Acl;
+    P = 0.5 * (P + P.transpose()).eval();
+    plan.z.col(k) = r.z.col(k);
+    plan.u(k) = r.u(k);
+  }
+  for (Eigen::Index k = n; k < rows; ++k) {
+    plan.z.col(k) = p.z_target;
+    plan.u(k) = p.u_target;
+    plan.K.row(k) = hold_lqr.K.row(0);
+  }
+  return plan;
+}
+
+/// The plan's CSV columns: t,x,theta1..thetaN,x_dot,theta1_dot..thetaN_dot,u,k0..k{2N+1}.
+inline std::vector<std::string> plan_columns(int links) {
+  std::vector<std::string> c{"t", "x"};
+  for (int i = 1; i <= links; ++i) c.push_back("theta" + std::to_string(i));
+  c.push_back("x_dot");
+  for (int i = 1; i <= links; ++i) c.push_back("theta" + std::to_string(i) + "_dot");
+  c.push_back("u");
+  for (int i = 0; i < 2 * (links + 1); ++i) c.push_back("k" + std::to_string(i));
+  return c;
+}
+
+/// Writes the plan as CSV (shortest round-trip numbers; t_k = t0 + k dt), header row first.
+inline void write_plan(std::ostream& out, const Plan& plan) {
+  const std::vector<std::string> c = plan_columns(plan.links);
+  std::string line;
+  for (std::size_t i = 0; i < c.size(); ++i) (line += i ? "," : "") += c[i];
+  out << line << '\n';
+  for (Eigen::Index k = 0; k < plan.rows(); ++k) {
+    line = format_number(plan.time(k));
+    for (Eigen::Index i = 0; i < plan.z.rows(); ++i) (line += ',') += format_number(plan.z(i, k));
+    (line += ',') += format_number(plan.u(k));
+    for (Eigen::Index i = 0; i < plan.K.cols(); ++i) (line += ',') += format_number(plan.K(k, i));
+    out << line << '\n';
+  }
+}
+
+/// Reads a plan written by write_plan for a model with `links` links and input bound u_max.
+/// `source` names the input in errors: "plan.csv:3: k2: 'nan' is not a finite number",
+/// "plan.csv: expected 12 columns (t,x,theta1,...), got 10". The header must be
+/// plan_columns(links) exactly; only the link count is checked, not that the plan was made for
+/// this model. The sample time is that of the first two rows (a step or a time t0 + k dt that
+/// overflows a double is refused); every row must follow it (t_k = t0 + k dt to 1e-9 relative).
+/// The CSV dialect is csv.hpp's (a byte order mark, CRLF, blank lines and blanks around cells are
+/// accepted; cells are numbers in numbers.hpp's syntax).
+inline Plan read_plan(std::istream& in, int links, double u_max, const std::string& source) {
+  const std::vector<std::string> c = plan_columns(links);
+  auto error = [&](const std::string& what) { detail::fail(source, what); };
+  std::string line;
+  long number = 0;
+  if (!csv::next_line(in, line, number)) error("empty file, expected the header row");
+  const std::vector<std::string> header = csv::split(line);
+  if (header != c)
+    error("expected " + std::to_string(c.size()) + " columns (" + csv::join(c, c.size()) +
+          ") for a " + std::to_string(links) + "-link model, got " + std::to_string(header.size()) +
+          " (" + csv::shown(line) + ")");
+  std::vector<std::vector<double>> rows;
+  std::vector<long> line_of;
+  while (csv::next_line(in, line, number)) {
+    if (csv::blank(line)) continue;
+    const std::vector<std::string> cells = csv::split(line);
+    csv::require_fields(source, number, cells, c.size());
+    std::vector<double> row(cells.size());
+    for (std::size_t i = 0; i < cells.size(); ++i)
+      row[i] = csv::number(source, number, c[i], cells[i]);
+    rows.push_back(std::move(row));
+    line_of.push_back(number);
+  }
+  if (in.bad()) error("read error");
+  if (rows.size() < 2)
+    error("needs at least 2 rows to define the sample time, got " + std::to_string(rows.size()));
+  const int nz = 2 * (links + 1);
+  Plan plan;
+  plan.links = links;
+  plan.u_max = u_max;
+  plan.t0 = rows[0][0];
+  plan.dt = rows[1][0] - rows[0][0];
+  if (!(plan.dt > 0))
+    detail::fail(
+        csv::where(source, line_of[1]) + ": t",
+        "must increase, got " + format_number(rows[1][0]) + " after " + format_number(rows[0][0]));
+  // Two finite times can be a step that overflows (-1e308, then 1e308): dt would be inf.
+  if (!std::isfinite(plan.dt))
+    detail::fail(csv::where(source, line_of[1]) + ": t",
+                 "the step from " + format_number(rows[0][0]) + " to " + format_number(rows[1][0]) +
+                     " overflows a double");
+  const Eigen::Index n = static_cast<Eigen::Index>(rows.size());
+  plan.maneuver_rows = static_cast<int>(n);
+  plan.z.resize(nz, n);
+  plan.u.resize(n);
+  plan.K.resize(n, nz);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const std::vector<double>& r = rows[static_cast<std::size_t>(k)];
+    const double t = plan.time(k);
+    // An overflowing t0 + k dt is refused by name: the grid test would pass it (inf > inf).
+    if (!std::isfinite(t))
+      detail::fail(csv::where(source, line_of[static_cast<std::size_t>(k)]) + ": t",
+                   "t0 + k dt overflows a double (t0 = " + format_number(plan.t0) +
+                       ", dt = " + format_number(plan.dt) + ")");
+    if (std::abs(r[0] - t) > 1e-9 * std::max(1.0, std::abs(t)))
+      detail::fail(csv::where(source, line_of[static_cast<std::size_t>(k)]) + ": t",
+                   format_number(r[0]) + " is off the sample grid t0 + k dt = " + format_number(t));
+    for (int i = 0; i < nz; ++i) plan.z(i, k) = r[static_cast<std::size_t>(1 + i)];
+    plan.u(k) = r[static_cast<std::size_t>(1 + nz)];
+    for (int i = 0; i < nz; ++i) plan.K(k, i) = r[static_cast<std::size_t>(2 + nz + i)];
+  }
+  return plan;
+}
+
+/// The swing-up (or any rest-to-rest move) of a model: optimize_trajectory with the analytic RK4
+/// step, then make_plan. A one-link model with a run-time link count is solved as
+/// Model<double, 1> (fixed-size steps: a third faster). Throws TrajectoryError when no
+/// trajectory is found (what() gives the best final-state error and the track violation
+/// reached), InvalidArgument on bad input.
+template <int N>
+Plan plan_trajectory(const Model<double, N>& model, const TrajectoryProblem& p,
+                     const TrajectoryOptions& o = {}, double hold = 5.0) {
+  detail::hold_rows(hold, p.dt);  // before the optimization: a bad hold fails at once
+  if constexpr (N == Eigen::Dynamic) {
+    if (model.links() == 1)
+      return plan_trajectory(Model<double, 1>(model.description()), p, o, hold);
+  }
+  detail::sample_count(p.t_final, p.dt);
+  Rk4Discretization<N> step(model, p.dt);
+  const TrajectoryResult r = optimize_trajectory(step, model.links(), p, o);
+  if (!r.converged)
+    throw TrajectoryError("no trajectory found in " + std::to_string(r.iterations) +
+                          " iterations: best final-state "
+                          "error " +
+                          format_number(r.final_state_error) + " (tolerance " +
+                          format_number(o.tolerance) + "), track violation " +
+                          format_number(r.constraint_violation) +
+                          " m; try a longer t_final, a larger u_max or x_max");
+  return make_plan(step, model.links(), p, r, o, hold);
+}
+
+}  // namespace ipend
