@@ -211,8 +211,8 @@ class Generator {
       const Sym m{"m", i}, L{"L", i}, c{"l", i}, J{"J", i};
       primitives_.push_back({m, l.mass});
       primitives_.push_back({L, l.length});
-      primitives_.push_back({c, l.com.value_or(0.5 * l.length)});
-      primitives_.push_back({J, l.inertia.value_or(l.mass * l.length * l.length / 12.0)});
+      primitives_.push_back({c, l.com_or_default()});
+      primitives_.push_back({J, l.inertia_or_default()});
       if (friction()) primitives_.push_back({{"delta", i}, l.damping});
       mu[i] = {mono({m})};
       first[i] = {mono({m, c})};

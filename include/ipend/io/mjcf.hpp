@@ -22,8 +22,8 @@ struct MjcfBody {
 
 /// The combined rigid body of link i (0-based) of d, as written into the MJCF.
 inline MjcfBody mjcf_body(const LinkSpec& l) {
-  const double c = l.com.value_or(0.5 * l.length);
-  const double J = l.inertia.value_or(l.mass * l.length * l.length / 12.0);
+  const double c = l.com_or_default();
+  const double J = l.inertia_or_default();
   const WeightSpec& w = l.weight;
   if (w.shape == Shape::none || w.mass == 0.0) return {l.mass, c, J};
   const double p = w.position.value_or(l.length);

@@ -45,6 +45,11 @@ struct LinkSpec {
   std::optional<double> inertia;  ///< J_i about the CoG
   double damping = 0.0;           ///< δ_i [N·m·s/rad]
   WeightSpec weight;
+
+  /// c_i: com, or the thin rod's L/2 when it is not given. The one home of this default.
+  double com_or_default() const { return com.value_or(0.5 * length); }
+  /// J_i: inertia, or the thin rod's m L²/12 when it is not given. The one home of this default.
+  double inertia_or_default() const { return inertia.value_or(mass * length * length / 12.0); }
 };
 
 /// A thin homogeneous rod: c = L/2, J = m L²/12 (the defaults), with joint damping δ.
@@ -255,8 +260,8 @@ inline void validate(const Description& d) {
     nonnegative(at + ".damping", l.damping);
     const WeightSpec& w = l.weight;
     if (w.shape != Shape::none) validate_weight(at + ".weight", w);
-    const double c = l.com.value_or(0.5 * l.length),
-                 J = l.inertia.value_or(l.mass * l.length * l.length / 12.0);
+    const double c = l.com_or_default(),
+                 J = l.inertia_or_default();
     const bool weighted = w.shape != Shape::none && w.mass > 0.0 &&
                           (w.position.value_or(l.length) > 0.0 || weight_inertia(w) > 0.0);
     if (J == 0.0 && c == 0.0 && !weighted)

@@ -76,8 +76,8 @@ class Model {
     std::vector<double> body_mass(nv, 0.0), body_first(nv, 0.0), body_inertia(nv, 0.0);
     for (int i = 1; i <= n_; ++i) {
       const LinkSpec& l = d.links[i - 1];
-      const double c = l.com.value_or(0.5 * l.length);
-      const double J = l.inertia.value_or(l.mass * l.length * l.length / 12.0);
+      const double c = l.com_or_default();
+      const double J = l.inertia_or_default();
       double m = l.mass, h = l.mass * c, Io = J + l.mass * c * c;
       const WeightSpec& w = l.weight;
       const double p = w.position.value_or(l.length);
