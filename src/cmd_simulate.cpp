@@ -13,7 +13,9 @@
 #include <ipend/io/json.hpp>
 #include <ipend/control/linearize.hpp>
 #include <ipend/integration/simulate.hpp>
-#include <ipend/control/trajectory_optimization.hpp>
+#include <ipend/control/lqr.hpp>
+#include <ipend/control/plan.hpp>
+#include <ipend/io/plan_csv.hpp>
 #include <limits>
 #include <memory>
 #include <sstream>
@@ -422,7 +424,7 @@ void run(const Options& o) {
   if (modes == 1 && !o.quiet) {
     std::string target;
     if (plan) {
-      const double err = ipend::detail::wrapped_error_norm(
+      const double err = ipend::wrapped_error_norm(
           r.z_final, plan->z.col(plan->row_at(r.t_final)), model.links());
       target = ", final-state error " + ipend::format_number(err) +
                " (max over x, angles wrapped, rates)";

@@ -7,6 +7,7 @@
 #include <iostream>
 #include <ipend/io/json.hpp>
 #include <ipend/control/trajectory_optimization.hpp>
+#include <ipend/io/plan_csv.hpp>
 #include <memory>
 #include <string>
 

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Swing-up planning (trajectory.hpp) and sampled-data replay (simulate_sampled): the examples'
+// Swing-up planning (control/trajectory_optimization.hpp, io/plan_csv.hpp) and sampled-data replay (simulate_sampled): the examples'
 // plans replayed on the nonlinear model with dopri5 (not the RK4 step they were planned on), the
 // first-order optimality conditions checked with finite-difference sensitivities, the hold's
 // stability from a finite-difference Jacobian, the plan's control law and CSV by hand.
@@ -9,6 +9,7 @@
 #include <ipend/io/json.hpp>
 #include <ipend/integration/simulate.hpp>
 #include <ipend/control/trajectory_optimization.hpp>
+#include <ipend/io/plan_csv.hpp>
 #include <sstream>
 #include <string>
 

@@ -20,7 +20,7 @@
 #include <ipend/io/csv.hpp>
 #include <ipend/control/equilibria.hpp>
 #include <ipend/io/plot.hpp>
-#include <ipend/control/trajectory_optimization.hpp>
+#include <ipend/io/plan_csv.hpp>
 #include <sstream>
 #include <string>
 #include <typeinfo>

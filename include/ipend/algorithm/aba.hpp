@@ -1,45 +1,13 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
-#include <type_traits>
-
+#include "ipend/algorithm/articulated.hpp"
+#include "ipend/model/coordinates.hpp"
+#include "ipend/model/friction.hpp"
 #include "ipend/model/model.hpp"
 
 namespace ipend {
 namespace detail {
-
-/// s_i = sin(a_i + k·π/2), c_i = cos(a_i + k·π/2) for i < count: two lanes at a time for
-/// double, one by one otherwise. True (every argument is in range; see the Lanes overload).
-template <typename Scalar>
-IPEND_ALWAYS_INLINE bool sin_cos_n(const Scalar* a, int count, int k, Scalar* s, Scalar* c) {
-  if constexpr (std::is_same_v<Scalar, double>) {
-    sin_cos_double_array(a, count, k, s, c);
-  } else {
-    for (int i = 0; i < count; ++i) sin_cos_quarter(a[i], k, s[i], c[i]);
-  }
-  return true;
-}
-
-/// sin and cos of every link's absolute angle into data.sin_phi/cos_phi (index i = link i):
-/// φ_i = φ_ref + s θ_i (absolute angles) or φ_ref + s Σ_{k≤i} θ_k (relative), the quarter turn
-/// φ_ref exact. data.work(1..n) holds φ_i − φ_ref.
-template <typename Scalar, int N, typename DQ>
-IPEND_ALWAYS_INLINE void link_directions(const Model<Scalar, N>& model, Data<Scalar, N>& data,
-                                         const Eigen::MatrixBase<DQ>& q) {
-  const int n = N == Eigen::Dynamic ? model.links() : N;
-  const Scalar& sgn = model.sign();
-  Scalar theta_sum(0);
-  for (int i = 1; i <= n; ++i) {
-    if (model.absolute_angles()) {
-      data.work(i) = sgn * q(i);
-    } else {
-      theta_sum += q(i);
-      data.work(i) = sgn * theta_sum;
-    }
-  }
-  sin_cos_n(data.work.data() + 1, n, model.quarter(), data.sin_phi.data() + 1,
-            data.cos_phi.data() + 1);
-}
 
 /// aba without its argument checks: for callers that have checked the sizes and finiteness of q
 /// and v, and u (the simulation's right-hand side checks z and u).
@@ -53,8 +21,7 @@ const typename Data<Scalar, N>::VectorV& aba_unchecked(const Model<Scalar, N>& m
   const bool absolute = model.absolute_angles();
   const Scalar& sgn = model.sign();
   const typename Data<Scalar, N>::VectorV &mass = model.mass(), &first = model.first_moment(),
-                                          &inertia = model.pivot_inertia(), &len = model.length(),
-                                          &damping = model.damping();
+                                          &len = model.length();
 
   link_directions(model, data, q);
 
@@ -94,59 +61,46 @@ const typename Data<Scalar, N>::VectorV& aba_unchecked(const Model<Scalar, N>& m
   // parent's values are formed as (its own terms + what needs no 1/d) − (product)·(1/d), so the
   // division is the only long step of the recursion. Pass 3's u/d and w/d go to data.v.
   data.f.col(0).setZero();
-  Scalar A00 = inertia(n), A01 = -first(n) * data.cos_phi(n), A02 = first(n) * data.sin_phi(n),
-         A11 = mass(n), A12(0), A22 = mass(n);
+  detail::ArticulatedInertia<Scalar> IA =
+      body_inertia(model, n, Scalar(data.cos_phi(n)), Scalar(data.sin_phi(n)));
   Scalar Q0 = data.f(0, n), Q1 = data.f(1, n), Q2 = data.f(2, n), suffix(0);
   const bool absolute_friction = model.absolute_friction();
   for (int i = n; i >= 1; --i) {
     Scalar tau;
     if (absolute_friction) {
-      suffix -= damping(i) * data.a(2, i);
+      suffix += friction_force(model, i, Scalar(-data.a(2, i)));  // ω_i = φ̇_i = −w
       tau = -suffix;
     } else {
-      tau = -damping(i) * data.dpsi(i);
+      tau = -friction_force(model, i, Scalar(data.dpsi(i)));
     }
-    const Scalar inv_d = Scalar(1) / A00;
+    const Scalar inv_d = Scalar(1) / IA.A00;
     const Scalar &c1 = data.a(0, i), &c2 = data.a(1, i);
     const Scalar &cp = data.cos_phi(i - 1), &sp = data.sin_phi(i - 1), &L = len(i - 1);
     const Scalar ex = -L * cp, ey = L * sp;
-    const Scalar wc = A01 * c1 + A02 * c2;
+    const Scalar wc = IA.A01 * c1 + IA.A02 * c2;
     const Scalar rho = ((tau + wc) + Q0) * inv_d;
     data.v(0, i) = (tau + Q0) * inv_d;
-    data.v(1, i) = A01 * inv_d;
-    data.v(2, i) = A02 * inv_d;
-    const Scalar g = A01 * ex + A02 * ey;
-    const Scalar Ae0 = A11 * ex + A12 * ey, Ae1 = A12 * ex + A22 * ey;
-    const Scalar b1 = Q1 + (A11 * c1 + A12 * c2), b2 = Q2 + (A12 * c1 + A22 * c2);
-    const Scalar &mp = mass(i - 1), &hp = first(i - 1);
-    const Scalar n00 = (inertia(i - 1) + (Ae0 * ex + Ae1 * ey)) - (g * g) * inv_d;
-    const Scalar n01 = (Ae0 - hp * cp) - (A01 * g) * inv_d;
-    const Scalar n02 = (Ae1 + hp * sp) - (A02 * g) * inv_d;
-    const Scalar n11 = (mp + A11) - (A01 * A01) * inv_d;
-    const Scalar n12 = A12 - (A01 * A02) * inv_d;
-    const Scalar n22 = (mp + A22) - (A02 * A02) * inv_d;
+    data.v(1, i) = IA.A01 * inv_d;
+    data.v(2, i) = IA.A02 * inv_d;
+    const Scalar g = IA.A01 * ex + IA.A02 * ey;
+    const Scalar b1 = Q1 + (IA.A11 * c1 + IA.A12 * c2), b2 = Q2 + (IA.A12 * c1 + IA.A22 * c2);
     Q0 = (data.f(0, i - 1) + ((ex * b1 + ey * b2) - tau)) - g * rho;
-    Q1 = (data.f(1, i - 1) + b1) - A01 * rho;
-    Q2 = (data.f(2, i - 1) + b2) - A02 * rho;
-    A00 = n00;
-    A01 = n01;
-    A02 = n02;
-    A11 = n11;
-    A12 = n12;
-    A22 = n22;
+    Q1 = (data.f(1, i - 1) + b1) - IA.A01 * rho;
+    Q2 = (data.f(2, i - 1) + b2) - IA.A02 * rho;
+    articulated_inward_step(model, i, IA, inv_d, ex, ey, g, cp, sp);
   }
 
-  // Cart: free joint along x (force input) or a base of known acceleration; (A11, A12, Q1) are
+  // Cart: free joint along x (force input) or a base of known acceleration; (IA.A11, IA.A12, Q1) are
   // now IA_0(1, 1), IA_0(1, 2), pA_0(1) (the cart's own terms: diag(0, m0, m0), no pA).
   const Scalar& g = model.gravity();
-  const Scalar damping_force = damping(0) * v(0);
+  const Scalar damping_force = friction_force(model, 0, Scalar(v(0)));
   Scalar xdd;
   if (model.input() == Input::acceleration) {
     xdd = u;
   } else if (model.simplified()) {
     xdd = u / model.total_mass();
   } else {
-    xdd = ((u - damping_force) - Q1 - A12 * g) / A11;
+    xdd = ((u - damping_force) - Q1 - IA.A12 * g) / IA.A11;
   }
 
   // Pass 3 (outward): r_i = φ̈_i from the parent's acceleration (ω̇ = −r_{i−1}, linear a1, a2).
@@ -171,7 +125,7 @@ const typename Data<Scalar, N>::VectorV& aba_unchecked(const Model<Scalar, N>& m
   else if (model.simplified())
     data.force = model.total_mass() * xdd;
   else
-    data.force = A11 * xdd + A12 * g + Q1 + damping_force;
+    data.force = IA.A11 * xdd + IA.A12 * g + Q1 + damping_force;
   return data.qdd;
 }
 

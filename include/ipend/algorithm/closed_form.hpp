@@ -23,7 +23,7 @@ IPEND_ALWAYS_INLINE auto closed_form_values(const Model<ModelScalar, N>& model, 
   static_assert(L == 1 || L == 2, "closed_form_values covers 1 or 2 links");
   constexpr int n = L;
   const typename Model<ModelScalar, N>::ClosedFormConstants& K = model.closed_form_constants();
-  const typename Data<ModelScalar, N>::VectorV &alpha = model.alpha(), &damping = model.damping();
+  const typename Data<ModelScalar, N>::VectorV &alpha = model.alpha();
   const ModelScalar& m = model.total_mass();
   const bool absolute = model.absolute_angles();
   const bool known_xdd = model.input() == Input::acceleration || model.simplified();
@@ -33,14 +33,14 @@ IPEND_ALWAYS_INLINE auto closed_form_values(const Model<ModelScalar, N>& model, 
   Scalar S[2], C[2];
   const auto in_range = detail::sin_cos_n(a, n, K.quarter, S, C);
   const Scalar w1sq = w1 * w1, w2sq = w2 * w2;
-  const Scalar damping_force = damping(0) * v(0);
+  const Scalar damping_force = friction_force(model, 0, Scalar(v(0)));
   // r0 = u − δ_0 ẋ − h_x, r_j = (s Q − s h)_j.
   Scalar b1 = K.sb[1] * C[0], b2(0), hx = -(K.sb[1] * S[0]) * w1sq, r1 = K.gb[1] * S[0], r2(0);
   // The link rows after eliminating ẍ: A ä = ρ with A = M_aa − b bᵀ/m (M_aa for known ẍ);
   // A12, A22 and everything of link 2 only exist for n = 2.
   Scalar A11 = alpha(1), A12(0), A22(0);
   if constexpr (n == 1) {
-    r1 -= damping(1) * w1;
+    r1 -= friction_force(model, 1, w1);
   } else {
     // cos and sin of a_1 − a_2 (φ_1 − φ_2 = s (a_1 − a_2)); the quarter turn cancels.
     const Scalar Cd = C[0] * C[1] + S[0] * S[1], Sd = S[0] * C[1] - C[0] * S[1];
@@ -50,11 +50,11 @@ IPEND_ALWAYS_INLINE auto closed_form_values(const Model<ModelScalar, N>& model, 
     r1 -= es * w2sq;
     r2 = K.gb[2] * S[1] + es * w1sq;
     if (model.absolute_friction()) {
-      r1 -= damping(1) * w1;
-      r2 -= damping(2) * w2;
+      r1 -= friction_force(model, 1, w1);
+      r2 -= friction_force(model, 2, w2);
     } else {
-      const Scalar f2 = damping(2) * (w2 - w1);
-      r1 += f2 - damping(1) * w1;
+      const Scalar f2 = friction_force(model, 2, Scalar(w2 - w1));
+      r1 += f2 - friction_force(model, 1, w1);
       r2 -= f2;
     }
     A12 = K.a12 * Cd;

@@ -10,6 +10,7 @@
 #include <limits>
 #include <string>
 
+#include "ipend/algorithm/articulated.hpp"
 #include "ipend/model/model.hpp"
 
 namespace ipend {
@@ -48,9 +49,7 @@ Scalar mass_matrix_condition_estimate(const Model<Scalar, N>& model,
   const int n = model.links();
   const bool absolute = model.absolute_angles();
   const Scalar& sgn = model.sign();
-  const typename Data<Scalar, N>::VectorV &mass = model.mass(), &first = model.first_moment(),
-                                          &inertia = model.pivot_inertia(), &len = model.length(),
-                                          &alpha = model.alpha();
+  const typename Data<Scalar, N>::VectorV &len = model.length(), &alpha = model.alpha();
   const Scalar infinity(std::numeric_limits<double>::infinity());
   // φ_i − φ_ref = s θ_i (absolute) or s Σ_{k≤i} θ_k (relative), taken from the tip inward.
   Scalar theta_sum(0);
@@ -62,11 +61,10 @@ Scalar mass_matrix_condition_estimate(const Model<Scalar, N>& model,
   // IA_n = I_n, then IA_{i−1} = I_{i−1} + Xᵀ(IA_i − U Uᵀ/d_i)X as in aba's pass 2 (e = the shift
   // from pivot i−1 to pivot i); the probe's articulated force pA (P..) follows aba's pA with no
   // velocity terms, τ_i = Σ_{k≥i} b_k the joint torque of the angle forces b.
-  Scalar A00 = inertia(n), A01 = -first(n) * cp, A02 = first(n) * sp, A11 = mass(n), A12(0),
-         A22 = mass(n);
+  detail::ArticulatedInertia<Scalar> IA = detail::body_inertia(model, n, cp, sp);
   Scalar P0(0), P1(0), P2(0), tau(0), energy(0), worst(1);
   for (int i = n; i >= 1; --i) {
-    const Scalar inv_d = Scalar(1) / A00;
+    const Scalar inv_d = Scalar(1) / IA.A00;
     const Scalar ratio = alpha(i) * inv_d;
     if (!(ratio > Scalar(0))) return infinity;
     if (ratio > worst) worst = ratio;
@@ -83,33 +81,20 @@ Scalar mass_matrix_condition_estimate(const Model<Scalar, N>& model,
       cp = Scalar(1);
     }
     const Scalar ex = -len(i - 1) * cp, ey = len(i - 1) * sp;
-    const Scalar g = A01 * ex + A02 * ey;
-    const Scalar Ae0 = A11 * ex + A12 * ey, Ae1 = A12 * ex + A22 * ey;
-    const Scalar &mp = mass(i - 1), &hp = first(i - 1);
-    const Scalar n00 = (inertia(i - 1) + (Ae0 * ex + Ae1 * ey)) - (g * g) * inv_d;
-    const Scalar n01 = (Ae0 - hp * cp) - (A01 * g) * inv_d;
-    const Scalar n02 = (Ae1 + hp * sp) - (A02 * g) * inv_d;
-    const Scalar n11 = (mp + A11) - (A01 * A01) * inv_d;
-    const Scalar n12 = A12 - (A01 * A02) * inv_d;
-    const Scalar n22 = (mp + A22) - (A02 * A02) * inv_d;
+    const Scalar g = IA.A01 * ex + IA.A02 * ey;
     P0 = ((ex * P1 + ey * P2) - tau) - g * rho;
-    P1 -= A01 * rho;
-    P2 -= A02 * rho;
-    A00 = n00;
-    A01 = n01;
-    A02 = n02;
-    A11 = n11;
-    A12 = n12;
-    A22 = n22;
+    P1 -= IA.A01 * rho;
+    P2 -= IA.A02 * rho;
+    detail::articulated_inward_step(model, i, IA, inv_d, ex, ey, g, cp, sp);
   }
   Scalar probes(n);
   if (model.input() == Input::force && !model.simplified()) {
-    const Scalar ratio = model.total_mass() / A11;
+    const Scalar ratio = model.total_mass() / IA.A11;
     if (!(ratio > Scalar(0))) return infinity;
     if (ratio > worst) worst = ratio;
     const Scalar w = sqrt(model.total_mass());
     const Scalar u = (P1 <= Scalar(0) ? w : Scalar(-w)) - P1;
-    energy += u * u / A11;
+    energy += u * u / IA.A11;
     probes += Scalar(1);
   }
   const Scalar probe = energy / probes;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
+#include "ipend/model/coordinates.hpp"
 #include "ipend/model/model.hpp"
 
 namespace ipend {

@@ -23,7 +23,9 @@
 /// articulated-body factorization of aba.hpp (the inward pass's d_i, U_i, shifts e_i depend on q
 /// only): O(n) per column, so O(n²) in all, and each step is one row operation over the columns.
 
-#include "ipend/algorithm/aba.hpp"
+#include "ipend/algorithm/articulated.hpp"
+#include "ipend/model/coordinates.hpp"
+#include "ipend/model/friction.hpp"
 #include "ipend/algorithm/forward_dynamics.hpp"
 #include "ipend/algorithm/lagrangian_form.hpp"
 #include "ipend/model/model.hpp"
@@ -55,8 +57,7 @@ template <typename Scalar, int N>
 void inverse_dynamics_derivatives(const Model<Scalar, N>& model, Data<Scalar, N>& data,
                                   RowView<Scalar> G, RowView<Scalar> H) {
   const int n = model.links();
-  const typename Data<Scalar, N>::VectorV &beta = model.beta(), &L = model.length(),
-                                          &d = model.damping();
+  const typename Data<Scalar, N>::VectorV &beta = model.beta(), &L = model.length();
   typename Data<Scalar, N>::DerivativeTerms& t = data.terms;
   const typename Data<Scalar, N>::LinkProducts& p = data.products;
   const Scalar& s = model.sign();
@@ -154,46 +155,34 @@ void inverse_dynamics_derivatives(const Model<Scalar, N>& model, Data<Scalar, N>
   // Row 0: τ_0's derivatives, −β_k R_k and −2 β_k sin φ_k φ̇_k (their suffix sums for relative
   // angles), times s; H_00 = δ_0.
   G(0, 0) = Scalar(0);
-  H(0, 0) = d(0);
+  H(0, 0) = friction_slope(model, 0, data.phi_rate(0));
   for (int k = 1; k <= n; ++k) {
     G(0, k) = -s * BR[k];
     H(0, k) = -s * BS[k];
   }
   for (int k = 0; k <= n && model.simplified(); ++k) G(0, k) = H(0, k) = Scalar(0);
-  // ∂²D/∂φ̇² E: relative friction D = ½ Σ δ_j (φ̇_j − φ̇_{j−1})², absolute ½ Σ δ_j φ̇_j².
+  // ∂²D/∂φ̇² E with the law's slopes k_j = ∂Q_j/∂ω_j (friction.hpp): relative friction
+  // ω_j = φ̇_j − φ̇_{j−1}, absolute ω_j = φ̇_j.
+  const auto slope = [&](int j) {
+    return friction_slope(model, j, friction_rate(model, data.phi_rate, j));
+  };
   for (int j = 1; j <= n; ++j) {
     if (model.absolute_friction()) {
       if (absolute)
-        H(j, j) += s * d(j);
+        H(j, j) += s * slope(j);
       else
-        for (int k = 1; k <= j; ++k) H(j, k) += s * d(j);
+        for (int k = 1; k <= j; ++k) H(j, k) += s * slope(j);
     } else if (absolute) {
-      H(j, j) += s * (j < n ? Scalar(d(j) + d(j + 1)) : Scalar(d(j)));
+      H(j, j) += s * (j < n ? Scalar(slope(j) + slope(j + 1)) : Scalar(slope(j)));
       if (j < n) {
-        H(j, j + 1) -= s * d(j + 1);
-        H(j + 1, j) -= s * d(j + 1);
+        H(j, j + 1) -= s * slope(j + 1);
+        H(j + 1, j) -= s * slope(j + 1);
       }
     } else {
-      H(j, j) += s * d(j);
-      if (j < n) H(j, j + 1) -= s * d(j + 1);
+      H(j, j) += s * slope(j);
+      if (j < n) H(j, j + 1) -= s * slope(j + 1);
     }
   }
-}
-
-/// Rows y_i of X (i = 1..n), forces conjugate to φ, become the joint torques conjugate to the
-/// joint angles ψ (φ_i = Σ_{k≤i} ψ_k): y_i ← Σ_{k≥i} y_k. Row 0 unchanged.
-template <typename D>
-void link_rows_to_joint_torques(int n, Eigen::MatrixBase<D>& X) {
-  for (int i = n - 1; i >= 1; --i) X.row(i) += X.row(i + 1);
-}
-
-/// Rows of X, forces conjugate to (x, φ), become user forces: X ← Eᵀ X (link_forces_to_user on
-/// every column).
-template <typename Scalar, int N>
-void rows_to_user_forces(const Model<Scalar, N>& model, typename Data<Scalar, N>::MatrixVR& X) {
-  const int n = model.links();
-  if (!model.absolute_angles()) link_rows_to_joint_torques(n, X);
-  if (model.sign() < Scalar(0)) X.bottomRows(n) = -X.bottomRows(n);
 }
 
 /// The articulated-body factorization of M_φ at data.sin_phi/cos_phi into data.factor: the
@@ -201,40 +190,26 @@ void rows_to_user_forces(const Model<Scalar, N>& model, typename Data<Scalar, N>
 template <typename Scalar, int N>
 void articulated_factor(const Model<Scalar, N>& model, Data<Scalar, N>& data) {
   const int n = model.links();
-  const typename Data<Scalar, N>::VectorV &mass = model.mass(), &first = model.first_moment(),
-                                          &inertia = model.pivot_inertia(), &len = model.length();
+  const typename Data<Scalar, N>::VectorV& len = model.length();
   typename Data<Scalar, N>::ArticulatedFactor& f = data.factor;
-  Scalar A00 = inertia(n), A01 = -first(n) * data.cos_phi(n), A02 = first(n) * data.sin_phi(n),
-         A11 = mass(n), A12(0), A22 = mass(n);
+  ArticulatedInertia<Scalar> IA =
+      body_inertia(model, n, Scalar(data.cos_phi(n)), Scalar(data.sin_phi(n)));
   for (int i = n; i >= 1; --i) {
-    const Scalar inv_d = Scalar(1) / A00;
+    const Scalar inv_d = Scalar(1) / IA.A00;
     const Scalar &cp = data.cos_phi(i - 1), &sp = data.sin_phi(i - 1), &Lp = len(i - 1);
     const Scalar ex = -Lp * cp, ey = Lp * sp;
-    const Scalar g = A01 * ex + A02 * ey;
+    const Scalar g = IA.A01 * ex + IA.A02 * ey;
     f.inv_d(i) = inv_d;
-    f.A01(i) = A01;
-    f.A02(i) = A02;
+    f.A01(i) = IA.A01;
+    f.A02(i) = IA.A02;
     f.g(i) = g;
-    f.w1(i) = A01 * inv_d;
-    f.w2(i) = A02 * inv_d;
+    f.w1(i) = IA.A01 * inv_d;
+    f.w2(i) = IA.A02 * inv_d;
     f.ex(i) = ex;
     f.ey(i) = ey;
-    const Scalar Ae0 = A11 * ex + A12 * ey, Ae1 = A12 * ex + A22 * ey;
-    const Scalar &mp = mass(i - 1), &hp = first(i - 1);
-    const Scalar n00 = (inertia(i - 1) + (Ae0 * ex + Ae1 * ey)) - (g * g) * inv_d;
-    const Scalar n01 = (Ae0 - hp * cp) - (A01 * g) * inv_d;
-    const Scalar n02 = (Ae1 + hp * sp) - (A02 * g) * inv_d;
-    const Scalar n11 = (mp + A11) - (A01 * A01) * inv_d;
-    const Scalar n12 = A12 - (A01 * A02) * inv_d;
-    const Scalar n22 = (mp + A22) - (A02 * A02) * inv_d;
-    A00 = n00;
-    A01 = n01;
-    A02 = n02;
-    A11 = n11;
-    A12 = n12;
-    A22 = n22;
+    articulated_inward_step(model, i, IA, inv_d, ex, ey, g, cp, sp);
   }
-  f.cart_mass = A11;
+  f.cart_mass = IA.A11;
 }
 
 /// X ← scale · E⁻¹ M_φ⁻¹ X for `cols` columns at once, with data.factor: X has n + 1 rows of

@@ -14,39 +14,12 @@
 /// angles) or the lower triangle of ones (relative), so M_q = Eᵀ M_φ E and h_q = Eᵀ h_φ (the
 /// frame's s only turns the signs of the cart coupling).
 
-#include "ipend/algorithm/aba.hpp"
+#include "ipend/model/coordinates.hpp"
+#include "ipend/model/friction.hpp"
 #include "ipend/model/model.hpp"
 
 namespace ipend {
 namespace detail {
-
-/// (ẋ, φ̇_1, …, φ̇_n) of user rates v (or accelerations): x unchanged, φ̇_i = s v_i (absolute
-/// angles) or s Σ_{k≤i} v_k (relative).
-template <typename Scalar, int N, typename DV, typename DOut>
-void to_link_rates(const Model<Scalar, N>& model, const Eigen::MatrixBase<DV>& v,
-                   Eigen::MatrixBase<DOut>& out) {
-  const int n = model.links();
-  const Scalar& s = model.sign();
-  out(0) = v(0);
-  Scalar sum(0);
-  for (int i = 1; i <= n; ++i) {
-    if (model.absolute_angles()) {
-      out(i) = s * v(i);
-    } else {
-      sum += v(i);
-      out(i) = s * sum;
-    }
-  }
-}
-
-/// y ← Eᵀ y for a force conjugate to (x, φ): y_0 unchanged, y_j ← s y_j (absolute angles) or
-/// s Σ_{k≥j} y_k (relative). In place.
-template <typename Scalar, int N, typename D>
-void link_forces_to_user(const Model<Scalar, N>& model, Eigen::MatrixBase<D>& y) {
-  const int n = model.links();
-  for (int j = n - 1; j >= 1 && !model.absolute_angles(); --j) y(j) += Scalar(y(j + 1));
-  for (int j = 1; j <= n; ++j) y(j) *= model.sign();
-}
 
 /// β_j (cos φ_j, sin φ_j) and L_j (cos φ_j, sin φ_j) into data.products, after link_directions.
 template <typename Scalar, int N>
@@ -158,24 +131,17 @@ const typename Data<Scalar, N>::VectorV& bias_forces(const Model<Scalar, N>& mod
   detail::to_link_rates(model, v, data.phi_rate);
   const int n = model.links();
   const typename Data<Scalar, N>::LinkProducts& p = data.products;
-  const typename Data<Scalar, N>::VectorV &w = data.phi_rate, &d = model.damping();
+  const typename Data<Scalar, N>::VectorV& w = data.phi_rate;
   typename Data<Scalar, N>::VectorV& h = data.h;
   const bool absolute_friction = model.absolute_friction();
   // Outward: the k < j sums, gravity and friction.
   Scalar A(0), B(0), hx(0);
   for (int j = 1; j <= n; ++j) {
     const Scalar wj = w(j) * w(j);
-    Scalar friction;
-    if (absolute_friction) {
-      friction = d(j) * w(j);
-    } else {
-      const Scalar omega = j == 1 ? Scalar(w(1)) : Scalar(w(j) - w(j - 1));
-      friction = d(j) * omega;
-      if (j < n) {
-        const Scalar omega_next = w(j + 1) - w(j);
-        friction -= Scalar(d(j + 1) * omega_next);
-      }
-    }
+    // ∂D/∂φ̇_j: Q_j(ω_j), and − Q_{j+1}(ω_{j+1}) for relative friction (ω_{j+1} = φ̇_{j+1} − φ̇_j).
+    Scalar friction = friction_force(model, j, friction_rate(model, w, j));
+    if (!absolute_friction && j < n)
+      friction -= friction_force(model, j + 1, friction_rate(model, w, j + 1));
     const Scalar gravity = model.gravity() * p.beta_sin(j);
     h(j) = (spatial::ab_minus_cd(p.beta_sin(j), A, p.beta_cos(j), B) - gravity) + friction;
     A += Scalar(p.length_cos(j) * wj);
@@ -190,7 +156,7 @@ const typename Data<Scalar, N>::VectorV& bias_forces(const Model<Scalar, N>& mod
     C += Scalar(p.beta_cos(j) * wj);
     D += Scalar(p.beta_sin(j) * wj);
   }
-  h(0) = model.simplified() ? Scalar(0) : Scalar(hx + Scalar(d(0) * w(0)));
+  h(0) = model.simplified() ? Scalar(0) : Scalar(hx + friction_force(model, 0, Scalar(w(0))));
   detail::link_forces_to_user(model, h);
   return h;
 }

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
+#include "ipend/model/coordinates.hpp"
+#include "ipend/model/friction.hpp"
 #include "ipend/model/model.hpp"
 
 namespace ipend {
@@ -31,29 +33,6 @@ void rnea_pass(const Model<Scalar, N>& model, Data<Scalar, N>& data, const Scala
     data.f.col(i - 1) += Xup(model, data, i).apply_transpose(data.f.col(i));
   }
   data.tau(0) = data.f(1, 0);
-}
-
-/// Adds the Rayleigh friction ∂D/∂ψ̇ to data.tau: δ_0 ẋ, and relative friction δ_i ψ̇_i, or
-/// absolute friction Σ_{i≥k} δ_i φ̇_i with φ̇_i = Σ_{k≤i} ψ̇_k.
-template <typename Scalar, int N>
-void add_friction(const Model<Scalar, N>& model, Data<Scalar, N>& data) {
-  const int n = model.links();
-  const typename Data<Scalar, N>::VectorV& d = model.damping();
-  data.tau(0) += Scalar(d(0) * data.dpsi(0));
-  if (!model.absolute_friction()) {
-    for (int i = 1; i <= n; ++i) data.tau(i) += Scalar(d(i) * data.dpsi(i));
-    return;
-  }
-  Scalar phidot(0);
-  for (int i = 1; i <= n; ++i) {
-    phidot += data.dpsi(i);
-    data.work(i) = d(i) * phidot;
-  }
-  Scalar suffix(0);
-  for (int i = n; i >= 1; --i) {
-    suffix += data.work(i);
-    data.tau(i) += suffix;
-  }
 }
 
 /// data.tau in joint space → user coordinates into out, with the simplified cart row m_tot ẍ.

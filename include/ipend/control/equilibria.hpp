@@ -14,6 +14,7 @@
 
 #include "ipend/core/check.hpp"
 #include "ipend/control/linearize.hpp"
+#include "ipend/model/coordinates.hpp"
 #include "ipend/model/model.hpp"
 
 namespace ipend {
@@ -30,18 +31,6 @@ struct Equilibrium {
   bool stable = false;     ///< no unstable mode (the cart position is neutral, see docs)
   Scalar tolerance{0};     ///< 1e-7 · max(1, max |λ|)
 };
-
-namespace detail {
-/// a wrapped into (−π, π].
-template <typename Scalar>
-Scalar wrap_angle(Scalar a) {
-  using std::floor;
-  const Scalar pi = Scalar(EIGEN_PI), two_pi = Scalar(2 * EIGEN_PI);
-  a = a - two_pi * floor(a / two_pi);  // [0, 2π)
-  if (a > pi) a -= two_pi;
-  return a;
-}
-}  // namespace detail
 
 /// "upright" (all up), "downward" (all down), else "up"/"down" per link joined by '-' from the
 /// cart outward, e.g. "up-down" (link 1 up, link 2 down).

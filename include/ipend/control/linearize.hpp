@@ -12,15 +12,11 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "ipend/core/check.hpp"
+#include "ipend/core/types.hpp"
 #include "ipend/algorithm/derivatives.hpp"
 #include "ipend/model/model.hpp"
 
 namespace ipend {
-
-template <typename Scalar>
-using MatrixX = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
-template <typename Scalar>
-using VectorX = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
 
 /// ż ≈ f + A (z − z*) + B (u − u*) about the operating point z* = (q*, v*), u*, with the state
 /// z = (q, v) of size 2(n+1) and f = ż(z*, u*) (zero at an equilibrium). u is the model's input:
@@ -184,7 +180,7 @@ DiscreteSystem<Scalar> c2d(const Linearization<Scalar>& lin,
 
 /// The double instantiations of the linearization (run-time n; the linearize wrappers for any
 /// vector types are cheap, detail::linearize_at is the work) and of c2d; see
-/// IPEND_CONTROL_INSTANCES in control.hpp (the same switch, IPEND_EXTERN_CONTROL).
+/// IPEND_CONTROL_INSTANCES in lqr.hpp (the same switch, IPEND_EXTERN_CONTROL).
 #define IPEND_LINEARIZE_INSTANCES(PREFIX)                                                        \
   PREFIX void detail::linearize_at<double, Eigen::Dynamic>(const Model<double, Eigen::Dynamic>&, \
                                                            Linearization<double>&);              \

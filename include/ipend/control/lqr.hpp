@@ -25,7 +25,7 @@
 #include <Eigen/SVD>
 
 #include "ipend/core/check.hpp"
-#include "ipend/control/linearize.hpp"
+#include "ipend/core/types.hpp"
 
 namespace ipend {
 

@@ -26,8 +26,8 @@
 
 #include "ipend/core/check.hpp"
 #include "ipend/control/lqr.hpp"
-#include "ipend/io/csv.hpp"
-#include "ipend/control/equilibria.hpp"
+#include "ipend/control/plan.hpp"
+#include "ipend/model/coordinates.hpp"
 #include "ipend/model/model.hpp"
 #include "ipend/integration/step.hpp"
 
@@ -69,18 +69,6 @@ struct TrajectoryOptions {
   /// (empty: 10 on x, 100 on every angle, 1 on the rates) and r_fb.
   Eigen::VectorXd feedback_state_weights;
   double feedback_input_weight = 0.1;
-};
-
-/// What the optimizer found: N inputs, N + 1 states (columns), and how it got there.
-struct TrajectoryResult {
-  Eigen::MatrixXd z;  ///< 2n+2 × N+1, z_0 = z_initial
-  Eigen::VectorXd u;  ///< N inputs
-  bool converged = false;
-  int iterations = 0;                 ///< iLQR iterations
-  int outer_iterations = 0;           ///< augmented-Lagrangian updates
-  double cost = 0.0;                  ///< J (without the constraint terms)
-  double final_state_error = 0.0;     ///< |z_N − z_target|_∞ (angles wrapped)
-  double constraint_violation = 0.0;  ///< max(0, max_k |x_k| − (1 − margin) x_max)
 };
 
 /// The RK4 step Φ(z, u; dt) and its analytic Jacobians, as the optimizer uses them. Any type
@@ -146,18 +134,6 @@ inline long hold_rows(double hold, double dt) {
     fail("hold", "gives more than 1e7 rows of the sample time " + format_number(dt) + ", got " +
                      format_number(hold));
   return std::max(1L, std::lround(rows));
-}
-
-/// |z − z*|_∞ with every angle entry (positions 1..links of z) wrapped into (−π, π].
-template <typename DZ, typename DT>
-double wrapped_error_norm(const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DT>& target,
-                          int links) {
-  double worst = 0.0;
-  for (Eigen::Index i = 0; i < z.size(); ++i) {
-    const double d = z(i) - target(i);
-    worst = std::max(worst, std::abs(i >= 1 && i <= links ? wrap_angle(d) : d));
-  }
-  return worst;
 }
 
 inline void check_problem(const TrajectoryProblem& p, int nz, const TrajectoryOptions& o) {
@@ -336,7 +312,7 @@ TrajectoryResult optimize_trajectory(Discretization& step, int links, const Traj
   auto violations = [&](double& track, double& final_err) {
     track = 0.0;
     for (int k = 1; k <= n; ++k) track = std::max(track, std::abs(z(0, k)) - al.x_lim);
-    final_err = detail::wrapped_error_norm(z.col(n), p.z_target, links);
+    final_err = wrapped_error_norm(z.col(n), p.z_target, links);
   };
 
   double rho = 0.0;
@@ -463,42 +439,6 @@ TrajectoryResult optimize_trajectory(Discretization& step, int links, const Traj
   return res;
 }
 
-/// A plan: the controller u(t, z) = clamp(u*_k − K_k (z − z*_k), ±u_max) for t in
-/// [t_k, t_k + dt) (zero-order hold; angle errors wrapped into (−π, π]), rows k = 0 … N−1 the
-/// maneuver (TVLQR gains along the optimized trajectory) and then the hold rows at the target
-/// (its LQR gain). After the last row the last one applies.
-struct Plan {
-  double dt = 0.0;
-  double t0 = 0.0;
-  double u_max = std::numeric_limits<double>::infinity();
-  int links = 0;
-  int maneuver_rows = 0;          ///< rows of the maneuver; the rest hold the target
-  Eigen::MatrixXd z;              ///< 2n+2 × rows: z*_k
-  Eigen::VectorXd u;              ///< u*_k
-  Eigen::MatrixXd K;              ///< rows × 2n+2
-  TrajectoryResult optimization;  ///< how the maneuver was found (empty for a read plan)
-
-  Eigen::Index rows() const { return u.size(); }
-  double time(Eigen::Index k) const { return t0 + static_cast<double>(k) * dt; }
-  /// The row that applies at t: floor((t − t0)/dt) (to rounding), clamped to [0, rows − 1].
-  Eigen::Index row_at(double t) const {
-    const double s = std::floor((t - t0) / dt + 1e-9);
-    if (!(s > 0)) return 0;
-    return s >= static_cast<double>(rows() - 1) ? rows() - 1 : static_cast<Eigen::Index>(s);
-  }
-  /// u = clamp(u*_k − K_k (z − z*_k), ±u_max) with k = row_at(t).
-  double control(double t, const Eigen::Ref<const Eigen::VectorXd>& z) const {
-    const Eigen::Index k = row_at(t);
-    double u_k = u(k);
-    for (Eigen::Index i = 0; i < z.size(); ++i) {
-      double e = z(i) - this->z(i, k);
-      if (i >= 1 && i <= links) e = detail::wrap_angle(e);
-      u_k -= K(k, i) * e;
-    }
-    return std::clamp(u_k, -u_max, u_max);
-  }
-};
-
 namespace detail {
 inline Eigen::VectorXd feedback_weights(const TrajectoryOptions& o, int links) {
   const int nz = 2 * (links + 1);
@@ -572,104 +512,6 @@ Plan make_plan(Discretization& step, int links, const TrajectoryProblem& p,
     plan.z.col(k) = p.z_target;
     plan.u(k) = p.u_target;
     plan.K.row(k) = hold_lqr.K.row(0);
-  }
-  return plan;
-}
-
-/// The plan's CSV columns: t,x,theta1..thetaN,x_dot,theta1_dot..thetaN_dot,u,k0..k{2N+1}.
-inline std::vector<std::string> plan_columns(int links) {
-  std::vector<std::string> c{"t", "x"};
-  for (int i = 1; i <= links; ++i) c.push_back("theta" + std::to_string(i));
-  c.push_back("x_dot");
-  for (int i = 1; i <= links; ++i) c.push_back("theta" + std::to_string(i) + "_dot");
-  c.push_back("u");
-  for (int i = 0; i < 2 * (links + 1); ++i) c.push_back("k" + std::to_string(i));
-  return c;
-}
-
-/// Writes the plan as CSV (shortest round-trip numbers; t_k = t0 + k dt), header row first.
-inline void write_plan(std::ostream& out, const Plan& plan) {
-  const std::vector<std::string> c = plan_columns(plan.links);
-  std::string line;
-  for (std::size_t i = 0; i < c.size(); ++i) (line += i ? "," : "") += c[i];
-  out << line << '\n';
-  for (Eigen::Index k = 0; k < plan.rows(); ++k) {
-    line = format_number(plan.time(k));
-    for (Eigen::Index i = 0; i < plan.z.rows(); ++i) (line += ',') += format_number(plan.z(i, k));
-    (line += ',') += format_number(plan.u(k));
-    for (Eigen::Index i = 0; i < plan.K.cols(); ++i) (line += ',') += format_number(plan.K(k, i));
-    out << line << '\n';
-  }
-}
-
-/// Reads a plan written by write_plan for a model with `links` links and input bound u_max.
-/// `source` names the input in errors: "plan.csv:3: k2: 'nan' is not a finite number",
-/// "plan.csv: expected 12 columns (t,x,theta1,...), got 10". The header must be
-/// plan_columns(links) exactly; only the link count is checked, not that the plan was made for
-/// this model. The sample time is that of the first two rows (a step or a time t0 + k dt that
-/// overflows a double is refused); every row must follow it (t_k = t0 + k dt to 1e-9 relative).
-/// The CSV dialect is csv.hpp's (a byte order mark, CRLF, blank lines and blanks around cells are
-/// accepted; cells are numbers in numbers.hpp's syntax).
-inline Plan read_plan(std::istream& in, int links, double u_max, const std::string& source) {
-  const std::vector<std::string> c = plan_columns(links);
-  auto error = [&](const std::string& what) { detail::fail(source, what); };
-  std::string line;
-  long number = 0;
-  if (!csv::next_line(in, line, number)) error("empty file, expected the header row");
-  const std::vector<std::string> header = csv::split(line);
-  if (header != c)
-    error("expected " + std::to_string(c.size()) + " columns (" + csv::join(c, c.size()) +
-          ") for a " + std::to_string(links) + "-link model, got " + std::to_string(header.size()) +
-          " (" + csv::shown(line) + ")");
-  std::vector<std::vector<double>> rows;
-  std::vector<long> line_of;
-  while (csv::next_line(in, line, number)) {
-    if (csv::blank(line)) continue;
-    const std::vector<std::string> cells = csv::split(line);
-    csv::require_fields(source, number, cells, c.size());
-    std::vector<double> row(cells.size());
-    for (std::size_t i = 0; i < cells.size(); ++i)
-      row[i] = csv::number(source, number, c[i], cells[i]);
-    rows.push_back(std::move(row));
-    line_of.push_back(number);
-  }
-  if (in.bad()) error("read error");
-  if (rows.size() < 2)
-    error("needs at least 2 rows to define the sample time, got " + std::to_string(rows.size()));
-  const int nz = 2 * (links + 1);
-  Plan plan;
-  plan.links = links;
-  plan.u_max = u_max;
-  plan.t0 = rows[0][0];
-  plan.dt = rows[1][0] - rows[0][0];
-  if (!(plan.dt > 0))
-    detail::fail(
-        csv::where(source, line_of[1]) + ": t",
-        "must increase, got " + format_number(rows[1][0]) + " after " + format_number(rows[0][0]));
-  // Two finite times can be a step that overflows (-1e308, then 1e308): dt would be inf.
-  if (!std::isfinite(plan.dt))
-    detail::fail(csv::where(source, line_of[1]) + ": t",
-                 "the step from " + format_number(rows[0][0]) + " to " + format_number(rows[1][0]) +
-                     " overflows a double");
-  const Eigen::Index n = static_cast<Eigen::Index>(rows.size());
-  plan.maneuver_rows = static_cast<int>(n);
-  plan.z.resize(nz, n);
-  plan.u.resize(n);
-  plan.K.resize(n, nz);
-  for (Eigen::Index k = 0; k < n; ++k) {
-    const std::vector<double>& r = rows[static_cast<std::size_t>(k)];
-    const double t = plan.time(k);
-    // An overflowing t0 + k dt is refused by name: the grid test would pass it (inf > inf).
-    if (!std::isfinite(t))
-      detail::fail(csv::where(source, line_of[static_cast<std::size_t>(k)]) + ": t",
-                   "t0 + k dt overflows a double (t0 = " + format_number(plan.t0) +
-                       ", dt = " + format_number(plan.dt) + ")");
-    if (std::abs(r[0] - t) > 1e-9 * std::max(1.0, std::abs(t)))
-      detail::fail(csv::where(source, line_of[static_cast<std::size_t>(k)]) + ": t",
-                   format_number(r[0]) + " is off the sample grid t0 + k dt = " + format_number(t));
-    for (int i = 0; i < nz; ++i) plan.z(i, k) = r[static_cast<std::size_t>(1 + i)];
-    plan.u(k) = r[static_cast<std::size_t>(1 + nz)];
-    for (int i = 0; i < nz; ++i) plan.K(k, i) = r[static_cast<std::size_t>(2 + nz + i)];
   }
   return plan;
 }

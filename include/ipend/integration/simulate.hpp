@@ -26,6 +26,8 @@
 
 #include "ipend/core/check.hpp"
 #include "ipend/algorithm/forward_dynamics.hpp"
+#include "ipend/model/friction.hpp"
+#include "ipend/model/coordinates.hpp"
 #include "ipend/model/kinematics.hpp"
 #include "ipend/model/model.hpp"
 
@@ -190,27 +192,6 @@ struct Sample {
   /// With SimulationOptions::energy_balance: ∫_t0^t 2D(v) dt, the energy the friction took [J].
   double dissipated = 0.0;
 };
-
-/// The power 2D(v) the friction takes (docs/MODEL.md §4), D the Rayleigh function:
-/// 2D = δ_0 ẋ² + Σ δ_i r_i², r_i the rate the friction of link i acts on: the joint rate
-/// ψ̇_i = φ̇_i − φ̇_{i−1} (relative friction) or the absolute rate φ̇_i (absolute friction), from
-/// q̇ by the model's angle convention (signs and the reference drop out of the squares).
-template <typename Scalar, int N, typename V>
-Scalar friction_power(const Model<Scalar, N>& model, const V& v) {
-  const int n = model.links();
-  const auto& d = model.damping();
-  Scalar p = d(0) * v(0) * v(0), absolute(0), previous(0);
-  for (int i = 1; i <= n; ++i) {
-    // absolute rate φ̇_i and joint rate ψ̇_i (up to one sign for all links)
-    const Scalar phi_rate = model.absolute_angles() ? Scalar(v(i)) : absolute + v(i);
-    const Scalar joint_rate = phi_rate - previous;
-    const Scalar r = model.absolute_friction() ? phi_rate : joint_rate;
-    p += d(i) * r * r;
-    absolute = phi_rate;
-    previous = phi_rate;
-  }
-  return p;
-}
 
 struct SimulationOptions {
   double t0 = 0.0;
@@ -748,10 +729,8 @@ Trajectory simulate(const Model<double, N>& model, const Eigen::VectorXd& z0,
 
 /// The CSV column names: t,x,theta1,…,thetaN,x_dot,theta1_dot,…,thetaN_dot,force,kinetic,potential.
 inline std::vector<std::string> csv_columns(int links) {
-  std::vector<std::string> c{"t", "x"};
-  for (int i = 1; i <= links; ++i) c.push_back("theta" + std::to_string(i));
-  c.push_back("x_dot");
-  for (int i = 1; i <= links; ++i) c.push_back("theta" + std::to_string(i) + "_dot");
+  std::vector<std::string> c{"t"};
+  for (const std::string& s : state_names(links)) c.push_back(s);
   for (const char* s : {"force", "kinetic", "potential"}) c.push_back(s);
   return c;
 }

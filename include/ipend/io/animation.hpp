@@ -20,6 +20,7 @@
 #include "ipend/core/check.hpp"
 #include "ipend/io/csv.hpp"
 #include "ipend/io/gnuplot_script.hpp"
+#include "ipend/model/coordinates.hpp"
 #include "ipend/model/kinematics.hpp"
 #include "ipend/model/model.hpp"
 
@@ -42,8 +43,9 @@ struct AnimationOptions {
 
 /// The columns a run CSV starts with for an n-link model: t, x, theta1 … thetaN.
 inline std::vector<std::string> motion_columns(int links) {
-  std::vector<std::string> c{"t", "x"};
-  for (int i = 1; i <= links; ++i) c.push_back("theta" + std::to_string(i));
+  const std::vector<std::string> state = state_names(links);
+  std::vector<std::string> c{"t"};
+  c.insert(c.end(), state.begin(), state.begin() + links + 1);
   return c;
 }
 

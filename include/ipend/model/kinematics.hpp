@@ -3,25 +3,10 @@
 
 #include <limits>
 
+#include "ipend/model/coordinates.hpp"
 #include "ipend/model/model.hpp"
 
 namespace ipend {
-
-/// Absolute link angles φ_i (clockwise from up) of user coordinates q into data.phi:
-/// absolute angles φ_i = φ_ref + s θ_i; relative φ_i = φ_{i−1} + s θ_i, φ_0 = φ_ref.
-template <typename Scalar, int N, typename DQ>
-const typename Data<Scalar, N>::VectorN& absolute_angles(const Model<Scalar, N>& model,
-                                                         Data<Scalar, N>& data,
-                                                         const Eigen::MatrixBase<DQ>& q) {
-  const int n = model.links();
-  detail::require_vector("q", q, n + 1);
-  const Scalar ref = Scalar(EIGEN_PI / 2) * Scalar(model.quarter());
-  for (int i = 1; i <= n; ++i) {
-    const Scalar base = (model.absolute_angles() || i == 1) ? ref : Scalar(data.phi(i - 2));
-    data.phi(i - 1) = base + model.sign() * q(i);
-  }
-  return data.phi;
-}
 
 /// Pivots p_1 = (x, 0), p_{i+1} = p_i + L_i e_i with e_i = (sin φ_i, cos φ_i) (p_{n+1} is the
 /// tip), CoGs p_i + c_i e_i and weight centres p_i + pos_i e_i (NaN where a link has no weight),
