@@ -130,14 +130,25 @@ endif()
 if(TARGET ipend)
   # Hostile output names (newlines, quotes, $(...), a leading '-', .partial/.tmp, an input named
   # like a scratch file) through every subcommand that writes: no side effect, no stray file.
+  # Under the sanitizers a sample of the names: every command, 5 of the 14 names (the test
+  # command's time budget; the optimized build runs them all).
+  if(IPEND_SANITIZE)
+    set(IPEND_HOSTILE_NAMES sample)
+  endif()
   add_test(NAME cli_hostile_output_names
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile_names.sh $<TARGET_FILE:ipend> ${PROJECT_SOURCE_DIR})
-  foreach(tool latex octave)
-    add_test(NAME equations_${tool}
-             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/equations_tools.sh $<TARGET_FILE:ipend>
-                     ${PROJECT_SOURCE_DIR} ${tool})
-    set_tests_properties(equations_${tool} PROPERTIES SKIP_RETURN_CODE 77)
-  endforeach()
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile_names.sh $<TARGET_FILE:ipend> ${PROJECT_SOURCE_DIR}
+                   ${IPEND_HOSTILE_NAMES})
+  # Octave and pdflatex execute the exported files: they check what the export means, which does
+  # not depend on the build, so only the optimized build runs them. The export's code runs under
+  # the sanitizers in test_equations.cpp (every format).
+  if(NOT IPEND_SANITIZE)
+    foreach(tool latex octave)
+      add_test(NAME equations_${tool}
+               COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/equations_tools.sh $<TARGET_FILE:ipend>
+                       ${PROJECT_SOURCE_DIR} ${tool})
+      set_tests_properties(equations_${tool} PROPERTIES SKIP_RETURN_CODE 77)
+    endforeach()
+  endif()
 endif()
 
 # libFuzzer targets over the model-file and number-list parsers, each also a short test; only in
@@ -150,6 +161,10 @@ find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   add_test(NAME docs_links_and_citations
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_docs.py ${PROJECT_SOURCE_DIR})
+  # The layer rule of docs/ARCHITECTURE.md: no header includes one of a higher layer, every
+  # header sits in a layer folder, the CLI calls no detail:: function (tests/check_layers.py).
+  add_test(NAME architecture_layers
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py ${PROJECT_SOURCE_DIR})
   # The outputs the docs show are what the built CLI prints (marked blocks; --update rewrites them).
   # A check of the docs, not of the code: the optimized build runs it (under the sanitizers the
   # stepper table's 300 000-step runs take 35 s; their output was compared equal once, by hand).

@@ -10,10 +10,13 @@
 #   exit 2 leaves exactly the inputs, and stderr is one line "ipend: ...";
 # - a name with a control character is refused (exit 2), every other name is written;
 # - no scratch file is left in the folder or in TMPDIR.
-# Closes with "N passed, N failed".
+# Closes with "N passed, N failed". A third argument `sample` runs 5 of the 14 names (the
+# injection, $(...), a .partial name, an input's name, spaces): the sanitizer build's run, where
+# each instrumented command costs ~0.5 s.
 set -uo pipefail
 ipend=$1
 src=$2
+sample=${3:-}
 models=$src/examples/models
 work=$(mktemp -d "${TMPDIR:-/tmp}/ipend-hostile.XXXXXX")
 trap 'rm -rf "$work"' EXIT
@@ -41,6 +44,12 @@ names=(
   ' spaced name .out'
   'ünïcödé.out'
 )
+if [ "$sample" = sample ]; then
+  names=("${names[0]}" "${names[4]}" "${names[9]}" "${names[11]}" "${names[12]}")
+elif [ -n "$sample" ]; then
+  echo "hostile_names.sh: unknown third argument '$sample' (expected: sample)" >&2
+  exit 2
+fi
 # Each command writes its output with --output=NAME (so a leading '-' stays a value).
 commands=(
   "simulate|MODEL --t-end 0.2 -q"

@@ -12,8 +12,8 @@
 #   tests/same_outputs.sh BASE_COMMIT [BUILD_DIR_FOR_HEAD]
 #   tests/same_outputs.sh --list            # print the command list, build nothing
 #
-# BASE_COMMIT is exported with `git archive` into a temporary folder and built there (g++,
-# Release -O2 -DNDEBUG as tests/run.sh, the CLI only). The working tree's CLI is built in
+# BASE_COMMIT is exported with `git archive` into BUILD_DIR_FOR_HEAD-base-<commit> and built there
+# (g++, Release -O2 -DNDEBUG as tests/run.sh, the CLI only; kept for the next check). The working tree's CLI is built in
 # BUILD_DIR_FOR_HEAD (default build-same-outputs/, kept, so later runs rebuild incrementally; a
 # folder without a CMake cache is configured with the base's flags). Builds use -j2. README.md,
 # "Checking that a change moves no number", says when to run it and what it cannot see.
@@ -187,10 +187,16 @@ build() {  # label source build_dir: configures when there is no cache, builds t
 }
 
 t=$(now)
-echo "== base: $base_sha, exported and built in $tmp/base-build"
-mkdir "$tmp/base-src"
-git archive "$base_sha" | tar -x -C "$tmp/base-src"
-build base "$tmp/base-src" "$tmp/base-build"
+# The base is exported and built once per commit, next to the head's build (kept: a second check
+# against the same base costs no build).
+base_dir=$head_build-base-${base_sha:0:12}
+echo "== base: $base_sha, exported and built in $base_dir"
+if [ ! -f "$base_dir/exported" ]; then
+  rm -rf "$base_dir" && mkdir -p "$base_dir/source"
+  git archive "$base_sha" | tar -x -C "$base_dir/source"
+  touch "$base_dir/exported"
+fi
+build base "$base_dir/source" "$base_dir/build"
 base_seconds=$(since "$t")
 t=$(now)
 echo "== head: the working tree, built in $head_build"
@@ -199,11 +205,11 @@ head_seconds=$(since "$t")
 # Last-bit differences between compilers or flags are not what this check is about.
 cache_value() { sed -n "s/^$1:[A-Z]*=//p" "$2/CMakeCache.txt"; }
 for key in CMAKE_CXX_COMPILER CMAKE_BUILD_TYPE CMAKE_CXX_FLAGS_RELEASE CMAKE_CXX_FLAGS; do
-  a=$(cache_value "$key" "$tmp/base-build") b=$(cache_value "$key" "$head_build")
+  a=$(cache_value "$key" "$base_dir/build") b=$(cache_value "$key" "$head_build")
   if [ "$key" = CMAKE_CXX_COMPILER ]; then a=$(readlink -f "$a") b=$(readlink -f "$b"); fi  # c++ = g++
   [ "$a" = "$b" ] || echo "warning: $key differs: base '$a', head '$b' (numbers may differ in the last bits)"
 done
-clis=([0]="$tmp/base-build/src/ipend" [1]="$(cd "$head_build" && pwd)/src/ipend")
+clis=([0]="$base_dir/build/src/ipend" [1]="$(cd "$head_build" && pwd)/src/ipend")
 sides=(base head)
 
 # ---------------------------------------------------------------------------------------------
