@@ -8,7 +8,7 @@
 using namespace ipend;
 using namespace ipend::test;
 
-TEST_CASE("coordinates: joint rates, their inverse and the link angles follow the definitions") {
+TEST_CASE("coordinates: joint rates - their inverse and the link angles follow the definitions") {
   std::mt19937 rng(4);
   for (const Frame& frame : all_frames()) {
     for (Angles angles : {Angles::absolute, Angles::relative}) {
@@ -40,7 +40,7 @@ TEST_CASE("coordinates: joint rates, their inverse and the link angles follow th
   }
 }
 
-TEST_CASE("coordinates: wrap_angle brings every angle into (-pi, pi] and keeps its direction") {
+TEST_CASE("coordinates: wrap_angle brings every angle into the range above -pi up to pi and keeps its direction") {
   const double pi = EIGEN_PI;
   for (double a : {-1e3, -7.0, -pi, -1.0, 0.0, 1.0, pi, 3.5, 10.0, 1e3}) {
     const double w = detail::wrap_angle(a);

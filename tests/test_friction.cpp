@@ -59,9 +59,11 @@ TEST_CASE("friction: the friction part of h is the gradient of D in every option
   std::mt19937 rng(11);
   int checked = 0;
   for (int n : {1, 2, 3, 6}) {
-    for (int combo = 0; combo < 32; ++combo) {  // frames × angles × friction × simplified
+    // Combinations 0 … 31: frames × angles × friction, not simplified (the simplified model has
+    // no friction, docs/MODEL.md §5), force input.
+    for (int combo = 0; combo < 32; ++combo) {
       Description d = option_combination(n, combo, 3u + static_cast<unsigned>(n), {});
-      if (d.simplified) continue;  // no friction in the simplified model (docs/MODEL.md §5)
+      REQUIRE(!d.simplified);
       Description frictionless = d;
       frictionless.cart.damping = 0;
       for (LinkSpec& l : frictionless.links) l.damping = 0;
@@ -69,7 +71,8 @@ TEST_CASE("friction: the friction part of h is the gradient of D in every option
       Data<double> data(model), bare_data(bare);
       const Eigen::VectorXd q = random_vector(n + 1, 2.0, rng), v = random_vector(n + 1, 3.0, rng);
       const Eigen::VectorXd expected = rayleigh_gradient(d, v);
-      const Eigen::VectorXd lagrangian = bias_forces(model, data, q, v) - bias_forces(bare, bare_data, q, v);
+      const Eigen::VectorXd lagrangian =
+          bias_forces(model, data, q, v) - bias_forces(bare, bare_data, q, v);
       const Eigen::VectorXd newton_euler =
           bias_forces_rnea(model, data, q, v) - bias_forces_rnea(bare, bare_data, q, v);
       INFO("n = " << n << ", combo " << combo);
@@ -80,5 +83,5 @@ TEST_CASE("friction: the friction part of h is the gradient of D in every option
       ++checked;
     }
   }
-  CHECK(checked == 64);
+  CHECK(checked == 128);
 }
