@@ -10,7 +10,8 @@
 ///   h_φ,j = Σ_{k≠j} L_min β_max sin(φ_j − φ_k) φ̇_k² − g β_j sin φ_j + ∂D/∂φ̇_j,
 /// is mapped term by term to the user's coordinates q (φ_j = φ_ref + s a_j, a_j = θ_j or
 /// Σ_{k≤j} θ_k; cos φ_j, sin φ_j become ±cos a_j or ±sin a_j), M_q = Eᵀ M_φ E, h_q = Eᵀ h_φ, and
-/// equal terms are collected. Each row reads Σ_k M_ik q̈_k + h_i = Q_i, Q = (F, 0, …, 0).
+/// equal terms are collected. Each row reads Σ_k M_ik q̈_k + h_i = Q_i, Q = (F, 0, …, 0). The
+/// term algebra is equations/terms.hpp.
 
 #include <algorithm>
 #include <cmath>
@@ -21,6 +22,7 @@
 #include <vector>
 
 #include "ipend/core/check.hpp"
+#include "ipend/io/equations/terms.hpp"
 #include "ipend/model/model.hpp"
 
 namespace ipend {
@@ -70,80 +72,6 @@ inline constexpr int equations_written_out_max_links = 6;
 inline constexpr int equations_relative_expanded_max_links = 4;
 
 namespace detail::eq {
-
-/// A parameter symbol: primitive (g, m, L, l, J, delta, mw, pw, rw, hw, riw, row, Jw; index i)
-/// or lumped (mtot, beta, alpha).
-struct Sym {
-  std::string base;
-  int index = -1;
-  bool operator<(const Sym& o) const { return base != o.base ? base < o.base : index < o.index; }
-  bool operator==(const Sym& o) const { return base == o.base && index == o.index; }
-  bool lumped() const { return base == "mtot" || base == "beta" || base == "alpha"; }
-};
-
-/// num/den · Π factors.
-struct Monomial {
-  int num = 1, den = 1;
-  std::vector<Sym> factors;
-};
-using Formula = std::vector<Monomial>;
-
-/// mult · Π consts · trig(arg) · vel^vel_pow · acceleration.
-struct Term {
-  int mult = 1;
-  std::vector<Sym> consts;
-  int trig = 0;          // 0 none, 1 cos, 2 sin
-  std::vector<int> arg;  // coefficients of q_0..q_n in the trig argument
-  int vel_pow = 0;
-  std::vector<int> vel;  // coefficients of q̇_0..q̇_n
-  int acc = -1;          // q̈ index, −2 for the input u (ẍ = u), −1 none
-  std::string key() const {
-    std::ostringstream k;
-    for (const Sym& s : consts) k << s.base << s.index << '*';
-    k << '|' << trig << ':';
-    for (int a : arg) k << a << ',';
-    k << '|' << vel_pow << ':';
-    for (int a : vel) k << a << ',';
-    k << '|' << acc;
-    return k.str();
-  }
-};
-
-/// A sum of terms, equal terms collected (first occurrence keeps its place).
-struct Sum {
-  std::vector<Term> terms;
-  std::map<std::string, std::size_t> where;
-  void add(Term t) {
-    std::sort(t.consts.begin(), t.consts.end(), [](const Sym& a, const Sym& b) {
-      // Lumped constants after the primitive ones they multiply (L₁ β₂), g first.
-      const int ra = a.base == "g" ? 0
-                     : a.lumped()  ? 2
-                                   : 1,
-                rb = b.base == "g" ? 0
-                     : b.lumped()  ? 2
-                                   : 1;
-      return ra != rb ? ra < rb : a < b;
-    });
-    const std::string k = t.key();
-    const auto it = where.find(k);
-    if (it == where.end()) {
-      where.emplace(k, terms.size());
-      terms.push_back(std::move(t));
-    } else {
-      terms[it->second].mult += t.mult;
-    }
-  }
-  void add(const Sum& s, int sign) {
-    for (Term t : s.terms) {
-      t.mult *= sign;
-      add(std::move(t));
-    }
-  }
-};
-
-inline Monomial mono(std::vector<Sym> f, int num = 1, int den = 1) {
-  return {num, den, std::move(f)};
-}
 
 /// The generator's state: the model, its symbols and values, the entries of M and h.
 class Generator {
