@@ -11,6 +11,7 @@
 //  - forward against CRBA + Cholesky in long double (n ≤ 200): ‖q̈_aba − q̈_ref‖ ≤ 1e-12 ‖q̈_ref‖.
 #include <Eigen/LU>
 #include <ipend/algorithm/aba.hpp>
+#include <ipend/core/trig.hpp>
 
 #include "support.hpp"
 

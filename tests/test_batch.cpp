@@ -3,6 +3,7 @@
 // bits for every model option, lane width (SSE2 and AVX2 kernels called directly), row count,
 // substep count and model size, including rows that leave the SIMD path; its errors.
 #include <cstring>
+#include <ipend/core/trig.hpp>
 #include <ipend/integration/batch.hpp>
 
 #include "support.hpp"

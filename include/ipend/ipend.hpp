@@ -16,3 +16,4 @@
 #include "ipend/model/model.hpp"
 #include "ipend/algorithm/rnea.hpp"
 #include "ipend/core/spatial.hpp"
+#include "ipend/core/trig.hpp"

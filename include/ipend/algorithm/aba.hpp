@@ -3,6 +3,7 @@
 
 #include <type_traits>
 
+#include "ipend/core/trig.hpp"
 #include "ipend/model/model.hpp"
 
 namespace ipend {

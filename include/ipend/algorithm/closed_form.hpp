@@ -4,6 +4,7 @@
 #include <string>
 
 #include "ipend/algorithm/aba.hpp"
+#include "ipend/core/trig.hpp"
 
 namespace ipend {
 

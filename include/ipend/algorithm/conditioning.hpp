@@ -10,6 +10,7 @@
 #include <limits>
 #include <string>
 
+#include "ipend/core/trig.hpp"
 #include "ipend/model/model.hpp"
 
 namespace ipend {

@@ -15,6 +15,7 @@
 #include <cstddef>
 #include <string>
 
+#include "ipend/core/trig.hpp"
 #include "ipend/integration/step.hpp"
 
 namespace ipend {

@@ -15,6 +15,7 @@
 #include "ipend/core/check.hpp"
 #include "ipend/model/description.hpp"
 #include "ipend/core/spatial.hpp"
+#include "ipend/core/trig.hpp"
 
 namespace ipend {
 
