@@ -55,7 +55,7 @@ int main(int argc, char** argv) {
       ipend::SimulationOptions opt;
       opt.t_end = c.horizon;
       opt.dt = 0.005;
-      const ipend::Trajectory tr = ipend::simulate(model, z0, b.input(), opt);
+      const ipend::RecordedRun tr = ipend::simulate(model, z0, b.input(), opt);
       write_csv(dir + "/balance_" + c.name + ".csv", tr, n);
       double fmax = 0;
       for (double f : tr.force) fmax = std::max(fmax, std::abs(f));

@@ -64,7 +64,7 @@ struct Balancer {
 
 /// Settling time: the first sample time after which every angle error stays within `angle_tol`
 /// [rad] and the cart within `x_tol` [m] of the target; NaN if the last sample is outside.
-inline double settling_time(const ipend::Trajectory& tr, const Balancer& b, double angle_tol,
+inline double settling_time(const ipend::RecordedRun& tr, const Balancer& b, double angle_tol,
                             double x_tol) {
   double settled = std::nan("");
   for (std::size_t k = tr.size(); k-- > 0;) {
@@ -78,7 +78,7 @@ inline double settling_time(const ipend::Trajectory& tr, const Balancer& b, doub
   return settled;
 }
 
-inline void write_csv(const std::string& path, const ipend::Trajectory& tr, int links) {
+inline void write_csv(const std::string& path, const ipend::RecordedRun& tr, int links) {
   std::ofstream out(path);
   if (!out) throw std::runtime_error(path + ": cannot write");
   const std::vector<std::string> c = ipend::csv_columns(links);

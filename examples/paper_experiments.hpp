@@ -152,7 +152,7 @@ inline SimulationOptions options(const Figure& f) {
 }
 
 /// One variant's run in memory.
-inline Trajectory run(const Figure& f, const Variant& v) {
+inline RecordedRun run(const Figure& f, const Variant& v) {
   const Model<double> model(v.model);
   return simulate(model, upright(v.model), push(), options(f));
 }

@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
           angle = std::max(angle, std::abs(ipend::detail::wrap_angle(z(i) - p.z_target(i))));
         rate = z.tail(n + 1).cwiseAbs().maxCoeff();
       };
-      ipend::Trajectory tr;
+      ipend::RecordedRun tr;
       double peak_u = 0, peak_x = 0;
       tr.result = ipend::simulate_sampled(
           model, p.z_initial, controller, plan.dt, so, [&](const ipend::Sample& s) {

@@ -45,7 +45,7 @@ double energy_above_down(const Description& d, double E) {
 /// Checks that after the push E never grows (dE/dt = −2D ≤ 0, docs/MODEL.md §4) and that by t_end the
 /// energy above the downward equilibrium is below `fraction` of its value at t = 0, every angle
 /// within `angle_tol` of straight down (mod 2π) over the last 2 s.
-void check_settles_down(const Description& d, const Trajectory& tr, double fraction,
+void check_settles_down(const Description& d, const RecordedRun& tr, double fraction,
                         double angle_tol) {
   const std::size_t n = d.links.size();
   for (std::size_t k = 1; k < tr.size(); ++k)
@@ -66,7 +66,7 @@ void check_settles_down(const Description& d, const Trajectory& tr, double fract
 }
 
 /// RMS over the samples of the cart and wrapped angle differences between two runs.
-double distance(const Trajectory& a, const Trajectory& b) {
+double distance(const RecordedRun& a, const RecordedRun& b) {
   REQUIRE(a.size() == b.size());
   double s = 0;
   const Eigen::Index nq = a.z[0].size() / 2;
@@ -82,7 +82,7 @@ double distance(const Trajectory& a, const Trajectory& b) {
 
 TEST_CASE("figure 5: the complete single pendulum falls and settles at the downward equilibrium") {
   const paper::Figure f = paper::figure5();
-  const Trajectory tr = paper::run(f, f.variants[0]);
+  const RecordedRun tr = paper::run(f, f.variants[0]);
   REQUIRE(tr.t.back() == 20.0);
   // Criterion: energy above "down" under 0.1 % of its start value after 20 s, angle within
   // 0.05 rad of down over the last 2 s, the cart at rest to 1 cm/s.
@@ -95,7 +95,7 @@ TEST_CASE(
   const paper::Figure f = paper::figure5();
   const Description& d = f.variants[1].model;
   REQUIRE(d.simplified);
-  const Trajectory tr = paper::run(f, f.variants[1]);
+  const RecordedRun tr = paper::run(f, f.variants[1]);
   // x = ∬ F / (m0 + m1): ½ a t² during the push, then uniform motion at a·0.1 s.
   const double a = 0.2 / (0.5 + 0.2);
   for (std::size_t k = 0; k < tr.size(); ++k) {
@@ -124,7 +124,7 @@ TEST_CASE(
 TEST_CASE(
     "figure 6: every weight variant settles down - weights differ from each other less than from none") {
   const paper::Figure f = paper::figure6();
-  std::vector<Trajectory> runs;
+  std::vector<RecordedRun> runs;
   for (const paper::Variant& v : f.variants) {
     CAPTURE(v.name);
     runs.push_back(paper::run(f, v));
@@ -149,11 +149,11 @@ TEST_CASE("figure 7: the reference position changes the angles by phi_ref only -
   const std::vector<std::pair<std::string, double>> phi_ref = {
       {"top", 0.0}, {"left", -pi / 2}, {"bottom", pi}, {"right", pi / 2}};
   REQUIRE(f.variants.size() == phi_ref.size());
-  const Trajectory top = paper::run(f, f.variants[0]);
+  const RecordedRun top = paper::run(f, f.variants[0]);
   for (std::size_t r = 0; r < f.variants.size(); ++r) {
     CAPTURE(f.variants[r].name);
     REQUIRE(f.variants[r].name == phi_ref[r].first);
-    const Trajectory tr = r == 0 ? top : paper::run(f, f.variants[r]);
+    const RecordedRun tr = r == 0 ? top : paper::run(f, f.variants[r]);
     REQUIRE(tr.size() == top.size());
     double dx = 0, dphi = 0, drate = 0;
     for (std::size_t k = 0; k < tr.size(); ++k) {
@@ -171,7 +171,7 @@ TEST_CASE("figure 7: the reference position changes the angles by phi_ref only -
 TEST_CASE("figure 8: counting angles ccw mirrors them - x stays the same") {
   const paper::Figure f = paper::figure8();
   REQUIRE(f.variants.size() == 2);
-  const Trajectory cw = paper::run(f, f.variants[0]), ccw = paper::run(f, f.variants[1]);
+  const RecordedRun cw = paper::run(f, f.variants[0]), ccw = paper::run(f, f.variants[1]);
   REQUIRE(cw.size() == ccw.size());
   double dx = 0, dtheta = 0;
   for (std::size_t k = 0; k < cw.size(); ++k) {

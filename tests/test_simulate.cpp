@@ -51,7 +51,7 @@ TEST_CASE("simulate: samples at t0 + k dt and at t_end - state z = (q v)") {
     SimulationOptions o = options(s, 0.105, 0.01);
     o.t0 = 0.5;
     o.t_end = 0.605;
-    const Trajectory tr = simulate(model, Eigen::VectorXd::Zero(4), InputSignal::zero(), o);
+    const RecordedRun tr = simulate(model, Eigen::VectorXd::Zero(4), InputSignal::zero(), o);
     REQUIRE(tr.size() == 12);
     for (std::size_t k = 0; k < 11; ++k)
       CHECK(tr.t[k] == doctest::Approx(0.5 + 0.01 * k).epsilon(1e-14));
@@ -71,7 +71,7 @@ TEST_CASE("simulate: a cart coasting under a hanging link moves uniformly - x = 
     CAPTURE(std::string(to_string(s)));
     Eigen::VectorXd z0(4);
     z0 << 0.3, 0.0, -0.7, 0.0;
-    const Trajectory tr = simulate(model, z0, InputSignal::zero(), options(s, 2.0, 0.1));
+    const RecordedRun tr = simulate(model, z0, InputSignal::zero(), options(s, 2.0, 0.1));
     for (std::size_t k = 0; k < tr.size(); ++k) {
       CHECK(std::abs(tr.z[k](0) - (0.3 - 0.7 * tr.t[k])) < 1e-12);
       CHECK(std::abs(tr.z[k](1)) < 1e-12);
@@ -89,7 +89,8 @@ TEST_CASE("simulate: simplified model under a pulse - x is the double integral o
   z0(1) = 0.05;  // the links move, the cart must not notice
   for (Stepper s : all_steppers) {
     CAPTURE(std::string(to_string(s)));
-    const Trajectory tr = simulate(model, z0, InputSignal::pulse(A, t1, t2), options(s, 1.0, 0.01));
+    const RecordedRun tr =
+        simulate(model, z0, InputSignal::pulse(A, t1, t2), options(s, 1.0, 0.01));
     for (std::size_t k = 0; k < tr.size(); ++k) {
       const double t = tr.t[k], a = A / M;
       const double tau = std::clamp(t - t1, 0.0, t2 - t1);
@@ -114,7 +115,7 @@ TEST_CASE(
   z0(0) = 0.1;
   for (Stepper s : {Stepper::dopri5, Stepper::bulirsch_stoer}) {
     CAPTURE(std::string(to_string(s)));
-    const Trajectory tr = simulate(model, z0, feedback, options(s, 5.0, 0.05));
+    const RecordedRun tr = simulate(model, z0, feedback, options(s, 5.0, 0.05));
     for (std::size_t i = 0; i < tr.size(); ++i) {
       const double t = tr.t[i];
       const double x =
@@ -140,7 +141,7 @@ TEST_CASE("simulate: small oscillation on a fixed pivot has ω² = m g c / (J + 
   z0(1) = A;
   for (Stepper s : all_steppers) {
     CAPTURE(std::string(to_string(s)));
-    const Trajectory tr = simulate(model, z0, InputSignal::zero(), options(s, 3.0, 0.05));
+    const RecordedRun tr = simulate(model, z0, InputSignal::zero(), options(s, 3.0, 0.05));
     for (std::size_t k = 0; k < tr.size(); ++k) {
       CHECK(std::abs(tr.z[k](1) - A * std::cos(w * tr.t[k])) < 3e-12);
       CHECK(tr.z[k](0) == 0.0);
@@ -155,7 +156,7 @@ TEST_CASE("simulate: acceleration input x_ddot = A sin(ωt) gives x = A/ω (t - 
   const double A = 0.3, f = 0.7, w = 2 * EIGEN_PI * f;
   for (Stepper s : all_steppers) {
     CAPTURE(std::string(to_string(s)));
-    const Trajectory tr =
+    const RecordedRun tr =
         simulate(model, Eigen::VectorXd::Zero(6), InputSignal::sine(A, f), options(s, 2.0, 0.1));
     for (std::size_t k = 0; k < tr.size(); ++k) {
       const double t = tr.t[k];
@@ -210,7 +211,7 @@ TEST_CASE("simulate: a piecewise-linear force table on the simplified model - x 
   const InputSignal ramp = InputSignal::table({0.0, 1.0}, {0.0, 1.0});
   for (Stepper s : all_steppers) {
     CAPTURE(std::string(to_string(s)));
-    const Trajectory tr = simulate(model, Eigen::VectorXd::Zero(4), ramp, options(s, 2.0, 0.25));
+    const RecordedRun tr = simulate(model, Eigen::VectorXd::Zero(4), ramp, options(s, 2.0, 0.25));
     for (std::size_t k = 0; k < tr.size(); ++k) {
       const double t = tr.t[k];
       const double x =
@@ -227,7 +228,7 @@ TEST_CASE("simulate: a stop predicate ends the run at the first sample beyond th
   SimulationOptions o = options(Stepper::dopri5, 10.0, 0.01);
   o.stop = [](double, const StateRef& z) { return std::abs(z(0)) > 0.5; };
   // x = t²/(2·0.7) passes 0.5 m at t = √0.7 ≈ 0.8367 s: the first sample beyond is t = 0.84.
-  const Trajectory tr = simulate(model, Eigen::VectorXd::Zero(4), InputSignal::step(1.0, 0.0), o);
+  const RecordedRun tr = simulate(model, Eigen::VectorXd::Zero(4), InputSignal::step(1.0, 0.0), o);
   CHECK(tr.result.stopped);
   CHECK(tr.result.t_final == doctest::Approx(0.84));
   CHECK(tr.t.back() == doctest::Approx(0.84));
@@ -303,7 +304,7 @@ TEST_CASE("csv: header row - one row per sample - numbers read back exactly") {
   const SimulationOptions o = options(Stepper::dopri5, 0.5, 0.1);
   const InputSignal u = InputSignal::pulse(0.2, 0.0, 0.1);
   simulate(model, z0, u, o, [&](const Sample& s) { csv(s); });
-  const Trajectory tr = simulate(model, z0, u, o);
+  const RecordedRun tr = simulate(model, z0, u, o);
   std::istringstream in(out.str());
   std::string line;
   std::getline(in, line);
@@ -336,7 +337,7 @@ TEST_CASE("simulate: energy and power balance of the complete model - any steppe
   const InputSignal u = InputSignal::sine(0.5, 1.0);
   for (Stepper s : all_steppers) {
     CAPTURE(std::string(to_string(s)));
-    const Trajectory tr = simulate(model, z0, u, options(s, 2.0, 1e-3));
+    const RecordedRun tr = simulate(model, z0, u, options(s, 2.0, 1e-3));
     double work = 0.0;
     for (std::size_t k = 1; k < tr.size(); ++k) {
       const double h = tr.t[k] - tr.t[k - 1];
@@ -357,18 +358,18 @@ TEST_CASE("simulate: energy drift of the frictionless and unforced double pendul
   SimulationOptions o = options(Stepper::dopri5, 30.0, 0.01);
   o.rtol = 1e-12;
   o.atol = 1e-12;
-  const Trajectory dopri5 = simulate(model, z0, InputSignal(), o);
+  const RecordedRun dopri5 = simulate(model, z0, InputSignal(), o);
   MESSAGE("dopri5 rtol = atol = 1e-12: max |dE|/E0 = " << dopri5.max_relative_energy_drift()
                                                        << ", steps " << dopri5.result.steps);
   CHECK(dopri5.max_relative_energy_drift() <= 1e-9);
   o.stepper = Stepper::bulirsch_stoer;
-  const Trajectory bs = simulate(model, z0, InputSignal(), o);
+  const RecordedRun bs = simulate(model, z0, InputSignal(), o);
   MESSAGE("bulirsch_stoer rtol = atol = 1e-12: max |dE|/E0 = " << bs.max_relative_energy_drift()
                                                                << ", steps " << bs.result.steps);
   CHECK(bs.max_relative_energy_drift() <= 1e-9);
   o.stepper = Stepper::rk4;
   o.step = 1e-3;
-  const Trajectory rk4 = simulate(model, z0, InputSignal(), o);
+  const RecordedRun rk4 = simulate(model, z0, InputSignal(), o);
   MESSAGE("rk4 step 1e-3: max |dE|/E0 = " << rk4.max_relative_energy_drift());
   CHECK(rk4.max_relative_energy_drift() <= 1e-5);
 }
@@ -380,8 +381,8 @@ TEST_CASE("simulate: a compile-time link count gives the run-time model's trajec
   Eigen::VectorXd z0 = Eigen::VectorXd::Zero(8);
   z0(2) = 0.4;
   const SimulationOptions o = options(Stepper::dopri5, 1.0, 0.1);
-  const Trajectory a = simulate(dyn, z0, InputSignal::pulse(0.2, 0.0, 0.1), o);
-  const Trajectory b = simulate(fixed, z0, InputSignal::pulse(0.2, 0.0, 0.1), o);
+  const RecordedRun a = simulate(dyn, z0, InputSignal::pulse(0.2, 0.0, 0.1), o);
+  const RecordedRun b = simulate(fixed, z0, InputSignal::pulse(0.2, 0.0, 0.1), o);
   REQUIRE(a.size() == b.size());
   for (std::size_t k = 0; k < a.size(); ++k) IPEND_CHECK_CLOSE(a.z[k], b.z[k], 1e-12, 1e-10);
 }

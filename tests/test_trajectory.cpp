@@ -408,7 +408,7 @@ TEST_CASE("simulate_sampled: each hold interval equals simulate with the held in
         seen.push_back(s.t);
         forces.push_back(s.force);
       });
-  const Trajectory b = simulate(model, z0, InputSignal::held(times, values), so);
+  const RecordedRun b = simulate(model, z0, InputSignal::held(times, values), so);
   CHECK(max_abs(a.z_final - b.result.z_final) < 1e-8);
   REQUIRE(seen.size() == 81);
   for (std::size_t j = 0; j < seen.size(); ++j) {

@@ -155,8 +155,8 @@ int main(int argc, char** argv) {
     ipend::SimulationOptions o;
     o.t_end = 1.0;
     o.dt = 0.05;
-    const ipend::Trajectory tr = ipend::simulate(model, Eigen::VectorXd::Zero(nz),
-                                                 ipend::InputSignal::pulse(0.2, 0.0, 0.1), o);
+    const ipend::RecordedRun tr = ipend::simulate(model, Eigen::VectorXd::Zero(nz),
+                                                  ipend::InputSignal::pulse(0.2, 0.0, 0.1), o);
     json zs = json::array();
     for (const Eigen::VectorXd& zk : tr.z) zs.push_back(vector(zk));
     model_wide["sim_t"] = tr.t;

@@ -212,7 +212,7 @@ inline void check_problem(const TrajectoryProblem& p, int nz, const TrajectoryOp
 template <int NZ>
 struct AugmentedLagrangian {
   using VectorZ = Eigen::Matrix<double, NZ, 1>;
-  using Trajectory = Eigen::Matrix<double, NZ, Eigen::Dynamic>;
+  using StateSequence = Eigen::Matrix<double, NZ, Eigen::Dynamic>;
   VectorZ Q;           ///< running state weights
   double r = 0.0;      ///< input weight r / u_max²
   double x_lim = 0.0;  ///< (1 − margin) x_max
@@ -223,7 +223,7 @@ struct AugmentedLagrangian {
   VectorZ nu;                                  ///< final state
 
   /// The objective J alone (no constraint terms).
-  double objective(const Trajectory& z, const Eigen::VectorXd& u, double dt) const {
+  double objective(const StateSequence& z, const Eigen::VectorXd& u, double dt) const {
     double J = 0.0;
     for (Eigen::Index k = 0; k < u.size(); ++k) {
       double running = r * (u(k) - u_target) * (u(k) - u_target);
@@ -234,7 +234,7 @@ struct AugmentedLagrangian {
     return J;
   }
   /// J plus the constraint terms.
-  double total(const Trajectory& z, const Eigen::VectorXd& u, double dt) const {
+  double total(const StateSequence& z, const Eigen::VectorXd& u, double dt) const {
     double L = objective(z, u, dt);
     const Eigen::Index n = u.size();
     for (Eigen::Index k = 1; k <= n; ++k) {
@@ -261,7 +261,7 @@ struct AugmentedLagrangian {
   }
   /// Adds the track terms of sample k to the gradient and Hessian (entry x) of a state.
   template <typename G, typename H>
-  void add_track(const Trajectory& z, Eigen::Index k, G& g, H& h) const {
+  void add_track(const StateSequence& z, Eigen::Index k, G& g, H& h) const {
     double g1 = 0, h1 = 0, g2 = 0, h2 = 0;
     track_derivatives(lambda_upper(k), z(0, k) - x_lim, g1, h1);
     track_derivatives(lambda_lower(k), -z(0, k) - x_lim, g2, h2);
@@ -291,7 +291,7 @@ TrajectoryResult optimize_trajectory(Discretization& step, int links, const Traj
   constexpr int NZ = Discretization::NZ;
   using VectorZ = typename Discretization::VectorZ;
   using MatrixZ = typename Discretization::MatrixZ;
-  using Trajectory = Eigen::Matrix<double, NZ, Eigen::Dynamic>;
+  using StateSequence = Eigen::Matrix<double, NZ, Eigen::Dynamic>;
   using RowZ = Eigen::Matrix<double, 1, NZ>;
   const int nz = step.state_size();
   detail::check_problem(p, nz, o);
@@ -311,7 +311,7 @@ TrajectoryResult optimize_trajectory(Discretization& step, int links, const Traj
   al.lambda_upper = al.lambda_lower = Eigen::VectorXd::Zero(n + 1);
   al.nu = VectorZ::Zero(nz);
 
-  Trajectory z(nz, n + 1), z_new(nz, n + 1);
+  StateSequence z(nz, n + 1), z_new(nz, n + 1);
   Eigen::VectorXd u =
       o.initial_inputs.size() ? o.initial_inputs : Eigen::VectorXd::Constant(n, p.u_target);
   for (int k = 0; k < n; ++k) u(k) = std::clamp(u(k), -u_lim, u_lim);

@@ -714,8 +714,9 @@ SimulationResult simulate_sampled(
   return total;
 }
 
-/// Every sample of a run in memory: times, states (one column per sample), force and energies.
-struct Trajectory {
+/// Every sample of one simulate() run in memory: times, states (one column per sample), force and
+/// energies: what a run did, not a planned motion (a Plan, control/trajectory_optimization.hpp).
+struct RecordedRun {
   std::vector<double> t, force, kinetic, potential;
   std::vector<Eigen::VectorXd> z;
   SimulationResult result;
@@ -731,11 +732,14 @@ struct Trajectory {
   }
 };
 
-/// simulate() into a Trajectory.
+/// The former name of RecordedRun.
+using Trajectory [[deprecated("use ipend::RecordedRun")]] = RecordedRun;
+
+/// simulate() into a RecordedRun.
 template <int N>
-Trajectory simulate(const Model<double, N>& model, const Eigen::VectorXd& z0,
-                    const InputSignal& input, const SimulationOptions& options) {
-  Trajectory tr;
+RecordedRun simulate(const Model<double, N>& model, const Eigen::VectorXd& z0,
+                     const InputSignal& input, const SimulationOptions& options) {
+  RecordedRun tr;
   tr.result = simulate(model, z0, input, options, [&tr](const Sample& s) {
     tr.t.push_back(s.t);
     tr.z.push_back(s.z);
