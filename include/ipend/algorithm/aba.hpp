@@ -31,7 +31,7 @@ IPEND_ALWAYS_INLINE void link_directions(const Model<Scalar, N>& model, Data<Sca
   const Scalar& sgn = model.sign();
   Scalar theta_sum(0);
   for (int i = 1; i <= n; ++i) {
-    if (model.absolute_angles()) {
+    if (model.uses_absolute_angles()) {
       data.work(i) = sgn * q(i);
     } else {
       theta_sum += q(i);
@@ -51,7 +51,7 @@ const typename Data<Scalar, N>::VectorV& aba_unchecked(const Model<Scalar, N>& m
                                                        const Eigen::MatrixBase<DV>& v,
                                                        const Scalar& u) {
   const int n = N == Eigen::Dynamic ? model.links() : N;
-  const bool absolute = model.absolute_angles();
+  const bool absolute = model.uses_absolute_angles();
   const Scalar& sgn = model.sign();
   const typename Data<Scalar, N>::VectorV &mass = model.mass(), &first = model.first_moment(),
                                           &inertia = model.pivot_inertia(), &len = model.length(),

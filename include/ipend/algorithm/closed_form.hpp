@@ -26,7 +26,7 @@ IPEND_ALWAYS_INLINE auto closed_form_values(const Model<ModelScalar, N>& model, 
   const typename Model<ModelScalar, N>::ClosedFormConstants& K = model.closed_form_constants();
   const typename Data<ModelScalar, N>::VectorV &alpha = model.alpha(), &damping = model.damping();
   const ModelScalar& m = model.total_mass();
-  const bool absolute = model.absolute_angles();
+  const bool absolute = model.uses_absolute_angles();
   const bool known_xdd = model.input() == Input::acceleration || model.simplified();
   // Raw angles a_j and rates ȧ_j: a_1 = θ_1, a_2 = θ_2 (absolute) or θ_1 + θ_2 (relative).
   const Scalar a[2] = {Scalar(q(1)), n == 1 || absolute ? Scalar(q(n)) : Scalar(q(1) + q(2))};

@@ -47,7 +47,7 @@ Scalar mass_matrix_condition_estimate(const Model<Scalar, N>& model,
   using std::sqrt;
   detail::require_vector("q", q, model.nv());
   const int n = model.links();
-  const bool absolute = model.absolute_angles();
+  const bool absolute = model.uses_absolute_angles();
   const Scalar& sgn = model.sign();
   const typename Data<Scalar, N>::VectorV &mass = model.mass(), &first = model.first_moment(),
                                           &inertia = model.pivot_inertia(), &len = model.length(),

@@ -60,7 +60,7 @@ void inverse_dynamics_derivatives(const Model<Scalar, N>& model, Data<Scalar, N>
   typename Data<Scalar, N>::DerivativeTerms& t = data.terms;
   const typename Data<Scalar, N>::LinkProducts& p = data.products;
   const Scalar& s = model.sign();
-  const bool absolute = model.absolute_angles();
+  const bool absolute = model.uses_absolute_angles();
   link_products(model, data);
   for (int k = 1; k <= n; ++k) {
     const Scalar c = data.cos_phi(k), sn = data.sin_phi(k), w = data.phi_rate(k),
@@ -192,7 +192,7 @@ void link_rows_to_joint_torques(int n, Eigen::MatrixBase<D>& X) {
 template <typename Scalar, int N>
 void rows_to_user_forces(const Model<Scalar, N>& model, typename Data<Scalar, N>::MatrixVR& X) {
   const int n = model.links();
-  if (!model.absolute_angles()) link_rows_to_joint_torques(n, X);
+  if (!model.uses_absolute_angles()) link_rows_to_joint_torques(n, X);
   if (model.sign() < Scalar(0)) X.bottomRows(n) = -X.bottomRows(n);
 }
 
@@ -288,7 +288,7 @@ void solve_mass_matrix(const Model<Scalar, N>& model, Data<Scalar, N>& data, Sca
     X0[c] *= scale;
   }
   const Scalar out = scale * model.sign();
-  const bool relative = !model.absolute_angles();
+  const bool relative = !model.uses_absolute_angles();
   for (int i = 1; i <= n; ++i) {
     Scalar* IPEND_RESTRICT Xi = X + i * stride;
     const Scalar ex = f.ex(i), ey = f.ey(i), w1 = f.w1(i), w2 = f.w2(i);

@@ -30,7 +30,7 @@ void to_link_rates(const Model<Scalar, N>& model, const Eigen::MatrixBase<DV>& v
   out(0) = v(0);
   Scalar sum(0);
   for (int i = 1; i <= n; ++i) {
-    if (model.absolute_angles()) {
+    if (model.uses_absolute_angles()) {
       out(i) = s * v(i);
     } else {
       sum += v(i);
@@ -44,7 +44,7 @@ void to_link_rates(const Model<Scalar, N>& model, const Eigen::MatrixBase<DV>& v
 template <typename Scalar, int N, typename D>
 void link_forces_to_user(const Model<Scalar, N>& model, Eigen::MatrixBase<D>& y) {
   const int n = model.links();
-  for (int j = n - 1; j >= 1 && !model.absolute_angles(); --j) y(j) += Scalar(y(j + 1));
+  for (int j = n - 1; j >= 1 && !model.uses_absolute_angles(); --j) y(j) += Scalar(y(j + 1));
   for (int j = 1; j <= n; ++j) y(j) *= model.sign();
 }
 
@@ -87,7 +87,7 @@ const typename Data<Scalar, N>::MatrixV& mass_matrix(const Model<Scalar, N>& mod
   M(0, 0) = model.total_mass();
   Scalar* IPEND_RESTRICT Mt = M.data();
   const Eigen::Index ld = M.outerStride();
-  if (model.absolute_angles()) {
+  if (model.uses_absolute_angles()) {
     detail::link_products(model, data);
     const typename Data<Scalar, N>::LinkProducts& p = data.products;
     const Scalar *bc = p.beta_cos.data(), *bs = p.beta_sin.data(), *lc = p.length_cos.data(),

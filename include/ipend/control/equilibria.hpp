@@ -97,7 +97,7 @@ VectorX<Scalar> equilibrium_state(const Model<Scalar, N>& model, const std::vect
   for (int i = 1; i <= n; ++i) {
     const Scalar phi = up[static_cast<std::size_t>(i - 1)] ? Scalar(0) : pi;
     q(i) = detail::wrap_angle(Scalar(model.sign() * (phi - prev)));
-    if (!model.absolute_angles()) prev = phi;
+    if (!model.uses_absolute_angles()) prev = phi;
   }
   return q;
 }

@@ -202,7 +202,7 @@ Scalar friction_power(const Model<Scalar, N>& model, const V& v) {
   Scalar p = d(0) * v(0) * v(0), absolute(0), previous(0);
   for (int i = 1; i <= n; ++i) {
     // absolute rate φ̇_i and joint rate ψ̇_i (up to one sign for all links)
-    const Scalar phi_rate = model.absolute_angles() ? Scalar(v(i)) : absolute + v(i);
+    const Scalar phi_rate = model.uses_absolute_angles() ? Scalar(v(i)) : absolute + v(i);
     const Scalar joint_rate = phi_rate - previous;
     const Scalar r = model.absolute_friction() ? phi_rate : joint_rate;
     p += d(i) * r * r;

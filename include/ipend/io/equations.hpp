@@ -280,7 +280,7 @@ class Generator {
   /// a_j as coefficients over q (absolute angles θ_j, relative Σ_{k≤j} θ_k).
   std::vector<int> angle(int j) const {
     std::vector<int> a(n_ + 1, 0);
-    for (int k = model_.absolute_angles() ? j : 1; k <= j; ++k) a[k] = 1;
+    for (int k = model_.uses_absolute_angles() ? j : 1; k <= j; ++k) a[k] = 1;
     return a;
   }
   /// cos φ_j (which = 1) or sin φ_j (which = 2) as sign · trig(a_j), the same for every link.
@@ -362,10 +362,10 @@ class Generator {
     auto set = [&](int j) {
       std::vector<int> r;
       if (j == 0) return std::vector<int>{0};
-      for (int a = j; a <= (model_.absolute_angles() ? j : n); ++a) r.push_back(a);
+      for (int a = j; a <= (model_.uses_absolute_angles() ? j : n); ++a) r.push_back(a);
       return r;
     };
-    factored_ = !model_.absolute_angles() && n > equations_relative_expanded_max_links;
+    factored_ = !model_.uses_absolute_angles() && n > equations_relative_expanded_max_links;
     if (factored_) {
       P_ = Mp;
       G_ = hp;

@@ -18,7 +18,7 @@ const typename Data<Scalar, N>::VectorN& absolute_angles(const Model<Scalar, N>&
   detail::require_vector("q", q, n + 1);
   const Scalar ref = Scalar(EIGEN_PI / 2) * Scalar(model.quarter());
   for (int i = 1; i <= n; ++i) {
-    const Scalar base = (model.absolute_angles() || i == 1) ? ref : Scalar(data.phi(i - 2));
+    const Scalar base = (model.uses_absolute_angles() || i == 1) ? ref : Scalar(data.phi(i - 2));
     data.phi(i - 1) = base + model.sign() * q(i);
   }
   return data.phi;
@@ -36,7 +36,7 @@ void positions(const Model<Scalar, N>& model, Data<Scalar, N>& data, const Eigen
   data.pivots.col(0) << q(0), Scalar(0);
   for (int i = 1; i <= n; ++i) {
     Eigen::Matrix<Scalar, 2, 1> e;
-    if (model.absolute_angles() || i == 1)
+    if (model.uses_absolute_angles() || i == 1)
       detail::sin_cos_quarter(Scalar(model.sign() * q(i)), model.quarter(), e(0), e(1));
     else
       e << sin(data.phi(i - 1)), cos(data.phi(i - 1));

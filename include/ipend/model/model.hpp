@@ -188,7 +188,10 @@ class Model {
   const Scalar& sign() const { return sign_; }
   /// φ_ref in quarter turns (top 0, right 1, bottom 2, left −1).
   int quarter() const { return quarter_; }
-  bool absolute_angles() const { return desc_.angles == Angles::absolute; }
+  bool uses_absolute_angles() const { return desc_.angles == Angles::absolute; }
+  [[deprecated("use uses_absolute_angles()")]] bool absolute_angles() const {
+    return uses_absolute_angles();
+  }
   bool absolute_friction() const { return desc_.friction == Friction::absolute; }
   bool simplified() const { return desc_.simplified; }
   Input input() const { return desc_.input; }
@@ -359,7 +362,7 @@ void to_joint_rates(const Model<Scalar, N>& model, const Eigen::MatrixBase<DV>& 
   const int n = model.links();
   const Scalar& s = model.sign();
   out(0) = v(0);
-  if (model.absolute_angles()) {
+  if (model.uses_absolute_angles()) {
     out(1) = s * v(1);
     out.tail(n - 1) = s * (v.tail(n - 1) - v.segment(1, n - 1));
   } else {
@@ -385,7 +388,7 @@ template <typename Scalar, int N, typename D>
 void from_joint_rates(const Model<Scalar, N>& model, Eigen::MatrixBase<D>& x) {
   const int n = model.links();
   const Scalar& s = model.sign();
-  for (int i = 2; i <= n && model.absolute_angles(); ++i) x(i) += x(i - 1);
+  for (int i = 2; i <= n && model.uses_absolute_angles(); ++i) x(i) += x(i - 1);
   for (int i = 1; i <= n; ++i) x(i) *= s;
 }
 
@@ -393,7 +396,7 @@ void from_joint_rates(const Model<Scalar, N>& model, Eigen::MatrixBase<D>& x) {
 template <typename Scalar, int N, typename D>
 void forces_to_user(const Model<Scalar, N>& model, Eigen::MatrixBase<D>& y) {
   const int n = model.links();
-  for (int j = 1; j < n && model.absolute_angles(); ++j) y(j) -= y(j + 1);
+  for (int j = 1; j < n && model.uses_absolute_angles(); ++j) y(j) -= y(j + 1);
   for (int j = 1; j <= n; ++j) y(j) *= model.sign();
 }
 
@@ -401,16 +404,16 @@ void forces_to_user(const Model<Scalar, N>& model, Eigen::MatrixBase<D>& y) {
 template <typename Scalar, int N, typename D>
 void inertia_to_user(const Model<Scalar, N>& model, Eigen::MatrixBase<D>& M) {
   const int n = model.links();
-  for (int j = 1; j < n && model.absolute_angles(); ++j) {
+  for (int j = 1; j < n && model.uses_absolute_angles(); ++j) {
     M.col(j) -= M.col(j + 1);
   }
-  for (int j = 1; j < n && model.absolute_angles(); ++j) {
+  for (int j = 1; j < n && model.uses_absolute_angles(); ++j) {
     M.row(j) -= M.row(j + 1);
   }
   M.col(0).tail(n) *= model.sign();
   M.row(0).tail(n) *= model.sign();
   // Column-then-row differences round differently in (i, j) and (j, i): mirror the lower half.
-  for (int j = 1; j <= n && model.absolute_angles(); ++j)
+  for (int j = 1; j <= n && model.uses_absolute_angles(); ++j)
     for (int i = 0; i < j; ++i) M(i, j) = M(j, i);
 }
 
