@@ -211,7 +211,7 @@ inline CLI::Option* whole(CLI::Option* option) {
         }
         // [-2^31, 2^31): -2147483648 is an int too (|x| < 2^31 refused it)
         if (x != std::floor(x) || !(x >= -2147483648.0 && x < 2147483648.0))
-          return "'" + detail::shown(text) + "' is not a whole number" +
+          return "'" + shown(text) + "' is not a whole number" +
                  (x == std::floor(x) ? std::string(" in the range of an int") : std::string());
         text = std::to_string(static_cast<long>(x));
         return std::string();

@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
           best = edit_distance(word, c.name);
           closest = c.name;
         }
-      std::cerr << "ipend: unknown command '" << ipend::detail::shown(word) << "'"
+      std::cerr << "ipend: unknown command '" << ipend::shown(word) << "'"
                 << (best <= 3 ? "; did you mean '" + closest + "'?" : std::string())
                 << " (`ipend --help` lists the commands)\n";
       return 2;
@@ -83,7 +83,7 @@ int main(int argc, char** argv) {
                                                      CLI::AppFormatMode::Normal);
         return 0;
       }
-    std::cerr << "ipend: help: unknown command '" << ipend::detail::shown(argv[2])
+    std::cerr << "ipend: help: unknown command '" << ipend::shown(argv[2])
               << "' (`ipend --help` lists the commands)\n";
     return 2;
   }

@@ -67,10 +67,9 @@ double value_of(const Eigen::AutoDiffScalar<Derivatives>& x) {
   return value_of(x.value());
 }
 
-namespace detail {
-
 /// `text` for an error message: control bytes and bytes >= 0x7f as \xNN, at most 64 characters
-/// (then "..."), so that an error quoting user input stays one short line.
+/// (then "..."), so that an error quoting user input stays one short line: "unknown command
+/// 'sim\x0aulate'".
 inline std::string shown(const std::string& text) {
   static const char* hex = "0123456789abcdef";
   std::string out;
@@ -90,6 +89,10 @@ inline std::string shown(const std::string& text) {
   }
   return out;
 }
+
+namespace detail {
+
+using ipend::shown;
 
 [[noreturn]] inline void fail(const std::string& field, const std::string& what) {
   throw InvalidArgument(field + ": " + what);
