@@ -149,8 +149,7 @@ std::vector<int> parse_indices(const std::string& name, const std::string& text)
     int i = 0;
     const std::from_chars_result r = std::from_chars(t.data(), t.data() + t.size(), i);
     if (r.ec != std::errc() || r.ptr != t.data() + t.size() || t.empty())
-      throw UsageError(name + ": '" + ipend::detail::json_io::printable(t) +
-                       "' is not a state index");
+      throw UsageError(name + ": '" + ipend::json_fields::printable(t) + "' is not a state index");
     idx.push_back(i);
     if (comma == std::string::npos) break;
     start = comma + 1;

@@ -48,20 +48,19 @@ struct State {
 /// A JSON array of n + 1 numbers.
 Eigen::VectorXd json_vector(const nlohmann::json& j, const std::string& path, int links,
                             bool rates) {
-  if (!j.is_array())
-    ipend::detail::fail(path, "expected an array of numbers, got " + std::string(j.type_name()));
+  if (!j.is_array()) ipend::json_fields::wrong_type(path, "an array of numbers", j);
   if (j.size() != static_cast<std::size_t>(links + 1)) wrong_length(path, links, rates, j.size());
   Eigen::VectorXd v(links + 1);
   for (int i = 0; i <= links; ++i)
-    v(i) = ipend::detail::json_io::number(j[static_cast<std::size_t>(i)],
-                                          path + "[" + std::to_string(i) + "]");
+    v(i) = ipend::json_fields::number(j[static_cast<std::size_t>(i)],
+                                      path + "[" + std::to_string(i) + "]");
   return v;
 }
 
 /// The states file: [{"q": [...], "v": [...], "force": F}, ...]; v and force default to 0.
 std::vector<State> read_states(const std::string& path, int links) {
   const std::string text = ipend::cli::read_text(path, ipend::cli::FileKind::states);
-  using namespace ipend::detail::json_io;
+  using namespace ipend::json_fields;
   std::vector<State> states;
   try {
     const nlohmann::json j = ipend::parse_json(text);
@@ -76,7 +75,8 @@ std::vector<State> read_states(const std::string& path, int links) {
       if (const nlohmann::json* v = find(s, "v")) st.v = json_vector(*v, at + ".v", links, true);
       if (const nlohmann::json* f = find(s, "force")) st.force = number(*f, at + ".force");
       if (!std::isfinite(st.force))
-        ipend::detail::fail(at + ".force", "must be finite, got " + ipend::format_number(st.force));
+        throw ipend::InvalidArgument(at + ".force: must be finite, got " +
+                                     ipend::format_number(st.force));
       states.push_back(std::move(st));
     }
   } catch (const std::exception& e) {
@@ -132,8 +132,8 @@ std::vector<bool> chosen_fields(const Options& o) {
     if (it == all.end()) {
       std::string known;
       for (const std::string& f : all) known += (known.empty() ? "" : ",") + f;
-      throw UsageError("--fields: '" + ipend::detail::json_io::printable(name) +
-                       "' is not a field (" + known + ")");
+      throw UsageError("--fields: '" + ipend::json_fields::printable(name) + "' is not a field (" +
+                       known + ")");
     }
     on[static_cast<std::size_t>(it - all.begin())] = true;
     if (comma == std::string::npos) break;

@@ -288,7 +288,7 @@ void run(const Options& o) {
   Eigen::VectorXd q0 = Eigen::VectorXd::Zero(nv), v0 = Eigen::VectorXd::Zero(nv);
   if (o.at_opt->count() && !ipend::cli::is_equilibrium_name(o.at))
     throw UsageError("--at: expected an equilibrium name (upright, downward, up-down, ...), got '" +
-                     ipend::detail::json_io::printable(o.at) + "'; give positions with --q0");
+                     ipend::json_fields::printable(o.at) + "'; give positions with --q0");
   if (o.at_opt->count()) q0 = ipend::cli::positions(model, "--at", o.at);
   if (o.q0_opt->count()) q0 = ipend::cli::positions(model, "--q0", o.q0);
   if (o.v0_opt->count()) v0 = ipend::cli::rates(model.links(), "--v0", o.v0);

@@ -30,11 +30,13 @@
 
 namespace ipend {
 
-namespace detail::json_io {
+/// Readers of the fields of a JSON value that name the field in every error they throw
+/// (InvalidArgument "links[1].mass: expected a number, got string"): the model files' rules
+/// (docs/MODEL_FILES.md), for every JSON file ipend reads. `path` is the field's path as the
+/// message shows it ("" for the top level, "links[1]", "links[1].weight").
+namespace json_fields {
 
-using nlohmann::json;
-
-/// s with control characters escaped, so that every error message stays on one line.
+/// s with control characters escaped (\u00NN), so that every error message stays on one line.
 inline std::string printable(const std::string& s) {
   std::string out;
   for (const char c : s) {
@@ -51,58 +53,84 @@ inline std::string printable(const std::string& s) {
   return out;
 }
 
+/// The path of `key` inside `path`: "links[1]" and "mass" give "links[1].mass".
 inline std::string join(const std::string& path, const std::string& key) {
   return path.empty() ? printable(key) : path + "." + printable(key);
 }
 
 /// "boolean", "number", "string", "array", "object", "null".
-inline std::string type_of(const json& v) { return v.type_name(); }
+inline std::string type_of(const nlohmann::json& v) { return v.type_name(); }
 
-[[noreturn]] inline void wrong_type(const std::string& path, const char* expected, const json& v) {
-  fail(path, std::string("expected ") + expected + ", got " + type_of(v));
+/// Throws "<path>: expected <expected>, got <type_of(v)>".
+[[noreturn]] inline void wrong_type(const std::string& path, const char* expected,
+                                    const nlohmann::json& v) {
+  detail::fail(path, std::string("expected ") + expected + ", got " + type_of(v));
 }
 
-inline const json& object(const json& v, const std::string& path) {
+/// v, if it is an object ("<path>: expected an object, got array" otherwise).
+inline const nlohmann::json& object(const nlohmann::json& v, const std::string& path) {
   if (!v.is_object()) wrong_type(path, "an object", v);
   return v;
 }
 
-/// Throws on the first key of obj that is not in `allowed`.
-inline void only(const json& obj, const std::string& path,
+/// Throws "<path>.<key>: unknown field" on the first key of obj that is not in `allowed`.
+inline void only(const nlohmann::json& obj, const std::string& path,
                  std::initializer_list<const char*> allowed) {
   for (auto it = obj.begin(); it != obj.end(); ++it) {
     const bool known =
         std::any_of(allowed.begin(), allowed.end(), [&](const char* a) { return it.key() == a; });
-    if (!known) fail(join(path, it.key()), "unknown field");
+    if (!known) detail::fail(join(path, it.key()), "unknown field");
   }
 }
 
-inline const json* find(const json& obj, const char* key) {
+/// obj[key], or nullptr where obj has no such key.
+inline const nlohmann::json* find(const nlohmann::json& obj, const char* key) {
   const auto it = obj.find(key);
   return it == obj.end() ? nullptr : &*it;
 }
 
-inline const json& required(const json& obj, const std::string& path, const char* key) {
-  const json* v = find(obj, key);
-  if (!v) fail(join(path, key), "missing required field");
+/// obj[key] ("<path>.<key>: missing required field" where obj has no such key).
+inline const nlohmann::json& required(const nlohmann::json& obj, const std::string& path,
+                                      const char* key) {
+  const nlohmann::json* v = find(obj, key);
+  if (!v) detail::fail(join(path, key), "missing required field");
   return *v;
 }
 
 /// A JSON number (integer or floating point; booleans are not numbers) as a double.
-inline double number(const json& v, const std::string& path) {
+inline double number(const nlohmann::json& v, const std::string& path) {
   if (!v.is_number()) wrong_type(path, "a number", v);
   return v.get<double>();
 }
 
-inline std::string text(const json& v, const std::string& path) {
+/// A JSON string, printable() (a control character in it cannot break a message).
+inline std::string text(const nlohmann::json& v, const std::string& path) {
   if (!v.is_string()) wrong_type(path, "a string", v);
-  return printable(v.get_ref<const json::string_t&>());
+  return printable(v.get_ref<const nlohmann::json::string_t&>());
 }
 
-inline bool boolean(const json& v, const std::string& path) {
+/// A JSON boolean (true or false; 0 and 1 are not booleans).
+inline bool boolean(const nlohmann::json& v, const std::string& path) {
   if (!v.is_boolean()) wrong_type(path, "a boolean (true or false)", v);
   return v.get<bool>();
 }
+
+}  // namespace json_fields
+
+namespace detail::json_io {
+
+using json_fields::boolean;
+using json_fields::find;
+using json_fields::join;
+using json_fields::number;
+using json_fields::object;
+using json_fields::only;
+using json_fields::printable;
+using json_fields::required;
+using json_fields::text;
+using json_fields::type_of;
+using json_fields::wrong_type;
+using nlohmann::json;
 
 /// Sets out from obj[key] if present.
 inline void read_number(const json& obj, const std::string& path, const char* key, double& out) {
