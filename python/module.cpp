@@ -365,7 +365,7 @@ PYBIND11_MODULE(_ipend, m) {
               require_finite_result("z+", p.step.next, kStateForceOrDt);
               return py::object(vector_out(p.step.next.data(), nz));
             }
-            detail::require_step(p.model, zz, uu, h);
+            check_step_arguments(p.model, zz, uu, h);
             try {
               rk4 ? rk4_step_derivatives(p.model, p.step, zz, uu, h)
                   : semi_implicit_euler_step_derivatives(p.model, p.step, zz, uu, h);

@@ -34,7 +34,7 @@ struct Options {
 
 void run(Options o) {
   try {
-    ipend::detail::plot::require_plot_options(o.plot);
+    ipend::check_plot_options(o.plot);
   } catch (const ipend::InvalidArgument& e) {
     throw UsageError(std::string("--") + e.what());  // "width: …" → "--width: …"
   }

@@ -339,7 +339,7 @@ void run(const Options& o) {
     so.stop = [rail](double, const ipend::StateRef& z) { return std::abs(z(0)) > rail; };
   }
   try {
-    ipend::detail::check_options(so);
+    ipend::check_simulation_options(so);
   } catch (const ipend::InvalidArgument& e) {
     // Name the command-line option, not the library's field.
     const std::string what = e.what();

@@ -605,6 +605,12 @@ void run_rk4(Driver<N>& drv, OdeState<N> z, const SimulationOptions& o) {
 
 }  // namespace detail
 
+/// Throws InvalidArgument naming the first bad field of o, as simulate() does before it starts:
+/// t0 and t_end finite with t_end > t0; dt > 0 and at most 1e12 samples; for rk4 a step > 0 and
+/// at most max_steps steps, otherwise rtol, atol ≥ 0 (not both 0) and initial_step > 0;
+/// max_steps > 0. E.g. "t_end: must be > t0 (0), got -1".
+inline void check_simulation_options(const SimulationOptions& o) { detail::check_options(o); }
+
 /// Integrates the model from z0 = (q0, v0) under `input` and calls `observer` at every sample
 /// t0, t0 + dt, …, t_end (or until options.stop). Throws InvalidArgument for bad arguments and
 /// SimulationError when the run cannot go on (non-finite state or input, no progress).

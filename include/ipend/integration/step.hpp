@@ -122,6 +122,14 @@ void rk4_stages(const Model<Scalar, N>& model, StepData<Scalar, N>& sd,
 
 }  // namespace detail
 
+/// Throws InvalidArgument as every step function does before it steps: z with 2(n + 1) entries,
+/// all finite ("z[3]: must be finite, got nan"), u finite, dt > 0 and finite.
+template <typename Scalar, int N, typename DZ>
+void check_step_arguments(const Model<Scalar, N>& model, const Eigen::MatrixBase<DZ>& z,
+                          const Scalar& u, const Scalar& dt) {
+  detail::require_step(model, z, u, dt);
+}
+
 /// One classic Runge–Kutta 4 step of ż = f(z, u) = (v, q̈(q, v, u)) from z over dt, u held:
 /// k_1 = f(z), k_2 = f(z + dt/2 k_1), k_3 = f(z + dt/2 k_2), k_4 = f(z + dt k_3),
 /// z⁺ = z + dt/6 (k_1 + 2 k_2 + 2 k_3 + k_4) into sd.next (the simulation's rk4 step). Throws

@@ -36,16 +36,14 @@ struct PlotOptions {
   std::string angle_label = "angle [rad]";
 };
 
-namespace detail::plot {
-
-inline void require_plot_options(const PlotOptions& o) {
+/// Throws InvalidArgument "width: must be in [64, 4096] pixels, got 20" (or height) unless both
+/// sizes are in [64, 4096]; gnuplot_run_plot checks the same.
+inline void check_plot_options(const PlotOptions& o) {
   if (o.width < 64 || o.width > 4096)
-    fail("width", "must be in [64, 4096] pixels, got " + std::to_string(o.width));
+    detail::fail("width", "must be in [64, 4096] pixels, got " + std::to_string(o.width));
   if (o.height < 64 || o.height > 4096)
-    fail("height", "must be in [64, 4096] pixels, got " + std::to_string(o.height));
+    detail::fail("height", "must be in [64, 4096] pixels, got " + std::to_string(o.height));
 }
-
-}  // namespace detail::plot
 
 /// Reads the columns t, x, theta1 … thetaN of a run CSV: a header row naming the columns (in any
 /// order, each name once; thetaN is the last of theta1, theta2, … present, and `links` ≥ 0 demands
@@ -120,7 +118,7 @@ inline RunSeries read_run_series(std::istream& in, const std::string& source, in
 /// the data inline (a datablock), so the script is the only file gnuplot reads.
 inline std::string gnuplot_run_plot(const RunSeries& r, const PlotOptions& o,
                                     const std::string& png_path) {
-  detail::plot::require_plot_options(o);
+  check_plot_options(o);
   if (r.t.empty() || r.x.size() != r.t.size() || r.angles.empty())
     detail::fail("run", "expected samples of t, x and at least one angle");
   for (const std::vector<double>& a : r.angles)
