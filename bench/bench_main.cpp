@@ -429,7 +429,8 @@ void register_jobs() {
                                  [job = Job{f.models, f.horizon, Stepper::rk4, 0.0}](
                                      benchmark::State& s) { run_job(s, job); })
         ->Unit(benchmark::kMicrosecond);
-  // The two headline jobs: the 30 s figure-6 run with a weight, and 10 s of double by RK4.
+  // The two headline jobs of the speed targets: the 30 s figure-6 run with a weight, and 10 s of
+  // double by RK4.
   benchmark::RegisterBenchmark(
       "job/fig6_double_sphere_30s/dopri5_rtol1e-8",
       [job = Job{{double_pendulum(Shape::sphere)}, 30.0, Stepper::dopri5, 1e-8}](

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: MIT
 """Prints the swing-up benchmark (bench_swingup.cpp's JSON) as the Markdown table of
-docs/SWINGUP.md: solve times against the issue's targets, autodiff against analytic, and the
+docs/SWINGUP.md: solve times against the swing-up targets, autodiff against analytic, and the
 solve time in units of the same run's forward-dynamics call."""
 import json
 import sys

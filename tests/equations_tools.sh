@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
-# `ipend equations` output run by the external tools (issue 12): latex compiles with pdflatex,
+# `ipend equations` output run by the external tools: latex compiles with pdflatex,
 # octave runs in Octave and agrees with `ipend eval` to 1e-12. Usage: equations_tools.sh IPEND
 # SOURCE_DIR latex|octave. Exit 77 (CTest SKIP_RETURN_CODE) when the tool is not installed.
 set -euo pipefail

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// ipend::equations (issue 12): the textbook forms literally, the generated C and Python executed at
+// ipend::equations: the textbook forms literally, the generated C and Python executed at
 // random states against mass_matrix, bias_forces and forward_dynamics, the zero-mass weight.
 #include <doctest/doctest.h>
 #include <stdlib.h>

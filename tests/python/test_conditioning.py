@@ -14,9 +14,9 @@ import ipend
 from conftest import MODELS
 
 # The heavy-tip model: a cart and two links of 1e-12 kg under a 1e12 kg tip.
-ISSUE = {"cart": {"mass": 1e-12},
-         "links": [{"mass": 1e-12, "length": 1.0},
-                   {"mass": 1e-12, "length": 1.0, "weight": {"shape": "point", "mass": 1e12}}]}
+HEAVY_TIP = {"cart": {"mass": 1e-12},
+             "links": [{"mass": 1e-12, "length": 1.0},
+                       {"mass": 1e-12, "length": 1.0, "weight": {"shape": "point", "mass": 1e12}}]}
 HEAVY_CART = {"cart": {"mass": 1e12}, "links": [{"mass": 1e-12, "length": 1.0}, {"mass": 1e-12, "length": 1.0}]}
 Q = np.array([0.0, 0.3, 0.5])
 
@@ -37,13 +37,13 @@ def calls(model, q):
 @pytest.mark.parametrize("name", ["forward_dynamics", "forward_dynamics_derivatives", "step",
                                   "linearize", "simulate"])
 def test_the_heavy_tip_model_warns(name):
-    model = ipend.Model.from_dict(ISSUE)
+    model = ipend.Model.from_dict(HEAVY_TIP)
     with pytest.warns(RuntimeWarning, match=r"M\(q\) is ill-conditioned \(.*condition estimate .* > 1e\+12\)"):
         calls(model, Q)[name]()
 
 
 def test_the_warning_names_the_callers_line_and_the_result_is_returned():
-    model = ipend.Model.from_dict(ISSUE)
+    model = ipend.Model.from_dict(HEAVY_TIP)
     with warnings.catch_warnings(record=True) as seen:
         warnings.simplefilter("always")
         qdd = model.forward_dynamics(Q, np.zeros(3), 0.0)
@@ -55,7 +55,7 @@ def test_the_warning_names_the_callers_line_and_the_result_is_returned():
 
 
 def test_warnings_as_errors_raise():
-    model = ipend.Model.from_dict(ISSUE)
+    model = ipend.Model.from_dict(HEAVY_TIP)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         with pytest.raises(RuntimeWarning):

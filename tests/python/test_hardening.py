@@ -1,10 +1,10 @@
 # SPDX-License-Identifier: MIT
-"""Issue 26, the Python items: every binding gives the float64 answer for every accepted array
-form (other byte order, float32/16, integers, strided, Fortran order, unaligned, lists) or a
-one-line InvalidArgument naming the argument; results that overflow are refused with the CLI's
-message; memory errors are MemoryError; non-array arguments get one-line errors; a model dict
-of any depth reads as the same JSON file does; the vector environment takes turns between
-threads."""
+"""The Python bindings under hostile arguments: every binding gives the float64 answer for every
+accepted array form (other byte order, float32/16, integers, strided, Fortran order, unaligned,
+lists) or a one-line InvalidArgument naming the argument; results that overflow are refused with
+the CLI's message; memory errors are MemoryError; non-array arguments get one-line errors; a
+model dict of any depth reads as the same JSON file does; the vector environment takes turns
+between threads."""
 
 import math
 import os
