@@ -105,7 +105,7 @@ TEST_CASE("cli: swingup writes a plan that simulate --controller replays to upri
     CHECK(std::abs(row[static_cast<std::size_t>(f)]) <= 8.6);  // force input: force = u
   }
   const std::vector<double>& end = r.rows.back();
-  CHECK(std::abs(detail::wrap_angle(end[static_cast<std::size_t>(th)])) < 0.01);
+  CHECK(std::abs(wrap_angle(end[static_cast<std::size_t>(th)])) < 0.01);
   CHECK(std::abs(end[static_cast<std::size_t>(xd)]) < 0.05);
   CHECK(std::abs(end[static_cast<std::size_t>(thd)]) < 0.05);
 
@@ -113,7 +113,7 @@ TEST_CASE("cli: swingup writes a plan that simulate --controller replays to upri
   const Result off = ipend_cli("simulate " + quote(model) + " --controller " + quote(plan) +
                                " --u-max 8.6 --q0 0,3.1216 -q -o " + quote(run));
   REQUIRE(off.code == 0);
-  CHECK(std::abs(detail::wrap_angle(
+  CHECK(std::abs(wrap_angle(
             read_csv(slurp(run)).rows.back()[static_cast<std::size_t>(th)])) < 0.01);
 
   // The plan's u column replayed open loop (--u-table) follows the plan's states at first.

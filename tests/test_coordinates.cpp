@@ -40,10 +40,10 @@ TEST_CASE("coordinates: joint rates - their inverse and the link angles follow t
   }
 }
 
-TEST_CASE("coordinates: wrap_angle brings every angle into the range above -pi up to pi and keeps its direction") {
+TEST_CASE("coordinates: wrap_angle maps every angle into the range above -pi up to pi") {
   const double pi = EIGEN_PI;
   for (double a : {-1e3, -7.0, -pi, -1.0, 0.0, 1.0, pi, 3.5, 10.0, 1e3}) {
-    const double w = detail::wrap_angle(a);
+    const double w = wrap_angle(a);
     INFO("a = " << a);
     CHECK(w > -pi);
     CHECK(w <= pi);

@@ -71,7 +71,7 @@ Replay replay(const Model<double>& model, const Plan& plan, const Eigen::VectorX
           for (int i = 1; i <= n; ++i)
             r.angle_error_at_T =
                 std::max(r.angle_error_at_T,
-                         std::abs(detail::wrap_angle(s.z(i) - plan.z(i, plan.rows() - 1))));
+                         std::abs(wrap_angle(s.z(i) - plan.z(i, plan.rows() - 1))));
       });
   r.z_final = res.z_final;
   return r;
@@ -130,7 +130,7 @@ void check_swingup_example(const examples::SwingupExample& ex) {
     REQUIRE(r.sampled_T);
     CHECK(r.angle_error_at_T < 0.05);  // the plan swung it up, the hold only keeps it
     for (int i = 1; i <= n; ++i)
-      CHECK(std::abs(detail::wrap_angle(r.z_final(i) - p.z_target(i))) < 0.01);
+      CHECK(std::abs(wrap_angle(r.z_final(i) - p.z_target(i))) < 0.01);
     CHECK(r.z_final.tail(n + 1).cwiseAbs().maxCoeff() < 0.05);
   }
 }
@@ -409,7 +409,7 @@ TEST_CASE("simulate_sampled: each hold interval equals simulate with the held in
         seen.push_back(s.t);
         forces.push_back(s.force);
       });
-  const Trajectory b = simulate(model, z0, InputSignal::held(times, values), so);
+  const RecordedRun b = simulate(model, z0, InputSignal::held(times, values), so);
   CHECK(max_abs(a.z_final - b.result.z_final) < 1e-8);
   REQUIRE(seen.size() == 81);
   for (std::size_t j = 0; j < seen.size(); ++j) {

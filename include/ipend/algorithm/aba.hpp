@@ -2,6 +2,7 @@
 #pragma once
 
 #include "ipend/algorithm/articulated.hpp"
+#include "ipend/core/trig.hpp"
 #include "ipend/model/coordinates.hpp"
 #include "ipend/model/friction.hpp"
 #include "ipend/model/model.hpp"
@@ -18,7 +19,7 @@ const typename Data<Scalar, N>::VectorV& aba_unchecked(const Model<Scalar, N>& m
                                                        const Eigen::MatrixBase<DV>& v,
                                                        const Scalar& u) {
   const int n = N == Eigen::Dynamic ? model.links() : N;
-  const bool absolute = model.absolute_angles();
+  const bool absolute = model.uses_absolute_angles();
   const Scalar& sgn = model.sign();
   const typename Data<Scalar, N>::VectorV &mass = model.mass(), &first = model.first_moment(),
                                           &len = model.length();

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "ipend/algorithm/articulated.hpp"
+#include "ipend/core/trig.hpp"
 #include "ipend/model/model.hpp"
 
 namespace ipend {
@@ -47,7 +48,7 @@ Scalar mass_matrix_condition_estimate(const Model<Scalar, N>& model,
   using std::sqrt;
   detail::require_vector("q", q, model.nv());
   const int n = model.links();
-  const bool absolute = model.absolute_angles();
+  const bool absolute = model.uses_absolute_angles();
   const Scalar& sgn = model.sign();
   const typename Data<Scalar, N>::VectorV &len = model.length(), &alpha = model.alpha();
   const Scalar infinity(std::numeric_limits<double>::infinity());

@@ -60,7 +60,7 @@ const typename Data<Scalar, N>::MatrixV& mass_matrix(const Model<Scalar, N>& mod
   M(0, 0) = model.total_mass();
   Scalar* IPEND_RESTRICT Mt = M.data();
   const Eigen::Index ld = M.outerStride();
-  if (model.absolute_angles()) {
+  if (model.uses_absolute_angles()) {
     detail::link_products(model, data);
     const typename Data<Scalar, N>::LinkProducts& p = data.products;
     const Scalar *bc = p.beta_cos.data(), *bs = p.beta_sin.data(), *lc = p.length_cos.data(),

@@ -56,7 +56,7 @@ struct Plan {
     double u_k = u(k);
     for (Eigen::Index i = 0; i < z.size(); ++i) {
       double e = z(i) - this->z(i, k);
-      if (i >= 1 && i <= links) e = detail::wrap_angle(e);
+      if (i >= 1 && i <= links) e = wrap_angle(e);
       u_k -= K(k, i) * e;
     }
     return std::clamp(u_k, -u_max, u_max);

@@ -586,6 +586,12 @@ void run_rk4(Driver<N>& drv, OdeState<N> z, const SimulationOptions& o) {
 
 }  // namespace detail
 
+/// Throws InvalidArgument naming the first bad field of o, as simulate() does before it starts:
+/// t0 and t_end finite with t_end > t0; dt > 0 and at most 1e12 samples; for rk4 a step > 0 and
+/// at most max_steps steps, otherwise rtol, atol ≥ 0 (not both 0) and initial_step > 0;
+/// max_steps > 0. E.g. "t_end: must be > t0 (0), got -1".
+inline void check_simulation_options(const SimulationOptions& o) { detail::check_options(o); }
+
 /// Integrates the model from z0 = (q0, v0) under `input` and calls `observer` at every sample
 /// t0, t0 + dt, …, t_end (or until options.stop). Throws InvalidArgument for bad arguments and
 /// SimulationError when the run cannot go on (non-finite state or input, no progress).
@@ -695,8 +701,9 @@ SimulationResult simulate_sampled(
   return total;
 }
 
-/// Every sample of a run in memory: times, states (one column per sample), force and energies.
-struct Trajectory {
+/// Every sample of one simulate() run in memory: times, states (one column per sample), force and
+/// energies: what a run did, not a planned motion (a Plan, control/trajectory_optimization.hpp).
+struct RecordedRun {
   std::vector<double> t, force, kinetic, potential;
   std::vector<Eigen::VectorXd> z;
   SimulationResult result;
@@ -712,11 +719,14 @@ struct Trajectory {
   }
 };
 
-/// simulate() into a Trajectory.
+/// The former name of RecordedRun.
+using Trajectory [[deprecated("use ipend::RecordedRun")]] = RecordedRun;
+
+/// simulate() into a RecordedRun.
 template <int N>
-Trajectory simulate(const Model<double, N>& model, const Eigen::VectorXd& z0,
-                    const InputSignal& input, const SimulationOptions& options) {
-  Trajectory tr;
+RecordedRun simulate(const Model<double, N>& model, const Eigen::VectorXd& z0,
+                     const InputSignal& input, const SimulationOptions& options) {
+  RecordedRun tr;
   tr.result = simulate(model, z0, input, options, [&tr](const Sample& s) {
     tr.t.push_back(s.t);
     tr.z.push_back(s.z);

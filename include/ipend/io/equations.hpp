@@ -96,7 +96,7 @@ inline std::string equations(const Model<double>& model, const EquationOptions& 
     detail::fail("name", "must be an identifier (letters, digits, _), got '" +
                              detail::shown(options.name) + "'");
   const bool factored =
-      !model.absolute_angles() && model.links() > equations_relative_expanded_max_links;
+      !model.uses_absolute_angles() && model.links() > equations_relative_expanded_max_links;
   const bool written_out = model.links() <= equations_written_out_max_links;
   const detail::eq::ModelTerms terms(model, options.symbolic, factored);
   switch (options.format) {

@@ -19,6 +19,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "ipend/core/trig.hpp"
 #include "ipend/model/model.hpp"
 
 namespace ipend {
@@ -41,7 +42,7 @@ void to_joint_rates(const Model<Scalar, N>& model, const Eigen::MatrixBase<DV>& 
   const int n = model.links();
   const Scalar& s = model.sign();
   out(0) = v(0);
-  if (model.absolute_angles()) {
+  if (model.uses_absolute_angles()) {
     out(1) = s * v(1);
     out.tail(n - 1) = s * (v.tail(n - 1) - v.segment(1, n - 1));
   } else {
@@ -67,7 +68,7 @@ template <typename Scalar, int N, typename D>
 void from_joint_rates(const Model<Scalar, N>& model, Eigen::MatrixBase<D>& x) {
   const int n = model.links();
   const Scalar& s = model.sign();
-  for (int i = 2; i <= n && model.absolute_angles(); ++i) x(i) += x(i - 1);
+  for (int i = 2; i <= n && model.uses_absolute_angles(); ++i) x(i) += x(i - 1);
   for (int i = 1; i <= n; ++i) x(i) *= s;
 }
 
@@ -75,7 +76,7 @@ void from_joint_rates(const Model<Scalar, N>& model, Eigen::MatrixBase<D>& x) {
 template <typename Scalar, int N, typename D>
 void forces_to_user(const Model<Scalar, N>& model, Eigen::MatrixBase<D>& y) {
   const int n = model.links();
-  for (int j = 1; j < n && model.absolute_angles(); ++j) y(j) -= y(j + 1);
+  for (int j = 1; j < n && model.uses_absolute_angles(); ++j) y(j) -= y(j + 1);
   for (int j = 1; j <= n; ++j) y(j) *= model.sign();
 }
 
@@ -83,16 +84,16 @@ void forces_to_user(const Model<Scalar, N>& model, Eigen::MatrixBase<D>& y) {
 template <typename Scalar, int N, typename D>
 void inertia_to_user(const Model<Scalar, N>& model, Eigen::MatrixBase<D>& M) {
   const int n = model.links();
-  for (int j = 1; j < n && model.absolute_angles(); ++j) {
+  for (int j = 1; j < n && model.uses_absolute_angles(); ++j) {
     M.col(j) -= M.col(j + 1);
   }
-  for (int j = 1; j < n && model.absolute_angles(); ++j) {
+  for (int j = 1; j < n && model.uses_absolute_angles(); ++j) {
     M.row(j) -= M.row(j + 1);
   }
   M.col(0).tail(n) *= model.sign();
   M.row(0).tail(n) *= model.sign();
   // Column-then-row differences round differently in (i, j) and (j, i): mirror the lower half.
-  for (int j = 1; j <= n && model.absolute_angles(); ++j)
+  for (int j = 1; j <= n && model.uses_absolute_angles(); ++j)
     for (int i = 0; i < j; ++i) M(i, j) = M(j, i);
 }
 
@@ -106,7 +107,7 @@ const typename Data<Scalar, N>::VectorN& absolute_angles(const Model<Scalar, N>&
   detail::require_vector("q", q, n + 1);
   const Scalar ref = Scalar(EIGEN_PI / 2) * Scalar(model.quarter());
   for (int i = 1; i <= n; ++i) {
-    const Scalar base = (model.absolute_angles() || i == 1) ? ref : Scalar(data.phi(i - 2));
+    const Scalar base = (model.uses_absolute_angles() || i == 1) ? ref : Scalar(data.phi(i - 2));
     data.phi(i - 1) = base + model.sign() * q(i);
   }
   return data.phi;
@@ -136,7 +137,7 @@ IPEND_ALWAYS_INLINE void link_directions(const Model<Scalar, N>& model, Data<Sca
   const Scalar& sgn = model.sign();
   Scalar theta_sum(0);
   for (int i = 1; i <= n; ++i) {
-    if (model.absolute_angles()) {
+    if (model.uses_absolute_angles()) {
       data.work(i) = sgn * q(i);
     } else {
       theta_sum += q(i);
@@ -157,7 +158,7 @@ void to_link_rates(const Model<Scalar, N>& model, const Eigen::MatrixBase<DV>& v
   out(0) = v(0);
   Scalar sum(0);
   for (int i = 1; i <= n; ++i) {
-    if (model.absolute_angles()) {
+    if (model.uses_absolute_angles()) {
       out(i) = s * v(i);
     } else {
       sum += v(i);
@@ -171,7 +172,7 @@ void to_link_rates(const Model<Scalar, N>& model, const Eigen::MatrixBase<DV>& v
 template <typename Scalar, int N, typename D>
 void link_forces_to_user(const Model<Scalar, N>& model, Eigen::MatrixBase<D>& y) {
   const int n = model.links();
-  for (int j = n - 1; j >= 1 && !model.absolute_angles(); --j) y(j) += Scalar(y(j + 1));
+  for (int j = n - 1; j >= 1 && !model.uses_absolute_angles(); --j) y(j) += Scalar(y(j + 1));
   for (int j = 1; j <= n; ++j) y(j) *= model.sign();
 }
 
@@ -187,9 +188,11 @@ void link_rows_to_joint_torques(int n, Eigen::MatrixBase<D>& X) {
 template <typename Scalar, int N>
 void rows_to_user_forces(const Model<Scalar, N>& model, typename Data<Scalar, N>::MatrixVR& X) {
   const int n = model.links();
-  if (!model.absolute_angles()) link_rows_to_joint_torques(n, X);
+  if (!model.uses_absolute_angles()) link_rows_to_joint_torques(n, X);
   if (model.sign() < Scalar(0)) X.bottomRows(n) = -X.bottomRows(n);
 }
+
+}  // namespace detail
 
 /// a wrapped into (−π, π].
 template <typename Scalar>
@@ -200,7 +203,6 @@ Scalar wrap_angle(Scalar a) {
   if (a > pi) a -= two_pi;
   return a;
 }
-}  // namespace detail
 
 /// |z − z*|_∞ with every angle entry (positions 1..links of z) wrapped into (−π, π].
 template <typename DZ, typename DT>
@@ -209,7 +211,7 @@ double wrapped_error_norm(const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBas
   double worst = 0.0;
   for (Eigen::Index i = 0; i < z.size(); ++i) {
     const double d = z(i) - target(i);
-    worst = std::max(worst, std::abs(i >= 1 && i <= links ? detail::wrap_angle(d) : d));
+    worst = std::max(worst, std::abs(i >= 1 && i <= links ? wrap_angle(d) : d));
   }
   return worst;
 }

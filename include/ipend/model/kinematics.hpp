@@ -3,6 +3,7 @@
 
 #include <limits>
 
+#include "ipend/core/trig.hpp"
 #include "ipend/model/coordinates.hpp"
 #include "ipend/model/model.hpp"
 
@@ -20,7 +21,7 @@ void positions(const Model<Scalar, N>& model, Data<Scalar, N>& data, const Eigen
   data.pivots.col(0) << q(0), Scalar(0);
   for (int i = 1; i <= n; ++i) {
     Eigen::Matrix<Scalar, 2, 1> e;
-    if (model.absolute_angles() || i == 1)
+    if (model.uses_absolute_angles() || i == 1)
       detail::sin_cos_quarter(Scalar(model.sign() * q(i)), model.quarter(), e(0), e(1));
     else
       e << sin(data.phi(i - 1)), cos(data.phi(i - 1));

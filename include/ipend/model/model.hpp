@@ -15,6 +15,7 @@
 #include "ipend/core/check.hpp"
 #include "ipend/model/description.hpp"
 #include "ipend/core/spatial.hpp"
+#include "ipend/core/trig.hpp"
 
 namespace ipend {
 
@@ -187,7 +188,10 @@ class Model {
   const Scalar& sign() const { return sign_; }
   /// φ_ref in quarter turns (top 0, right 1, bottom 2, left −1).
   int quarter() const { return quarter_; }
-  bool absolute_angles() const { return desc_.angles == Angles::absolute; }
+  bool uses_absolute_angles() const { return desc_.angles == Angles::absolute; }
+  [[deprecated("use uses_absolute_angles()")]] bool absolute_angles() const {
+    return uses_absolute_angles();
+  }
   bool absolute_friction() const { return desc_.friction == Friction::absolute; }
   bool simplified() const { return desc_.simplified; }
   Input input() const { return desc_.input; }

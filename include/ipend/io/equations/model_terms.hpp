@@ -118,7 +118,7 @@ class Coordinates {
   explicit Coordinates(const Model<double>& model)
       : n_(model.links()),
         s_(model.sign() > 0 ? 1 : -1),
-        absolute_(model.absolute_angles()),
+        absolute_(model.uses_absolute_angles()),
         reference_(model.description().frame.reference) {}
 
   int links() const { return n_; }
