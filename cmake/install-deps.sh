@@ -1,14 +1,30 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
-# Installs the Debian packages ipend builds, tests, benchmarks and plots with; only those missing.
-# texlive (pdflatex) and Octave execute what `ipend equations` exports (tests/equations_tools.sh);
-# pybind11, numpy and pytest build and test the Python package (python/). On the 2-core VM the
-# whole list installs in ~2 min on a fresh machine (Octave without recommends: ~50 s).
+# Installs the Debian packages of one package set; only those missing.
+#
+#   cmake/install-deps.sh [all]   everything ipend builds, tests, benchmarks and plots with (the
+#                                 test command, tests/run.sh)
+#   cmake/install-deps.sh main    only the main job's (examples/run.sh): a compiler, make, cmake,
+#                                 Eigen, Boost (Odeint), nlohmann-json (the examples read the
+#                                 model files) and gnuplot (the PNGs and the GIF)
+#
+# In `all`, texlive (pdflatex) and Octave execute what `ipend equations` exports
+# (tests/equations_tools.sh); pybind11, numpy and pytest build and test the Python package
+# (python/); clang and its sanitizer runtimes build the instrumented tests. On the 2-core VM the
+# whole list installs in ~2 min on a fresh machine (Octave without recommends: ~50 s); the main
+# set's figures are in the README ("The two commands").
 set -euo pipefail
-packages=(build-essential cmake libeigen3-dev libboost-dev doctest-dev libbenchmark-dev
-          nlohmann-json3-dev libcli11-dev gnuplot-nox libmujoco-dev clang libclang-rt-dev
-          texlive-latex-base texlive-latex-recommended octave
-          python3 python3-dev python3-numpy python3-pytest python3-setuptools python3-venv pybind11-dev)
+main=(g++ make cmake libeigen3-dev libboost-dev nlohmann-json3-dev gnuplot-nox)
+all=(build-essential cmake libeigen3-dev libboost-dev doctest-dev libbenchmark-dev
+     nlohmann-json3-dev libcli11-dev gnuplot-nox libmujoco-dev clang libclang-rt-dev
+     texlive-latex-base texlive-latex-recommended octave
+     python3 python3-dev python3-numpy python3-pytest python3-setuptools python3-venv pybind11-dev)
+[ $# -le 1 ] || { echo "install-deps.sh: expected at most one package set (main or all), got $#" >&2; exit 2; }
+case "${1:-all}" in
+  main) packages=("${main[@]}") ;;
+  all) packages=("${all[@]}") ;;
+  *) echo "install-deps.sh: unknown package set '$1' (expected main or all)" >&2; exit 2 ;;
+esac
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

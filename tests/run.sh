@@ -10,7 +10,7 @@
 # examples/run.sh; their experiment code is tested through examples/paper_experiments.hpp.)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash cmake/install-deps.sh
+bash cmake/install-deps.sh all
 jobs=$(nproc)
 
 # Every doctest process records the cases it executed (tests/main.cpp, IPEND_TEST_RECORD_DIR);
