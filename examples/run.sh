@@ -9,11 +9,12 @@
 #   examples/run.sh             results in ./results (or --out DIR)
 #   examples/run.sh --docs      also regenerates the small docs/fig5.png … docs/fig8.png
 #
-# The GIF is `ipend animate`'s, without compiling the command-line tool (two unity TUs plus the
-# control instantiations, ~4 min of CPU, for one animation): animation_script writes the same
-# gnuplot script from the library's ipend/io/animation.hpp, and gnuplot runs it as the CLI does
-# (the script as its argument, the GIF on its standard output). The tool is built on its own:
-# README, "The two commands".
+# The GIF is `ipend animate`'s (byte-identical), without compiling the command-line tool for one
+# animation (its two unity TUs: ~110 s of CPU): animation_script writes the same gnuplot script
+# from the library's ipend/io/animation.hpp, and gnuplot runs it as the CLI does (the script as
+# its argument, the GIF on its standard output). None of the five programs links the control
+# instantiations (examples/CMakeLists.txt). The tool is built on its own: README, "The two
+# commands", which also gives the measured times.
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
