@@ -38,7 +38,7 @@ void run(const Options& o) {
     throw ipend::cli::UsageError(std::string("--") + e.what());  // "fps: …" → "--fps: …"
   }
   ipend::cli::check_output("-o", o.output, {o.model, o.run});
-  const ipend::Model<double> model(ipend::cli::load_model(o.model));
+  const ipend::Model<double> model(ipend::cli::read_model(o.model));
   ipend::cli::TextStream in(ipend::cli::read_text(o.run, ipend::cli::FileKind::csv));
   const ipend::Motion motion = ipend::read_motion(in, model.links(), o.run);
 

@@ -185,7 +185,7 @@ void write_rows(std::ostream& out, Eigen::Index rows, Eigen::Index cols, const A
 constexpr int analysis_max_links = 100;
 
 void run_linearize(const LinearizeOptions& o) {
-  const ipend::Model<double> model(ipend::cli::load_model(o.model));
+  const ipend::Model<double> model(ipend::cli::read_model(o.model));
   const OperatingPoint op = operating_point(model, o.point);
   const int nv = model.nv(), nz = 2 * nv;
   const bool discrete = o.point.dt_opt->count() > 0;
@@ -358,7 +358,7 @@ struct EquilibriaOptions {
 };
 
 void run_equilibria(const EquilibriaOptions& o) {
-  const ipend::Model<double> model(ipend::cli::load_model(o.model));
+  const ipend::Model<double> model(ipend::cli::read_model(o.model));
   Json all = Json::array();
   for (const ipend::Equilibrium<double>& e : ipend::equilibria(model)) {
     Json j;
@@ -401,7 +401,7 @@ struct LqrOptions {
 };
 
 void run_lqr(const LqrOptions& o) {
-  const ipend::Model<double> model(ipend::cli::load_model(o.model));
+  const ipend::Model<double> model(ipend::cli::read_model(o.model));
   const int nz = 2 * model.nv();
   const OperatingPoint op = operating_point(model, o.point);
   Eigen::VectorXd qd = Eigen::VectorXd::Ones(nz);

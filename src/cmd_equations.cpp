@@ -51,7 +51,7 @@ const ipend::cli::Registration reg{
          opt.standalone = o->standalone;
          opt.name = o->name;
          if (!o->output.empty()) ipend::cli::check_output("-o", o->output, {o->model});
-         const ipend::Model<double> model(ipend::cli::load_model(o->model));
+         const ipend::Model<double> model(ipend::cli::read_model(o->model));
          std::string text;
          try {
            text = ipend::equations(model, opt);

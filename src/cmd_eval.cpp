@@ -197,7 +197,7 @@ void run(const Options& o) {
   if (o.has_states())
     ipend::cli::one_standard_input({{"the model", o.model}, {"--states", o.states}});
   const std::vector<bool> on = chosen_fields(o);
-  const ipend::Model<double> model(ipend::cli::load_model(o.model));
+  const ipend::Model<double> model(ipend::cli::read_model(o.model));
   const int n = model.links();
   // Every argument is read and checked before the O(n^2) workspace is built.
   if (o.has_states()) {

@@ -24,7 +24,7 @@ struct Options {
 constexpr std::size_t mujoco_max_links = 95;
 
 void run(const Options& o) {
-  const ipend::Description d = ipend::cli::load_model(o.model);
+  const ipend::Description d = ipend::cli::read_model(o.model);
   if (!o.output.empty()) ipend::cli::check_output("-o", o.output, {o.model});
   std::string xml;
   try {

@@ -42,7 +42,7 @@ void run(Options o) {
   int links = -1;
   std::string frame;
   if (!o.model.empty()) {
-    const ipend::Description d = ipend::cli::load_model(o.model);
+    const ipend::Description d = ipend::cli::read_model(o.model);
     links = static_cast<int>(d.links.size());
     frame = std::string(ipend::to_string(d.frame.reference)) + "/" +
             ipend::to_string(d.frame.direction) + ", " + ipend::to_string(d.angles);

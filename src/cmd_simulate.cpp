@@ -263,7 +263,7 @@ ipend::Plan lqr_plan(const ipend::Model<double>& model, const Options& o) {
 void run(const Options& o) {
   ipend::cli::one_standard_input(
       {{"the model", o.model}, {"--controller", o.controller}, {"--u-table", o.u_table}});
-  const ipend::Description d = ipend::cli::load_model(o.model);
+  const ipend::Description d = ipend::cli::read_model(o.model);
   const ipend::Model<double> model(d);
   if (!o.out.empty()) ipend::cli::check_output("-o", o.out, {o.model, o.controller, o.u_table});
   const int modes = (o.controller.empty() ? 0 : 1) + (o.lqr ? 1 : 0) + (o.u_table.empty() ? 0 : 1);

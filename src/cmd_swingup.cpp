@@ -39,7 +39,7 @@ Eigen::VectorXd rest_state(const ipend::Model<double>& model, const std::string&
 }
 
 void run(const Options& o) {
-  const ipend::Model<double> model(ipend::cli::load_model(o.model));
+  const ipend::Model<double> model(ipend::cli::read_model(o.model));
   ipend::TrajectoryProblem p;
   p.z_initial = rest_state(model, o.from, "--from");
   p.z_target = rest_state(model, o.to, "--to");

@@ -28,9 +28,10 @@
 
 namespace ipend::cli {
 
-/// The model file `path` ("-": standard input), parsed and checked, at most ipend::max_model_links
-/// links. Every error names the file.
-inline Description load_model(const std::string& path) {
+/// The model file `path` ("-": standard input), read through read_text's cap, parsed and checked,
+/// at most ipend::max_model_links links. Every error names the file. (The library's
+/// ipend::load_model opens a path only, without the cap and the link limit.)
+inline Description read_model(const std::string& path) {
   const std::string text = read_text(path, FileKind::model);
   const std::string name = input_name(path);
   Description d;
