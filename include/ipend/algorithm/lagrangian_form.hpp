@@ -138,10 +138,16 @@ const typename Data<Scalar, N>::VectorV& bias_forces(const Model<Scalar, N>& mod
   Scalar A(0), B(0), hx(0);
   for (int j = 1; j <= n; ++j) {
     const Scalar wj = w(j) * w(j);
-    // ∂D/∂φ̇_j: Q_j(ω_j), and − Q_{j+1}(ω_{j+1}) for relative friction (ω_{j+1} = φ̇_{j+1} − φ̇_j).
-    Scalar friction = friction_force(model, j, friction_rate(model, w, j));
-    if (!absolute_friction && j < n)
-      friction -= friction_force(model, j + 1, friction_rate(model, w, j + 1));
+    // ∂D/∂φ̇_j (friction.hpp's law Q at the joint rates ω): Q_j(φ̇_j) for absolute friction;
+    // Q_j(ω_j) − Q_{j+1}(ω_{j+1}) for relative friction, ω_j = φ̇_j − φ̇_{j−1}.
+    Scalar friction;
+    if (absolute_friction) {
+      friction = friction_force(model, j, Scalar(w(j)));
+    } else {
+      const Scalar omega = j == 1 ? Scalar(w(1)) : Scalar(w(j) - w(j - 1));
+      friction = friction_force(model, j, omega);
+      if (j < n) friction -= friction_force(model, j + 1, Scalar(w(j + 1) - w(j)));
+    }
     const Scalar gravity = model.gravity() * p.beta_sin(j);
     h(j) = (spatial::ab_minus_cd(p.beta_sin(j), A, p.beta_cos(j), B) - gravity) + friction;
     A += Scalar(p.length_cos(j) * wj);
