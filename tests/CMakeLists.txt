@@ -39,16 +39,17 @@ set_source_files_properties(main.cpp TARGET_DIRECTORY ipend_tests PROPERTIES SKI
 # TU compiles each instantiation once (five of them measured: 123 s of CPU apart, 71 s as one).
 # Helpers in a test file's anonymous namespace therefore need names of their own across files;
 # the CLI tests, whose helpers share names, wrap each file in a namespace named for it and form
-# their own two groups. Six groups in all keep both cores busy to the end.
+# their own group. Two library groups and one CLI group: fewer groups compile each instantiation
+# fewer times. Measured at -O2 on 2 cores from the precompiled header to the last group: 308 s
+# wall with four library and two CLI groups, 240 s with these three.
 set_target_properties(ipend_tests PROPERTIES UNITY_BUILD ${IPEND_UNITY_TESTS} UNITY_BUILD_MODE GROUP)
 set(index 0)
 foreach(source ${IPEND_TEST_SOURCES})
   get_filename_component(name ${source} NAME)
   if(name MATCHES "^test_cli")
-    math(EXPR group "${index} % 2")
-    set(group cli_${group})
+    set(group cli)
   else()
-    math(EXPR group "${index} % 4")
+    math(EXPR group "${index} % 2")
     set(group library_${group})
   endif()
   set_source_files_properties(${source} TARGET_DIRECTORY ipend_tests PROPERTIES UNITY_GROUP ${group})
