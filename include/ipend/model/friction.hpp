@@ -45,14 +45,13 @@ IPEND_ALWAYS_INLINE ModelScalar friction_slope(const Model<ModelScalar, N>& mode
 template <typename Scalar, int N, typename V>
 Scalar friction_power(const Model<Scalar, N>& model, const V& v) {
   const int n = model.links();
-  Scalar p = friction_force(model, 0, Scalar(v(0))) * v(0), absolute(0), previous(0);
+  Scalar p = friction_force(model, 0, Scalar(v(0))) * v(0), previous(0);
   for (int i = 1; i <= n; ++i) {
-    // absolute rate φ̇_i and joint rate ψ̇_i (up to one sign for all links)
-    const Scalar phi_rate = model.uses_absolute_angles() ? Scalar(v(i)) : absolute + v(i);
+    // absolute rate φ̇_i and joint rate ψ̇_i = φ̇_i − φ̇_{i−1} (up to one sign for all links)
+    const Scalar phi_rate = model.uses_absolute_angles() ? Scalar(v(i)) : previous + v(i);
     const Scalar joint_rate = phi_rate - previous;
     const Scalar r = model.absolute_friction() ? phi_rate : joint_rate;
     p += friction_force(model, i, r) * r;
-    absolute = phi_rate;
     previous = phi_rate;
   }
   return p;
