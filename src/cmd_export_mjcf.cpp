@@ -60,7 +60,8 @@ const ipend::cli::Registration reg{
            "weight as one body with the same mass, CoG and inertia, joint damping, gravity, and a "
            "motor 'F' on the cart (ctrl = cart force). MuJoCo's qpos is (x, theta_1, ...) for "
            "relative angles; for absolute angles qpos[i] = theta_i - theta_(i-1) (i >= 2). "
-           "Simplified models and absolute joint friction have no MJCF equivalent (exit 2). "
+           "Simplified models, absolute joint friction and Coulomb friction have no MJCF "
+           "equivalent (exit 2). "
            "MuJoCo's XML reader accepts chains up to 95 links (100 nesting levels); deeper "
            "chains and acceleration-input models are exported with a warning.\n"
            "Example: ipend export-mjcf examples/models/double.json -o double.xml");

@@ -8,6 +8,11 @@ ipend=$1 src=$2 what=$3
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 models=("$src"/examples/models/*.json)
+# Besides the examples, in both checks: Coulomb friction (tanh terms) on the cart and the joints.
+echo '{"coulomb_velocity": 0.05, "cart": {"mass": 1.2, "damping": 0.1, "coulomb": 0.9},
+  "links": [{"mass": 0.3, "length": 0.4, "damping": 0.02, "coulomb": 0.03},
+            {"mass": 0.2, "length": 0.3, "coulomb": 0.01}]}' >"$dir/coulomb2.json"
+models+=("$dir/coulomb2.json")
 case "$what" in
   latex)
     command -v pdflatex >/dev/null || { echo "pdflatex not installed: skipped"; exit 77; }

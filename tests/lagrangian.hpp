@@ -79,17 +79,24 @@ struct Lagrangian {
     }
   }
 
-  /// Rayleigh dissipation D of docs/MODEL.md §4 (zero in the simplified model).
+  /// Dissipation function D of docs/MODEL.md §4 (zero in the simplified model): per joint
+  /// ½ δ ω² + c v_c ln cosh(ω / v_c), whose ω-derivative is the friction force δ ω + c tanh(ω / v_c).
   template <typename VQ, typename VV>
   S dissipation(const VQ& q, const VV& v) const {
+    using std::cosh;
+    using std::log;
     if (d.simplified) return S(0);
     Eigen::Matrix<S, Eigen::Dynamic, 1> phi, dphi;
     angles(q, v, phi, dphi);
-    const S xdot = S(v(0));
-    S D = 0.5 * d.cart.damping * S(xdot * xdot);
+    const double vc = d.coulomb_velocity;
+    const auto joint = [&](double delta, double c, const S& w) {
+      const S viscous = 0.5 * delta * S(w * w);
+      return c == 0.0 ? viscous : S(viscous + S(c * vc * S(log(S(cosh(S(w / vc)))))));
+    };
+    S D = joint(d.cart.damping, d.cart.coulomb, S(v(0)));
     for (std::size_t i = 0; i < d.links.size(); ++i) {
       const S w = (d.friction == Friction::absolute || i == 0) ? S(dphi(i)) : S(dphi(i) - dphi(i - 1));
-      D += S(0.5 * d.links[i].damping * S(w * w));
+      D += joint(d.links[i].damping, d.links[i].coulomb, w);
     }
     return D;
   }

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // step_rows (ipend/integration/batch.hpp) against rk4_step and semi_implicit_euler_step row by row: the same
-// bits for every model option, lane width (SSE2 and AVX2 kernels called directly), row count,
+// bits for every model option (Coulomb friction included), lane width (SSE2 and AVX2 kernels called directly), row count,
 // substep count and model size, including rows that leave the SIMD path; its errors.
 #include <cstring>
 #include <ipend/core/trig.hpp>
@@ -101,8 +101,13 @@ TEST_CASE(
   int compared = 0;
   for (int n = 1; n <= 2; ++n)
     for (int combo = 0; combo < kOptionCombos; ++combo) {
-      const Description d =
+      Description d =
           option_combination(n, combo, 500u + static_cast<unsigned>(combo), WeightPlacement{});
+      if (combo % 4 == 3) {  // Coulomb friction: tanh on every lane (core/trig.hpp)
+        d.coulomb_velocity = 0.5;
+        d.cart.coulomb = 0.7;
+        d.links.back().coulomb = 0.02;
+      }
       const Model<double> model(d);
       const Model<double, 1> fixed1(n == 1 ? d : option_combination(1, 0, 1, WeightPlacement{}));
       const Model<double, 2> fixed2(n == 2 ? d : option_combination(2, 0, 1, WeightPlacement{}));

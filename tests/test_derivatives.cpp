@@ -25,8 +25,16 @@ using VectorAD = Eigen::Matrix<AD, Eigen::Dynamic, 1>;
 
 /// The option combinations of this file (test::option_combination with its own seeds).
 Description derivative_options(int n, int combo) {
-  return option_combination(n, combo, static_cast<unsigned>(2000 + 37 * n + combo),
-                            WeightPlacement{0.2, 0.7, 7});
+  Description d = option_combination(n, combo, static_cast<unsigned>(2000 + 37 * n + combo),
+                                     WeightPlacement{0.2, 0.7, 7});
+  // A third of the combinations with Coulomb friction on every joint, v_c within the rates'
+  // range (±2) so that the law's curvature shows.
+  if (combo % 3 == 2) {
+    d.coulomb_velocity = 0.7;
+    d.cart.coulomb = 0.4;
+    for (std::size_t i = 0; i < d.links.size(); ++i) d.links[i].coulomb = 0.02 * double(1 + i % 3);
+  }
+  return d;
 }
 
 /// A state far from the equilibria: x in ±1, angles uniform in ±π, rates in ±2, u in ±5.

@@ -111,6 +111,13 @@ Description sample_model(int n, int combo, std::mt19937& rng) {
                           Shape::cylinder, Shape::ring,  Shape::custom};
   const Shape shape = shapes[(pair + n) % 6];
   if (shape != Shape::none) d.links[combo % n].weight = weight(shape, 0.3, rng);
+  // Every fifth model with Coulomb friction (tanh in every format), on the cart and every other
+  // link, v_c of the rates' order (they are drawn in ±3).
+  if (pair % 5 == 1) {
+    d.coulomb_velocity = 0.1 + 0.05 * (pair % 7);
+    d.cart.coulomb = 2 * d.cart.damping;
+    for (int i = 0; i < n; i += 2) d.links[std::size_t(i)].coulomb = 3 * d.links[std::size_t(i)].damping;
+  }
   return d;
 }
 

@@ -28,6 +28,11 @@ VARIANTS = {
         "frame": {"reference": "left", "direction": "cw"}, "input": "acceleration", "simplified": True,
         "cart": {"mass": 2.0}, "links": [{"mass": 0.3, "length": 0.7}, {"mass": 0.2, "length": 0.5}],
     },
+    "coulomb_double": {
+        "coulomb_velocity": 0.2, "cart": {"mass": 1.1, "damping": 0.2, "coulomb": 0.9},
+        "links": [{"mass": 0.4, "length": 0.5, "damping": 0.01, "coulomb": 0.05},
+                  {"mass": 0.3, "length": 0.4, "coulomb": 0.02}],
+    },
 }
 FILES = ["single.json", "double.json", "double_sphere.json", "triple_ilmenau.json", "chain10.json",
          "cartpole_gymnasium.json"]

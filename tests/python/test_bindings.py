@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: MIT
 """Every binding returns the C++ library's result bit for bit (tests/python/reference.cpp calls
-the library directly), for eight model variants at random states."""
+the library directly), for nine model variants at random states (one with Coulomb friction)."""
 
 import numpy as np
 import pytest
@@ -145,6 +145,10 @@ def test_to_dict_round_trip(models):
     m = ipend.Model.from_dict(VARIANTS["bottom_ccw_relative"])
     assert m.frame == ("bottom", "ccw") and m.angles == "relative" and m.friction == "absolute"
     assert ipend.Model.from_dict(VARIANTS["acceleration_simplified"]).input == "acceleration"
+    # Coulomb friction's fields survive the round trip; a viscous model's dict has none.
+    d = ipend.Model.from_dict(VARIANTS["coulomb_double"]).to_dict()
+    assert (d["coulomb_velocity"], d["cart"]["coulomb"], d["links"][0]["coulomb"]) == (0.2, 0.9, 0.05)
+    assert "coulomb" not in str(ipend.Model.from_dict(VARIANTS["bottom_ccw_relative"]).to_dict())
 
 
 def test_simulate_controller_and_inputs(models):

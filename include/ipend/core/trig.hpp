@@ -187,6 +187,16 @@ struct Lanes {
     x *= b.x;
     return *this;
   }
+  /// std::tanh on every lane (the Coulomb friction law, model/friction.hpp): each lane has the
+  /// bits of the double computation.
+  friend Lanes tanh(const Lanes& a) {
+    double lane[W];
+    std::memcpy(lane, &a.x, sizeof lane);
+    for (int l = 0; l < W; ++l) lane[l] = std::tanh(lane[l]);
+    Lanes r;
+    std::memcpy(&r.x, lane, sizeof lane);
+    return r;
+  }
 };
 
 /// The lanes whose value is finite (x − x is 0 for finite x, NaN for ±∞ and NaN).

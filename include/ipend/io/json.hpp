@@ -207,13 +207,14 @@ inline WeightSpec weight(const json& j, const std::string& path) {
 
 inline LinkSpec link(const json& j, const std::string& path) {
   object(j, path);
-  only(j, path, {"mass", "length", "com", "inertia", "damping", "weight"});
+  only(j, path, {"mass", "length", "com", "inertia", "damping", "coulomb", "weight"});
   LinkSpec l;
   l.mass = number(required(j, path, "mass"), join(path, "mass"));
   l.length = number(required(j, path, "length"), join(path, "length"));
   read_number(j, path, "com", l.com);
   read_number(j, path, "inertia", l.inertia);
   read_number(j, path, "damping", l.damping);
+  read_number(j, path, "coulomb", l.coulomb);
   if (const json* w = find(j, "weight")) l.weight = weight(*w, join(path, "weight"));
   return l;
 }
@@ -343,7 +344,8 @@ inline nlohmann::json parse_json(const std::string& text) {
 inline Description parse_model(const nlohmann::json& j) {
   using namespace detail::json_io;
   if (!j.is_object()) detail::fail("model", "expected an object, got " + type_of(j));
-  only(j, "", {"gravity", "frame", "angles", "friction", "simplified", "input", "cart", "links"});
+  only(j, "", {"gravity", "frame", "angles", "friction", "simplified", "input", "coulomb_velocity",
+               "cart", "links"});
   Description d;
   read_number(j, "", "gravity", d.gravity);
   if (const json* f = find(j, "frame")) {
@@ -361,10 +363,12 @@ inline Description parse_model(const nlohmann::json& j) {
   if (const json* s = find(j, "simplified")) d.simplified = boolean(*s, "simplified");
   read_enum(j, "", "input", d.input,
             [](const std::string& t, const std::string& at) { return parse_input(t, at); });
+  read_number(j, "", "coulomb_velocity", d.coulomb_velocity);
   const json& cart = object(required(j, "", "cart"), "cart");
-  only(cart, "cart", {"mass", "damping"});
+  only(cart, "cart", {"mass", "damping", "coulomb"});
   d.cart.mass = number(required(cart, "cart", "mass"), "cart.mass");
   read_number(cart, "cart", "damping", d.cart.damping);
+  read_number(cart, "cart", "coulomb", d.cart.coulomb);
   const json& links = required(j, "", "links");
   if (!links.is_array()) wrong_type("links", "an array", links);
   for (std::size_t i = 0; i < links.size(); ++i)
@@ -392,7 +396,9 @@ inline Description load_model(const std::string& path) {
 }
 
 /// Every field of d as a model file: defaults written out, optional fields (com, inertia,
-/// weight position) only when set, weight fields only those its shape uses.
+/// weight position) only when set, weight fields only those its shape uses, and the Coulomb
+/// fields (coulomb_velocity, cart.coulomb, links[i].coulomb) only for a model with Coulomb
+/// friction or a v_c other than the default (a viscous model's file is what it was before them).
 /// parse_model(to_json(d)) reproduces d.
 inline nlohmann::json to_json(const Description& d) {
   using nlohmann::json;
@@ -404,10 +410,15 @@ inline nlohmann::json to_json(const Description& d) {
   j["friction"] = to_string(d.friction);
   j["simplified"] = d.simplified;
   j["input"] = to_string(d.input);
+  bool coulomb = d.cart.coulomb != 0.0 || d.coulomb_velocity != Description{}.coulomb_velocity;
+  for (const LinkSpec& l : d.links) coulomb = coulomb || l.coulomb != 0.0;
+  if (coulomb) j["coulomb_velocity"] = d.coulomb_velocity;
   j["cart"] = {{"mass", d.cart.mass}, {"damping", d.cart.damping}};
+  if (coulomb) j["cart"]["coulomb"] = d.cart.coulomb;
   j["links"] = json::array();
   for (const LinkSpec& l : d.links) {
     json jl = {{"mass", l.mass}, {"length", l.length}, {"damping", l.damping}};
+    if (coulomb) jl["coulomb"] = l.coulomb;
     if (l.com) jl["com"] = *l.com;
     if (l.inertia) jl["inertia"] = *l.inertia;
     const WeightSpec& w = l.weight;

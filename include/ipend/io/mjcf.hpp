@@ -50,8 +50,10 @@ inline MjcfBody mjcf_body(const LinkSpec& l) {
 ///    `input: acceleration` (MuJoCo has no acceleration input; the mechanics are the same);
 ///  - gravity (0, 0, −g), no contacts (contype = conaffinity = 0), geoms for display only
 ///    (inertiafromgeom = false), angles in radians.
-/// The simplified model (no reaction of the links on the cart) and absolute friction with
-/// non-zero joint damping have no MJCF equivalent: they throw. MuJoCo's XML parser (tinyxml2)
+/// The simplified model (no reaction of the links on the cart), absolute friction with
+/// non-zero joint damping and Coulomb friction have no MJCF equivalent: they throw. (MuJoCo's
+/// `frictionloss` is dry friction as a constraint, a different model from the smooth c tanh(ω/v_c)
+/// of docs/MODEL.md §4: an export would simulate another system.) MuJoCo's XML parser (tinyxml2)
 /// refuses elements nested deeper than 100 levels: MuJoCo 2.2.2 reads chains of up to 95 links
 /// and refuses 96 (measured; `ipend export-mjcf` warns beyond 95).
 inline std::string to_mjcf(const Description& d, const std::string& name = "ipend") {
@@ -68,6 +70,14 @@ inline std::string to_mjcf(const Description& d, const std::string& name = "ipen
         detail::fail("friction", "absolute joint friction has no MJCF equivalent (MuJoCo damps "
                                  "each joint's relative rate); links[" + std::to_string(i) +
                                      "].damping is " + format_number(d.links[i].damping));
+  const auto no_coulomb = [](const std::string& field, double c) {
+    if (c != 0.0)
+      detail::fail(field, "Coulomb friction has no MJCF equivalent (MuJoCo's frictionloss is a "
+                          "constraint model, not c tanh(w/v_c)); got " + format_number(c));
+  };
+  no_coulomb("cart.coulomb", d.cart.coulomb);
+  for (std::size_t i = 0; i < d.links.size(); ++i)
+    no_coulomb("links[" + std::to_string(i) + "].coulomb", d.links[i].coulomb);
   const auto num = [](double x) { return format_number(x); };
   const double s = d.frame.direction == Direction::cw ? 1.0 : -1.0;
   int quarter = 0;

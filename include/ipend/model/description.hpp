@@ -16,7 +16,8 @@ enum class Reference { top, right, bottom, left };
 enum class Direction { cw, ccw };
 /// absolute: every θ_i from the reference; relative: θ_i (i ≥ 2) from link i−1.
 enum class Angles { absolute, relative };
-/// Joint damping acts on ω_i = φ̇_i − φ̇_{i−1} (relative, the physical joint) or ω_i = φ̇_i.
+/// Joint friction (viscous δ and Coulomb c) acts on ω_i = φ̇_i − φ̇_{i−1} (relative, the physical
+/// joint) or ω_i = φ̇_i.
 enum class Friction { relative, absolute };
 /// What the single input is: the cart force F [N] or the cart acceleration ẍ [m/s²].
 enum class Input { force, acceleration };
@@ -44,6 +45,7 @@ struct LinkSpec {
   std::optional<double> com;      ///< CoG distance c_i from the pivot
   std::optional<double> inertia;  ///< J_i about the CoG
   double damping = 0.0;           ///< δ_i [N·m·s/rad]
+  double coulomb = 0.0;           ///< c_i [N·m]: the smooth Coulomb law c tanh(ω/v_c)
   WeightSpec weight;
 
   /// c_i: com, or the thin rod's L/2 when it is not given. The one home of this default.
@@ -64,6 +66,7 @@ inline LinkSpec rod(double mass, double length, double damping = 0.0) {
 struct CartSpec {
   double mass = 0.0;
   double damping = 0.0;  ///< δ_0 [N·s/m]
+  double coulomb = 0.0;  ///< c_0 [N]: the smooth Coulomb law c tanh(ẋ/v_c)
 };
 
 struct Frame {
@@ -79,6 +82,8 @@ struct Description {
   Friction friction = Friction::relative;
   bool simplified = false;
   Input input = Input::force;
+  /// v_c of the smooth Coulomb law tanh(ω/v_c) [m/s for the cart, rad/s for the links], > 0.
+  double coulomb_velocity = 0.01;
   CartSpec cart;
   std::vector<LinkSpec> links;
 };
@@ -249,6 +254,8 @@ inline void validate(const Description& d) {
   nonnegative("gravity", d.gravity);
   positive("cart.mass", d.cart.mass);
   nonnegative("cart.damping", d.cart.damping);
+  nonnegative("cart.coulomb", d.cart.coulomb);
+  positive("coulomb_velocity", d.coulomb_velocity);
   if (d.links.empty()) fail("links", "must hold at least 1 link, got 0");
   for (std::size_t i = 0; i < d.links.size(); ++i) {
     const LinkSpec& l = d.links[i];
@@ -258,6 +265,7 @@ inline void validate(const Description& d) {
     if (l.com) nonnegative(at + ".com", *l.com);
     if (l.inertia) nonnegative(at + ".inertia", *l.inertia);
     nonnegative(at + ".damping", l.damping);
+    nonnegative(at + ".coulomb", l.coulomb);
     const WeightSpec& w = l.weight;
     if (w.shape != Shape::none) validate_weight(at + ".weight", w);
     const double c = l.com_or_default(),

@@ -5,14 +5,18 @@
 /// §4). Joint j (0 = the cart) has a rate ω_j: ω_0 = ẋ, and for link j the absolute rate φ̇_j
 /// (`friction: absolute`) or the joint rate ψ̇_j = φ̇_j − φ̇_{j−1} (`relative`, φ̇_0 = 0), φ the
 /// absolute link angles (coordinates.hpp). The law gives the generalized force conjugate to ω_j,
-///   Q_j(ω_j) = δ_j ω_j         (viscous: the Rayleigh function D = ½ Σ_j δ_j ω_j², Q_j = ∂D/∂ω_j),
-/// its slope ∂Q_j/∂ω_j = δ_j and the power Σ_j ω_j Q_j = 2D it dissipates. The equations of
-/// motion subtract Q, mapped to the user's coordinates by the chain rule of ω(q̇).
+///   Q_j(ω_j) = δ_j ω_j + c_j tanh(ω_j / v_c)
+/// (viscous δ_j and smooth Coulomb c_j, v_c the model's coulomb_velocity; Q_j = ∂D/∂ω_j of the
+/// dissipation function D = Σ_j ½ δ_j ω_j² + c_j v_c ln cosh(ω_j / v_c)), its slope ∂Q_j/∂ω_j and
+/// the power Σ_j ω_j Q_j ≥ 0 it dissipates. The equations of motion subtract Q, mapped to the
+/// user's coordinates by the chain rule of ω(q̇). A model with every c_j = 0 runs exactly the
+/// viscous law's operations (Model::has_coulomb).
 ///
 /// Every algorithm calls these kernels inside its own fused loop (rnea.hpp, aba.hpp,
 /// closed_form.hpp, lagrangian_form.hpp, derivatives.hpp, simulate.hpp's energy report), so a
 /// new law is written here only. The symbolic export prints the law in
-/// io/equations (its friction terms) and MJCF maps δ_j to MuJoCo's joint damping (io/mjcf.hpp).
+/// io/equations (its friction terms) and MJCF maps δ_j to MuJoCo's joint damping (io/mjcf.hpp;
+/// Coulomb friction has no MJCF equivalent there and is refused).
 
 #include "ipend/model/model.hpp"
 
@@ -26,22 +30,31 @@ IPEND_ALWAYS_INLINE Scalar friction_rate(const Model<Scalar, N>& model, const DW
   return Scalar(w(j) - w(j - 1));
 }
 
-/// Q_j(ω) = δ_j ω: joint j's friction force at its rate ω (opposing it in the equations).
+/// Q_j(ω) = δ_j ω + c_j tanh(ω / v_c): joint j's friction force at its rate ω (opposing it in the
+/// equations).
 template <typename ModelScalar, int N, typename Rate>
 IPEND_ALWAYS_INLINE Rate friction_force(const Model<ModelScalar, N>& model, int j, const Rate& rate) {
-  return Rate(model.damping()(j) * rate);
+  if (!model.has_coulomb()) return Rate(model.damping()(j) * rate);
+  using std::tanh;
+  return Rate(model.damping()(j) * rate +
+              model.coulomb()(j) * tanh(Rate(rate / model.coulomb_velocity())));
 }
 
-/// ∂Q_j/∂ω at ω: δ_j for the viscous law (the rate is the argument a nonlinear law needs).
+/// ∂Q_j/∂ω at ω: δ_j + (c_j / v_c) (1 − tanh²(ω / v_c)).
 template <typename ModelScalar, int N, typename Rate>
 IPEND_ALWAYS_INLINE ModelScalar friction_slope(const Model<ModelScalar, N>& model, int j,
-                                               [[maybe_unused]] const Rate& rate) {
-  return model.damping()(j);
+                                               const Rate& rate) {
+  if (!model.has_coulomb()) return model.damping()(j);
+  using std::tanh;
+  const ModelScalar t = tanh(ModelScalar(rate / model.coulomb_velocity()));
+  return ModelScalar(model.damping()(j) +
+                     model.coulomb()(j) / model.coulomb_velocity() * (ModelScalar(1) - t) *
+                         (ModelScalar(1) + t));
 }
 
 /// The power 2D(v) = Σ_j ω_j Q_j(ω_j) the friction takes (docs/MODEL.md §4), ω_j from the
 /// user rates v by the model's angle convention (the frame's sign and reference drop out: the
-/// viscous law is odd, and the power a product of two odd functions of the rate).
+/// law is odd, and the power a product of two odd functions of the rate).
 template <typename Scalar, int N, typename V>
 Scalar friction_power(const Model<Scalar, N>& model, const V& v) {
   const int n = model.links();

@@ -66,6 +66,7 @@ class Model {
     pivot_inertia_.resize(nv);
     length_.resize(nv);
     damping_.resize(nv);
+    coulomb_.resize(nv);
     mass_(0) = Scalar(d.cart.mass);
     com_(0) = Scalar(0);
     weight_position_(0) = Scalar(0);
@@ -73,6 +74,8 @@ class Model {
     pivot_inertia_(0) = Scalar(0);
     length_(0) = Scalar(0);
     damping_(0) = Scalar(d.simplified ? 0.0 : d.cart.damping);
+    coulomb_(0) = Scalar(d.simplified ? 0.0 : d.cart.coulomb);
+    has_coulomb_ = !d.simplified && d.cart.coulomb != 0.0;
     double total = d.cart.mass;
     std::vector<double> body_mass(nv, 0.0), body_first(nv, 0.0), body_inertia(nv, 0.0);
     for (int i = 1; i <= n_; ++i) {
@@ -99,7 +102,10 @@ class Model {
       pivot_inertia_(i) = Scalar(Io);
       length_(i) = Scalar(l.length);
       damping_(i) = Scalar(d.simplified ? 0.0 : l.damping);
+      coulomb_(i) = Scalar(d.simplified ? 0.0 : l.coulomb);
+      has_coulomb_ = has_coulomb_ || (!d.simplified && l.coulomb != 0.0);
     }
+    coulomb_velocity_ = Scalar(d.coulomb_velocity);
     total_mass_ = Scalar(total);
     // Lagrangian constants in absolute angles: β_j = h_j + L_j Σ_{i>j} m_i, α_j = Io_j + L_j²
     // Σ_{i>j} m_i.
@@ -160,6 +166,12 @@ class Model {
   const VectorV& pivot_inertia() const { return pivot_inertia_; }
   const VectorV& length() const { return length_; }
   const VectorV& damping() const { return damping_; }
+  /// Joint j's Coulomb coefficient c_j (0 = the cart; 0 in the simplified model), the velocity
+  /// v_c of the smooth law c_j tanh(ω_j / v_c) (model/friction.hpp), and whether any c_j ≠ 0
+  /// (when none is, the friction kernels compute exactly the viscous law's operations).
+  const VectorV& coulomb() const { return coulomb_; }
+  const Scalar& coulomb_velocity() const { return coulomb_velocity_; }
+  bool has_coulomb() const { return has_coulomb_; }
   /// Body i: CoG distance c_i of the bare link, and the weight's distance from the pivot.
   const VectorV& com() const { return com_; }
   const VectorV& weight_position() const { return weight_position_; }
@@ -199,10 +211,11 @@ class Model {
  private:
   Description desc_;
   int n_ = 0;
-  VectorV mass_, com_, weight_position_, first_moment_, pivot_inertia_, length_, damping_, beta_,
-      alpha_;
+  VectorV mass_, com_, weight_position_, first_moment_, pivot_inertia_, length_, damping_, coulomb_,
+      beta_, alpha_;
   std::vector<bool> has_weight_;
-  Scalar total_mass_{0}, gravity_{0}, sign_{1}, carried_inertia_ratio_{0};
+  bool has_coulomb_ = false;
+  Scalar total_mass_{0}, gravity_{0}, sign_{1}, carried_inertia_ratio_{0}, coulomb_velocity_{0.01};
   ClosedFormConstants closed_form_;
   int quarter_ = 0;
 };

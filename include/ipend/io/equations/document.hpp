@@ -34,12 +34,14 @@ inline const std::string& document_name(const std::string& base, bool tex) {
       {"g", "g"},    {"m", "m"},     {"L", "L"},       {"l", "l"},
       {"J", "J"},    {"delta", "δ"}, {"mw", "m_w"},    {"pw", "p_w"},
       {"rw", "r_w"}, {"hw", "h_w"},  {"riw", "r_i,w"}, {"row", "r_o,w"},
-      {"Jw", "J_w"}, {"mtot", "m"},  {"beta", "β"},    {"alpha", "α"}};
+      {"Jw", "J_w"}, {"mtot", "m"},  {"beta", "β"},    {"alpha", "α"},
+      {"coulomb", "c"}, {"vc", "v_c"}};
   static const std::map<std::string, std::string> latex = {
       {"g", "g"},     {"m", "m_{"},           {"L", "L_{"},         {"l", "l_{"},
       {"J", "J_{"},   {"delta", "\\delta_{"}, {"mw", "m_{w"},       {"pw", "p_{w"},
       {"rw", "r_{w"}, {"hw", "h_{w"},         {"riw", "r_{i,w"},    {"row", "r_{o,w"},
-      {"Jw", "J_{w"}, {"mtot", "m"},          {"beta", "\\beta_{"}, {"alpha", "\\alpha_{"}};
+      {"Jw", "J_{w"}, {"mtot", "m"},          {"beta", "\\beta_{"}, {"alpha", "\\alpha_{"},
+      {"coulomb", "c_{"}, {"vc", "v_{c}"}};
   return (tex ? latex : text).at(base);
 }
 

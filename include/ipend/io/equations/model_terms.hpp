@@ -38,6 +38,10 @@ inline Parameters parameters(const Model<double>& model) {
   primitives.push_back({{"g", -1}, d.gravity});
   primitives.push_back({{"m", 0}, d.cart.mass});
   if (has_friction_terms(model)) primitives.push_back({{"delta", 0}, d.cart.damping});
+  if (model.has_coulomb()) {
+    primitives.push_back({{"coulomb", 0}, d.cart.coulomb});
+    primitives.push_back({{"vc", -1}, d.coulomb_velocity});
+  }
   Formula mtot{mono({{"m", 0}})};
   std::vector<Formula> mu(n + 1), first(n + 1), inertia(n + 1);
   for (int i = 1; i <= n; ++i) {
@@ -49,6 +53,7 @@ inline Parameters parameters(const Model<double>& model) {
     primitives.push_back({c, l.com_or_default()});
     primitives.push_back({J, l.inertia_or_default()});
     if (has_friction_terms(model)) primitives.push_back({{"delta", i}, l.damping});
+    if (model.has_coulomb()) primitives.push_back({{"coulomb", i}, l.coulomb});
     mu[i] = {mono({m})};
     first[i] = {mono({m, c})};
     inertia[i] = {mono({J}), mono({m, c, c})};
@@ -238,20 +243,26 @@ inline PhiEquations phi_equations(const Coordinates& q) {
   return e;
 }
 
-/// Adds the friction terms ∂D/∂φ̇ of D = ½ δ₀ ẋ² + Σ_j ½ δ_j ω_j² to h_φ (none in the simplified
-/// model): h_φ,0 += δ₀ ẋ and, with φ̇ = s ȧ, h_φ,j += s δ_j ω_j − s δ_{j+1} ω_{j+1} (relative
-/// friction, ω_j = ȧ_j − ȧ_{j−1}, no δ_{n+1} term) or h_φ,j += s δ_j ȧ_j (absolute friction).
+/// Adds the friction terms ∂D/∂φ̇ of D = Σ_j ½ δ_j ω_j² + c_j v_c ln cosh(ω_j / v_c) (ω_0 = ẋ) to
+/// h_φ (none in the simplified model; the Coulomb terms only for a model with Coulomb friction):
+/// with Q_j(ω) = δ_j ω + c_j tanh(ω / v_c), odd, and φ̇ = s ȧ, h_φ,0 += Q_0(ẋ) and
+/// h_φ,j += s Q_j(ω_j) − s Q_{j+1}(ω_{j+1}) (relative friction, ω_j = ȧ_j − ȧ_{j−1}, no j = n + 1
+/// term) or h_φ,j += s Q_j(ȧ_j) (absolute friction).
 inline void add_friction_terms(const Model<double>& model, const Coordinates& q,
                                std::vector<Sum>& hp) {
   if (!has_friction_terms(model)) return;
   const int n = q.links(), s = q.sign();
-  hp[0].add(Term{1, {{"delta", 0}}, 0, {}, 1, q.unit(0), -1});
+  const auto law = [&](Sum& e, int mult, int j, const std::vector<int>& rate) {
+    e.add(Term{mult, {{"delta", j}}, 0, {}, 1, rate, -1});
+    if (model.has_coulomb()) e.add(Term{mult, {{"coulomb", j}}, 0, {}, 1, rate, -1, true});
+  };
+  law(hp[0], 1, 0, q.unit(0));
   for (int j = 1; j <= n; ++j) {
     if (model.absolute_friction()) {
-      hp[j].add(Term{s, {{"delta", j}}, 0, {}, 1, q.angle(j), -1});
+      law(hp[j], s, j, q.angle(j));
     } else {
-      hp[j].add(Term{s, {{"delta", j}}, 0, {}, 1, q.omega(j), -1});
-      if (j < n) hp[j].add(Term{-s, {{"delta", j + 1}}, 0, {}, 1, q.omega(j + 1), -1});
+      law(hp[j], s, j, q.omega(j));
+      if (j < n) law(hp[j], -s, j + 1, q.omega(j + 1));
     }
   }
 }

@@ -15,8 +15,8 @@
 
 namespace ipend::detail::eq {
 
-/// A parameter symbol: primitive (g, m, L, l, J, delta, mw, pw, rw, hw, riw, row, Jw; index i)
-/// or lumped (mtot, beta, alpha).
+/// A parameter symbol: primitive (g, m, L, l, J, delta, coulomb, vc, mw, pw, rw, hw, riw, row, Jw;
+/// index i) or lumped (mtot, beta, alpha).
 struct Sym {
   std::string base;
   int index = -1;
@@ -34,7 +34,8 @@ struct Monomial {
 };
 using Formula = std::vector<Monomial>;
 
-/// mult · Π consts · trig(arg) · vel^vel_pow · acceleration.
+/// mult · Π consts · trig(arg) · vel^vel_pow · acceleration, or with `coulomb` (vel_pow 1) the
+/// velocity factor tanh(vel / v_c) of the Coulomb law.
 struct Term {
   int mult = 1;
   std::vector<Sym> consts;
@@ -43,6 +44,7 @@ struct Term {
   int vel_pow = 0;
   std::vector<int> vel;  // coefficients of q̇_0..q̇_n
   int acc = -1;          // q̈ index, −2 for the input u (ẍ = u), −1 none
+  bool coulomb = false;  // the velocity factor is tanh(vel / v_c)
   std::string key() const {
     std::ostringstream k;
     for (const Sym& s : consts) k << s.base << s.index << '*';
@@ -51,6 +53,7 @@ struct Term {
     k << '|' << vel_pow << ':';
     for (int a : vel) k << a << ',';
     k << '|' << acc;
+    if (coulomb) k << "|tanh";
     return k.str();
   }
 };

@@ -33,7 +33,8 @@ class Notation {
   virtual std::string fraction(int num, int den) const = 0;
   /// x^p, p ≥ 2.
   virtual std::string power(const std::string& x, int p) const = 0;
-  /// f(arg), f "cos" or "sin"; `several` when arg has more than one term.
+  /// f(arg), f "cos", "sin" or "tanh" (the Coulomb law); `several` when arg has more than one
+  /// term (always for tanh: its argument is a quotient).
   virtual std::string trig(const std::string& f, const std::string& arg, bool several) const = 0;
   virtual std::string minus() const { return "-"; }
   /// An empty sum.
@@ -135,6 +136,12 @@ class Writer {
     bool several = false;
     const std::string v = combination(t.vel, 1, several);
     const std::string base = several ? "(" + v + ")" : v;
+    if (t.coulomb) {
+      const Sym vc{"vc", -1};
+      const std::string scale =
+          terms_.symbolic() ? notation_.symbol(vc) : notation_.number(terms_.value(vc));
+      return notation_.trig("tanh", base + "/" + scale, true);
+    }
     return t.vel_pow == 1 ? base : notation_.power(base, 2);
   }
   /// |term| without its sign, and the sign.
