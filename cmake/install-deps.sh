@@ -15,7 +15,7 @@
 # set's figures are in the README ("The two commands").
 set -euo pipefail
 main=(g++ make cmake libeigen3-dev libboost-dev nlohmann-json3-dev gnuplot-nox)
-all=(build-essential cmake libeigen3-dev libboost-dev doctest-dev libbenchmark-dev
+all=(build-essential cmake ninja-build libeigen3-dev libboost-dev doctest-dev libbenchmark-dev
      nlohmann-json3-dev libcli11-dev gnuplot-nox libmujoco-dev clang libclang-rt-dev
      texlive-latex-base texlive-latex-recommended octave
      python3 python3-dev python3-numpy python3-pytest python3-setuptools python3-venv pybind11-dev)

@@ -28,10 +28,17 @@ case_counts() {  # build folder, label: prints the counts, fails on a mismatch
   [ "$defined" -gt 0 ] && [ "$executed" -eq "$defined" ] && [ "$distinct" -eq "$defined" ]
 }
 
+# Ninja, not Make: it schedules every object of the build at once, so the test sources compile
+# while the CLI, the Python module and the instantiation library do (Make holds a target's objects
+# until the targets it depends on are linked, and left one core idle for ~50 s).
+# A build folder configured earlier with another generator (Make, before) is started afresh.
+ninja_folder() { [ ! -f "$1/CMakeCache.txt" ] || grep -q '^CMAKE_GENERATOR:INTERNAL=Ninja$' "$1/CMakeCache.txt" || rm -rf "$1"; }
+ninja_folder build-test
+ninja_folder build-sanitize
 echo "== optimized build (build-test/, GCC) [${SECONDS} s]"
 # -O2, not CMake's Release -O3: 12 % less compile time (measured on test_crba.cpp), and the level
 # most code ships at; the examples and benchmarks build at -O3 (examples/run.sh, bench/run.sh).
-cmake -S . -B build-test -DCMAKE_CXX_COMPILER=g++ -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="-O2 -DNDEBUG" \
+cmake -G Ninja -S . -B build-test -DCMAKE_CXX_COMPILER=g++ -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="-O2 -DNDEBUG" \
   -DIPEND_BUILD_EXAMPLES=OFF -DIPEND_REQUIRE_ALL_TESTS=ON
 cmake --build build-test -j"$jobs"
 echo "== optimized tests [${SECONDS} s]"
@@ -43,7 +50,7 @@ IPEND_TEST_RECORD_DIR="$PWD/build-test/executed-cases" ctest --test-dir build-te
 # instrumented suite then runs in ~2.5 min with ctest -j2, against ~25 s optimized). The tests and
 # the CLI compile as unity groups in both builds (tests/CMakeLists.txt, src/CMakeLists.txt).
 echo "== sanitizer build (build-sanitize/, Clang) [${SECONDS} s]"
-cmake -S . -B build-sanitize -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug \
+cmake -G Ninja -S . -B build-sanitize -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug \
   -DCMAKE_CXX_FLAGS_DEBUG="-O0 -g1" -DIPEND_SANITIZE=ON -DIPEND_BUILD_EXAMPLES=OFF \
   -DIPEND_REQUIRE_ALL_TESTS=ON -DIPEND_FUZZ=ON
 cmake --build build-sanitize -j"$jobs"
