@@ -14,6 +14,7 @@
 #include "ipend/model/kinematics.hpp"
 #include "ipend/algorithm/lagrangian_form.hpp"
 #include "ipend/model/model.hpp"
+#include "ipend/algorithm/regressor.hpp"
 #include "ipend/algorithm/rnea.hpp"
 #include "ipend/core/spatial.hpp"
 #include "ipend/core/trig.hpp"
