@@ -33,6 +33,17 @@ inline std::string temp_path(const std::string& name) {
 
 using AD = Eigen::AutoDiffScalar<Eigen::VectorXd>;
 
+/// 1 in a build under AddressSanitizer (GCC's __SANITIZE_ADDRESS__, Clang's __has_feature).
+#if !defined(__SANITIZE_ADDRESS__) && !defined(__has_feature)
+#define IPEND_UNDER_ASAN 0
+#elif defined(__SANITIZE_ADDRESS__)
+#define IPEND_UNDER_ASAN 1
+#elif __has_feature(address_sanitizer)
+#define IPEND_UNDER_ASAN 1
+#else
+#define IPEND_UNDER_ASAN 0
+#endif
+
 /// The scalar types every algorithm must work with.
 #define IPEND_SCALARS double, float, long double, ::ipend::test::AD
 

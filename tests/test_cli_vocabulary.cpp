@@ -282,16 +282,6 @@ TEST_CASE("cli: a model beyond the link limit is one clear line - never bad_allo
   }
 }
 
-#if !defined(__SANITIZE_ADDRESS__) && !defined(__has_feature)
-#define IPEND_UNDER_ASAN 0
-#elif defined(__SANITIZE_ADDRESS__)
-#define IPEND_UNDER_ASAN 1
-#elif __has_feature(address_sanitizer)
-#define IPEND_UNDER_ASAN 1
-#else
-#define IPEND_UNDER_ASAN 0
-#endif
-
 TEST_CASE("cli: a wrong --q length of a 5000-link model is reported before the workspace") {
 #if IPEND_UNDER_ASAN
   skip_test("AddressSanitizer reserves more address space than the 300 MB limit of this test");

@@ -146,7 +146,15 @@ TEST_CASE("swingup: the double pendulum example swings up and holds on the nonli
 }
 
 TEST_CASE("swingup: the triple pendulum example swings up and holds on the nonlinear model") {
+#if IPEND_UNDER_ASAN
+  // The optimized build runs it. Instrumented it took 38 s of the sanitizer run's 158 s (the
+  // longest case by 2.5x) repeating the double pendulum case's code (the optimizer, the RK4
+  // step Jacobians, the TVLQR replay) at n = 3, whose forward dynamics and derivatives the
+  // sanitizers see in test_aba.cpp and test_derivatives.cpp.
+  skip_test("the sanitizers see this code in the double pendulum case; the optimized build runs it");
+#else
   check_swingup_example(examples::swingup_examples()[2]);
+#endif
 }
 
 TEST_CASE("swingup: the same problem gives the same plan bit for bit") {
