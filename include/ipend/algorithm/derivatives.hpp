@@ -155,7 +155,7 @@ void inverse_dynamics_derivatives(const Model<Scalar, N>& model, Data<Scalar, N>
   // Row 0: τ_0's derivatives, −β_k R_k and −2 β_k sin φ_k φ̇_k (their suffix sums for relative
   // angles), times s; H_00 = δ_0.
   G(0, 0) = Scalar(0);
-  H(0, 0) = friction_slope(model, 0, data.phi_rate(0));
+  H(0, 0) = joint_friction_slope(model, data.phi_rate, 0);
   for (int k = 1; k <= n; ++k) {
     G(0, k) = -s * BR[k];
     H(0, k) = -s * BS[k];
@@ -163,9 +163,7 @@ void inverse_dynamics_derivatives(const Model<Scalar, N>& model, Data<Scalar, N>
   for (int k = 0; k <= n && model.simplified(); ++k) G(0, k) = H(0, k) = Scalar(0);
   // ∂²D/∂φ̇² E with the law's slopes k_j = ∂Q_j/∂ω_j (friction.hpp): relative friction
   // ω_j = φ̇_j − φ̇_{j−1}, absolute ω_j = φ̇_j.
-  const auto slope = [&](int j) {
-    return friction_slope(model, j, friction_rate(model, data.phi_rate, j));
-  };
+  const auto slope = [&](int j) { return joint_friction_slope(model, data.phi_rate, j); };
   for (int j = 1; j <= n; ++j) {
     if (model.absolute_friction()) {
       if (absolute)

@@ -52,6 +52,14 @@ IPEND_ALWAYS_INLINE ModelScalar friction_slope(const Model<ModelScalar, N>& mode
                          (ModelScalar(1) + t));
 }
 
+/// ∂Q_j/∂ω_j of joint j at the link rates w: friction_slope at ω_j = friction_rate(model, w, j),
+/// the rate formed only when the law depends on it (a viscous slope is the constant δ_j).
+template <typename Scalar, int N, typename DW>
+IPEND_ALWAYS_INLINE Scalar joint_friction_slope(const Model<Scalar, N>& model, const DW& w, int j) {
+  if (!model.has_coulomb()) return model.damping()(j);
+  return friction_slope(model, j, friction_rate(model, w, j));
+}
+
 /// The power 2D(v) = Σ_j ω_j Q_j(ω_j) the friction takes (docs/MODEL.md §4), ω_j from the
 /// user rates v by the model's angle convention (the frame's sign and reference drop out: the
 /// law is odd, and the power a product of two odd functions of the rate).
