@@ -373,8 +373,9 @@ TEST_CASE("equations: the generated Python runs and agrees with the library to 1
   CHECK(worst <= 1e-12);
 }
 
-// Octave is not in cmake/install-deps.sh (162 s to install): without it this case is reported
-// as skipped in CTest's terms (skip_test), as is the CTest test equations_octave.
+// Octave comes from cmake/install-deps.sh (the test command requires it); in a build of your own
+// without it this case is reported as skipped in CTest's terms (skip_test), as is the CTest test
+// equations_octave.
 TEST_CASE("equations: the generated Octave runs and agrees with the library to 1e-12") {
   if (!have("octave-cli")) {
     test::skip_test("no octave-cli: install Debian's octave to run this case");
