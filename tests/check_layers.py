@@ -10,7 +10,7 @@ import pathlib
 import re
 import sys
 
-LAYERS = ["core", "model", "algorithm", "integration", "control", "io"]
+LAYERS = ["core", "model", "algorithm", "integration", "estimation", "control", "io"]
 root = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else pathlib.Path(__file__).parent.parent)
 inc = root / "include" / "ipend"
 problems = []
