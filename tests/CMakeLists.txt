@@ -43,19 +43,11 @@ set_source_files_properties(main.cpp TARGET_DIRECTORY ipend_tests PROPERTIES SKI
 # fewer times. Measured at -O2 on 2 cores from the precompiled header to the last group: 308 s
 # wall with four library and two CLI groups, 240 s with these three.
 set_target_properties(ipend_tests PROPERTIES UNITY_BUILD ${IPEND_UNITY_TESTS} UNITY_BUILD_MODE GROUP)
-# Which files share a group decides which instantiations are compiled once, so the groups should
-# not reshuffle: one file added near the top of the alphabet moved every later file to the other
-# group, and the GCC build then measured 443 s against 378 s before. New files join a group by
-# name here and leave the others where they are.
-set(IPEND_TEST_GROUP_0_EXTRA test_base_parameter_fit.cpp)
 set(index 0)
 foreach(source ${IPEND_TEST_SOURCES})
   get_filename_component(name ${source} NAME)
   if(name MATCHES "^test_cli")
     set(group cli)
-  elseif(name IN_LIST IPEND_TEST_GROUP_0_EXTRA)
-    set_source_files_properties(${source} TARGET_DIRECTORY ipend_tests PROPERTIES UNITY_GROUP library_0)
-    continue()
   else()
     math(EXPR group "${index} % 2")
     set(group library_${group})
