@@ -216,9 +216,7 @@ inline std::string describe_options(const Description& d) {
   s << "n " << d.links.size() << " frame " << name(d.frame) << " angles " << to_string(d.angles)
     << " friction " << to_string(d.friction) << " simplified " << d.simplified << " input "
     << to_string(d.input);
-  if (d.cart.coulomb != 0.0 ||
-      std::any_of(d.links.begin(), d.links.end(), [](const LinkSpec& l) { return l.coulomb != 0.0; }))
-    s << " Coulomb friction (v_c " << d.coulomb_velocity << ")";
+  if (has_coulomb_friction(d)) s << " Coulomb friction (v_c " << d.coulomb_velocity << ")";
   for (std::size_t i = 0; i < d.links.size(); ++i)
     if (d.links[i].weight.shape != Shape::none)
       s << " weight " << to_string(d.links[i].weight.shape) << " ("

@@ -410,8 +410,8 @@ inline nlohmann::json to_json(const Description& d) {
   j["friction"] = to_string(d.friction);
   j["simplified"] = d.simplified;
   j["input"] = to_string(d.input);
-  bool coulomb = d.cart.coulomb != 0.0 || d.coulomb_velocity != Description{}.coulomb_velocity;
-  for (const LinkSpec& l : d.links) coulomb = coulomb || l.coulomb != 0.0;
+  const bool coulomb =
+      has_coulomb_friction(d) || d.coulomb_velocity != Description{}.coulomb_velocity;
   if (coulomb) j["coulomb_velocity"] = d.coulomb_velocity;
   j["cart"] = {{"mass", d.cart.mass}, {"damping", d.cart.damping}};
   if (coulomb) j["cart"]["coulomb"] = d.cart.coulomb;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <string>
@@ -87,6 +88,12 @@ struct Description {
   CartSpec cart;
   std::vector<LinkSpec> links;
 };
+
+/// Whether any joint of d has Coulomb friction (cart.coulomb or a links[i].coulomb other than 0).
+inline bool has_coulomb_friction(const Description& d) {
+  return d.cart.coulomb != 0.0 || std::any_of(d.links.begin(), d.links.end(),
+                                              [](const LinkSpec& l) { return l.coulomb != 0.0; });
+}
 
 inline const char* to_string(Reference r) {
   switch (r) {

@@ -75,7 +75,7 @@ class Model {
     length_(0) = Scalar(0);
     damping_(0) = Scalar(d.simplified ? 0.0 : d.cart.damping);
     coulomb_(0) = Scalar(d.simplified ? 0.0 : d.cart.coulomb);
-    has_coulomb_ = !d.simplified && d.cart.coulomb != 0.0;
+    has_coulomb_ = !d.simplified && has_coulomb_friction(d);
     double total = d.cart.mass;
     std::vector<double> body_mass(nv, 0.0), body_first(nv, 0.0), body_inertia(nv, 0.0);
     for (int i = 1; i <= n_; ++i) {
@@ -103,7 +103,6 @@ class Model {
       length_(i) = Scalar(l.length);
       damping_(i) = Scalar(d.simplified ? 0.0 : l.damping);
       coulomb_(i) = Scalar(d.simplified ? 0.0 : l.coulomb);
-      has_coulomb_ = has_coulomb_ || (!d.simplified && l.coulomb != 0.0);
     }
     coulomb_velocity_ = Scalar(d.coulomb_velocity);
     total_mass_ = Scalar(total);
