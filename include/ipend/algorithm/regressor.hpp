@@ -55,7 +55,6 @@ template <typename Scalar, int N, typename DQ, typename DV, typename DA, typenam
 void regressor(const Model<Scalar, N>& model, Data<Scalar, N>& data, const Eigen::MatrixBase<DQ>& q,
                const Eigen::MatrixBase<DV>& v, const Eigen::MatrixBase<DA>& qdd,
                Eigen::MatrixBase<DY>& Y) {
-  using std::tanh;
   const int n = model.links(), nv = n + 1;
   if (model.simplified())
     detail::fail("model", "the simplified model has no regressor form (its cart row is m x'' = F)");
@@ -91,7 +90,7 @@ void regressor(const Model<Scalar, N>& model, Data<Scalar, N>& data, const Eigen
   // (ω_j = φ̇_j − φ̇_{j−1}, j ≥ 2); ω_0 = ẋ on the cart row.
   for (int j = 0; j <= n; ++j) {
     const Scalar omega = friction_rate(model, w, j);
-    const Scalar t = tanh(Scalar(omega / model.coulomb_velocity()));
+    const Scalar t = coulomb_shape(model, omega);
     Y(j, 2 * n + 1 + j) = omega;
     Y(j, 3 * n + 2 + j) = t;
     if (j >= 2 && !model.absolute_friction()) {

@@ -30,14 +30,20 @@ IPEND_ALWAYS_INLINE Scalar friction_rate(const Model<Scalar, N>& model, const DW
   return Scalar(w(j) - w(j - 1));
 }
 
+/// tanh(ω / v_c): the shape of the Coulomb law (Q_j = δ_j ω + c_j · coulomb_shape), and so the
+/// regressor's column of c_j (algorithm/regressor.hpp).
+template <typename ModelScalar, int N, typename Rate>
+IPEND_ALWAYS_INLINE Rate coulomb_shape(const Model<ModelScalar, N>& model, const Rate& rate) {
+  using std::tanh;
+  return Rate(tanh(Rate(rate / model.coulomb_velocity())));
+}
+
 /// Q_j(ω) = δ_j ω + c_j tanh(ω / v_c): joint j's friction force at its rate ω (opposing it in the
 /// equations).
 template <typename ModelScalar, int N, typename Rate>
 IPEND_ALWAYS_INLINE Rate friction_force(const Model<ModelScalar, N>& model, int j, const Rate& rate) {
   if (!model.has_coulomb()) return Rate(model.damping()(j) * rate);
-  using std::tanh;
-  return Rate(model.damping()(j) * rate +
-              model.coulomb()(j) * tanh(Rate(rate / model.coulomb_velocity())));
+  return Rate(model.damping()(j) * rate + model.coulomb()(j) * coulomb_shape(model, rate));
 }
 
 /// ∂Q_j/∂ω at ω: δ_j + (c_j / v_c) (1 − tanh²(ω / v_c)).
@@ -45,8 +51,7 @@ template <typename ModelScalar, int N, typename Rate>
 IPEND_ALWAYS_INLINE ModelScalar friction_slope(const Model<ModelScalar, N>& model, int j,
                                                const Rate& rate) {
   if (!model.has_coulomb()) return model.damping()(j);
-  using std::tanh;
-  const ModelScalar t = tanh(ModelScalar(rate / model.coulomb_velocity()));
+  const ModelScalar t = coulomb_shape(model, ModelScalar(rate));
   return ModelScalar(model.damping()(j) +
                      model.coulomb()(j) / model.coulomb_velocity() * (ModelScalar(1) - t) *
                          (ModelScalar(1) + t));
