@@ -12,6 +12,8 @@
 /// p. Standard errors from σ² = |b − A p|² / (rows − rank) and Cov = σ² D V_r Λ_r⁻¹ V_rᵀ D.
 /// The rows are weighted as given (row_weights, one per coordinate; default 1): the residual is
 /// a force in N and torques in N·m. Gravity, the lengths and v_c are the model's, not fitted.
+/// A is held whole: (n + 1)(4n + 3) doubles a sample, 2.6 MB for 10 000 samples of a double
+/// pendulum.
 
 #include <algorithm>
 #include <cmath>
@@ -98,26 +100,22 @@ inline BaseParameterFit fit_base_parameters(const Model<double>& model,
   if (!(weights.array() >= 0.0).all()) detail::fail("row_weights", "must be >= 0");
   if (!(options.rank_tolerance > 0.0 && options.rank_tolerance < 1.0))
     detail::fail("rank_tolerance", "must be in (0, 1), got " + format_number(options.rank_tolerance));
-  const bool cart_row = model.input() == Input::force;
-  // Normal equations of the weighted rows, accumulated sample by sample.
+  // The weighted rows A p = b, stacked once: every row of Y for the force input, the link rows
+  // only for the acceleration input.
+  const int first = model.input() == Input::force ? 0 : 1, per_sample = nv - first;
+  const int rows = per_sample * static_cast<int>(samples.size());
   Data<double> data(model);
-  Eigen::MatrixXd Y(nv, np), AtA = Eigen::MatrixXd::Zero(np, np);
-  Eigen::VectorXd Atb = Eigen::VectorXd::Zero(np), b(nv);
-  int rows = 0;
+  Eigen::MatrixXd Y(nv, np), A(rows, np);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(rows);
   for (std::size_t s = 0; s < samples.size(); ++s) {
     const DynamicsSample& x = samples[s];
     if (!std::isfinite(x.u)) detail::fail("samples[" + std::to_string(s) + "].u", "must be finite");
     regressor(model, data, x.q, x.v, x.qdd, Y);
-    b.setZero();
-    b(0) = x.u;
-    for (int i = cart_row ? 0 : 1; i < nv; ++i) {
-      const Eigen::RowVectorXd row = weights(i) * Y.row(i);
-      const double target = weights(i) * b(i);
-      AtA.noalias() += row.transpose() * row;
-      Atb += target * row.transpose();
-      ++rows;
-    }
+    const int at = per_sample * static_cast<int>(s);
+    A.middleRows(at, per_sample) = weights.tail(per_sample).asDiagonal() * Y.bottomRows(per_sample);
+    if (first == 0) b(at) = weights(0) * x.u;
   }
+  const Eigen::MatrixXd AtA = A.transpose() * A;
   // Column scaling, the eigen-decomposition, the determined directions.
   Eigen::VectorXd D(np);
   for (int k = 0; k < np; ++k) D(k) = AtA(k, k) > 0.0 ? 1.0 / std::sqrt(AtA(k, k)) : 1.0;
@@ -139,16 +137,8 @@ inline BaseParameterFit fit_base_parameters(const Model<double>& model,
     }
   }
   pseudo_inverse = D.asDiagonal() * pseudo_inverse * D.asDiagonal();
-  const Eigen::VectorXd gradient = Atb - AtA * p0;  // Aᵀ(b − A p₀)
-  fit.p = p0 + pseudo_inverse * gradient;
-  double residual2 = 0.0;  // |b − A p|², in a second pass (no cancellation for a close fit)
-  for (const DynamicsSample& x : samples) {
-    regressor(model, data, x.q, x.v, x.qdd, Y);
-    b.setZero();
-    b(0) = x.u;
-    const Eigen::VectorXd r = weights.cwiseProduct(Y * fit.p - b);
-    residual2 += (cart_row ? r : Eigen::VectorXd(r.tail(n))).squaredNorm();
-  }
+  fit.p = p0 + pseudo_inverse * (A.transpose() * (b - A * p0));
+  const double residual2 = (b - A * fit.p).squaredNorm();
   fit.residual_rms = std::sqrt(residual2 / rows);
   const double sigma2 = rows > fit.rank ? residual2 / (rows - fit.rank) : 0.0;
   fit.standard_error = (sigma2 * pseudo_inverse.diagonal().array()).max(0.0).sqrt();
