@@ -19,7 +19,8 @@ if(IPEND_REQUIRE_ALL_TESTS)
 endif()
 set(IPEND_SKIP_RETURN_CODE 77)  # tests/main.cpp: skip_test()
 
-# One executable, one source file per algorithm or feature; every TEST_CASE is a CTest test.
+# One executable, one source file per algorithm or feature; every TEST_CASE is a CTest test (in
+# the sanitizer build every test file, below).
 file(GLOB IPEND_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(ipend_tests main.cpp ${IPEND_TEST_SOURCES})
 target_link_libraries(ipend_tests PRIVATE ipend::ipend Boost::headers nlohmann_json::nlohmann_json
@@ -55,7 +56,31 @@ foreach(source ${IPEND_TEST_SOURCES})
   set_source_files_properties(${source} TARGET_DIRECTORY ipend_tests PROPERTIES UNITY_GROUP ${group})
   math(EXPR index "${index} + 1")
 endforeach()
-doctest_discover_tests(ipend_tests PROPERTIES SKIP_RETURN_CODE ${IPEND_SKIP_RETURN_CODE})
+if(IPEND_SANITIZE)
+  # Under the sanitizers one CTest per test file (doctest's --source-file filter) instead of one
+  # per test case: an instrumented process takes ~0.25 s to start, ~70 s of CPU over 300 cases.
+  # The files that spawn the CLI or solve swing-ups are the long ones: CTest starts them first.
+  # test_guards.cpp holds only the guards' skipped fixtures, which the guard tests below run.
+  foreach(source ${IPEND_TEST_SOURCES})
+    get_filename_component(name ${source} NAME)
+    if(name STREQUAL "test_guards.cpp")
+      continue()
+    endif()
+    add_test(NAME "doctest ${name}" COMMAND ipend_tests --source-file=*/${name})
+    set_tests_properties("doctest ${name}" PROPERTIES SKIP_RETURN_CODE ${IPEND_SKIP_RETURN_CODE})
+    if(name MATCHES "^test_cli|^test_trajectory|^test_derivatives|^test_aba")
+      set_tests_properties("doctest ${name}" PROPERTIES COST 100)
+    endif()
+  endforeach()
+else()
+  doctest_discover_tests(ipend_tests PROPERTIES SKIP_RETURN_CODE ${IPEND_SKIP_RETURN_CODE})
+  # The test cases are checks of the library's results, which the optimization level does not
+  # change: -O1 compiles them in ~10 % less time than -O2 (the CLI and the Python module, which
+  # the tests also run, stay at the build type's level).
+  if(CMAKE_BUILD_TYPE STREQUAL "Release")
+    target_compile_options(ipend_tests PRIVATE -O1)
+  endif()
+endif()
 # The swing-up tests solve trajectory optimizations and replay each plan four times: built -O0
 # under the sanitizers they take ~3 min, at -O1 ~20 s (the sanitizers check -O1 code as well).
 # The precompiled header is built -O0 there, and Clang refuses it for an -O1 file: it parses its own.
@@ -82,20 +107,25 @@ add_test(NAME "doctest guard: skip_test exits with the CTest skip code"
                  -DCODE=${IPEND_SKIP_RETURN_CODE} "-DOUTPUT=skipped: the guard's own fixture" -P ${IPEND_EXPECT})
 
 # Allocation checks need EIGEN_RUNTIME_NO_MALLOC before Eigen is included: a separate executable.
-add_executable(ipend_no_malloc_tests main.cpp no_malloc.cpp)
-target_link_libraries(ipend_no_malloc_tests PRIVATE ipend::ipend Boost::headers doctest::doctest
-                                                    ipend_project_options)
-# Whether a call allocates does not depend on the optimization level (Eigen chooses heap or stack
-# by sizes known at compile time), and this file instantiates every entry point for six model
-# variants: -O1 in the optimized build cuts its compile time by more than half.
-if(CMAKE_BUILD_TYPE STREQUAL "Release")
-  target_compile_options(ipend_no_malloc_tests PRIVATE -O1)
+# Whether a call allocates is Eigen's counter, not memory safety: the sanitizer build leaves it
+# out (its instrumented compile alone took 50 s of the test command).
+if(NOT IPEND_SANITIZE)
+  add_executable(ipend_no_malloc_tests main.cpp no_malloc.cpp)
+  target_link_libraries(ipend_no_malloc_tests PRIVATE ipend::ipend Boost::headers doctest::doctest
+                                                      ipend_project_options)
+  # Whether a call allocates does not depend on the optimization level (Eigen chooses heap or stack
+  # by sizes known at compile time), and this file instantiates every entry point for six model
+  # variants: -O1 in the optimized build cuts its compile time by more than half.
+  if(CMAKE_BUILD_TYPE STREQUAL "Release")
+    target_compile_options(ipend_no_malloc_tests PRIVATE -O1)
+  endif()
+  doctest_discover_tests(ipend_no_malloc_tests TEST_PREFIX "no_malloc: "
+                         PROPERTIES SKIP_RETURN_CODE ${IPEND_SKIP_RETURN_CODE})
 endif()
-doctest_discover_tests(ipend_no_malloc_tests TEST_PREFIX "no_malloc: "
-                       PROPERTIES SKIP_RETURN_CODE ${IPEND_SKIP_RETURN_CODE})
 
 # The installed package works for a consumer: find_package(ipend CONFIG) in a separate project.
-if(IPEND_INSTALL)
+# It checks the install tree and the package config, not our code: the optimized build runs it.
+if(IPEND_INSTALL AND NOT IPEND_SANITIZE)
   add_test(NAME downstream_find_package
            COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/downstream
                    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/downstream -P ${CMAKE_CURRENT_SOURCE_DIR}/downstream/run.cmake)

@@ -19,6 +19,7 @@ fresh_record() { rm -rf "$1/executed-cases" && mkdir -p "$1/executed-cases"; }
 case_counts() {  # build folder, label: prints the counts, fails on a mismatch
   local defined=0 executed distinct n exe
   for exe in "$1/tests/ipend_tests" "$1/tests/ipend_no_malloc_tests"; do
+    [ -x "$exe" ] || continue  # the sanitizer build has no allocation-check executable
     n=$("$exe" --count | sed -n 's/.*test cases passing the current filters: \([0-9]*\).*/\1/p')
     defined=$((defined + n))
   done
@@ -37,7 +38,9 @@ ninja_folder build-test
 ninja_folder build-sanitize
 echo "== optimized build (build-test/, GCC) [${SECONDS} s]"
 # -O2, not CMake's Release -O3: 12 % less compile time (measured on test_crba.cpp), and the level
-# most code ships at; the examples and benchmarks build at -O3 (examples/run.sh, bench/run.sh).
+# most code ships at (the CLI and the Python module the tests run; the test sources themselves
+# compile at -O1, tests/CMakeLists.txt); the examples and benchmarks build at -O3 (examples/run.sh,
+# bench/run.sh).
 cmake -G Ninja -S . -B build-test -DCMAKE_CXX_COMPILER=g++ -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="-O2 -DNDEBUG" \
   -DIPEND_BUILD_EXAMPLES=OFF -DIPEND_REQUIRE_ALL_TESTS=ON
 cmake --build build-test -j"$jobs"
