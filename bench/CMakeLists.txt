@@ -31,3 +31,7 @@ add_executable(ipend_bench_swingup bench_swingup.cpp)
 target_link_libraries(ipend_bench_swingup PRIVATE ipend::ipend nlohmann_json::nlohmann_json benchmark::benchmark
                                                   ipend_control_instances ipend_project_options)
 target_compile_definitions(ipend_bench_swingup PRIVATE IPEND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The identification benchmark (docs/IDENTIFY.md): a double and a triple from 3 runs x 20 s at 1 kHz.
+add_executable(ipend_bench_identify bench_identify.cpp)
+target_link_libraries(ipend_bench_identify PRIVATE ipend::ipend benchmark::benchmark ipend_project_options)

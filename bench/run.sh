@@ -37,3 +37,15 @@ cmake --build "$build" -j2 --target ipend_bench_swingup
 "$build/bench/ipend_bench_swingup" --benchmark_min_time=0.5 \
   --benchmark_out="$build/bench_swingup.json" --benchmark_out_format=json >/dev/null
 python3 "$root/bench/report_swingup.py" "$build/bench_swingup.json"
+
+# The identification benchmark (docs/IDENTIFY.md's speed figures): identify vs one replay.
+cmake --build "$build" -j2 --target ipend_bench_identify
+"$build/bench/ipend_bench_identify" --benchmark_min_time=1 --benchmark_format=json \
+  --benchmark_out="$build/bench_identify.json" --benchmark_out_format=json >/dev/null
+python3 - "$build/bench_identify.json" <<'PY'
+import json, sys
+b = {x["name"]: x for x in json.load(open(sys.argv[1]))["benchmarks"]}
+for n in ("double", "triple"):
+    t, r = b[f"identify/{n}"]["real_time"], b[f"identify/{n}/replay"]["real_time"]
+    print(f"identify {n}: {t:.0f} ms = {t / r:.1f} x one replay of the data ({r:.1f} ms)")
+PY

@@ -448,4 +448,5 @@ PYBIND11_MODULE(_ipend, m) {
   m.def("_simulate", &simulate_py, py::arg("model"), py::arg("t_end"), py::arg("q0") = py::none(),
         py::arg("v0") = py::none());
   bind_batch(m, model);
+  bind_identify(m, model);
 }

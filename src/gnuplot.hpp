@@ -80,15 +80,15 @@ inline void run_gnuplot(const std::string& script, const std::string& image, con
   throw UsageError(output + ": gnuplot failed (" + how + ")" + (said.empty() ? "" : ": " + said));
 }
 
-/// Draws `output` (-o) with the gnuplot script `script_text` (which writes its image to standard
+/// Draws `output` (the option `option`, -o by default) with the gnuplot script `script_text` (which writes its image to standard
 /// output): the image goes to a scratch file beside `output`, the script and the log to scratch
 /// files in the temporary folder (`prefix` names them); the image is renamed to `output` only
 /// when gnuplot succeeded and it starts with `magic`, else `no_image` is thrown. Every scratch
 /// file is removed on every path.
 inline void render(const std::string& script_text, const std::string& output,
                    const std::string& prefix, const std::string& magic,
-                   const std::string& no_image) {
-  TempFile image = TempFile::beside(output, "-o: " + output);
+                   const std::string& no_image, const std::string& option = "-o") {
+  TempFile image = TempFile::beside(output, option + ": " + output);
   const std::filesystem::path tmp = std::filesystem::temp_directory_path();
   TempFile script(tmp, prefix, "the gnuplot script in " + tmp.string());
   TempFile log(tmp, prefix + "log_", "the gnuplot log in " + tmp.string());
@@ -100,7 +100,7 @@ inline void render(const std::string& script_text, const std::string& output,
   }
   run_gnuplot(script.path(), image.path(), log.path(), output);
   if (!starts_with(image.path(), magic)) throw UsageError(output + ": " + no_image);
-  image.publish("-o", output);
+  image.publish(option, output);
 }
 
 }  // namespace ipend::cli::gnuplot

@@ -114,6 +114,23 @@ def _repr(self):
     return f"ipend.Model(links={self.links}, frame={ref}/{direction}, angles={self.angles})"
 
 
+def _identify(self, runs, fit, validate=None, rate_window=0.02, segment=0.5):
+    """Fits the model-file fields `fit` (e.g. ["cart.damping", "links.*.inertia"]) of this model
+    to recorded runs, each a CSV path (str or os.PathLike) or a dict of numpy columns t, x,
+    theta1..., optional x_dot, theta1_dot..., and force (or u) — ipend.simulate's result is one.
+    Returns (fitted model, report dict); the report is ipend identify --report's
+    (docs/IDENTIFY.md). validate: runs to report the fitted model's error on."""
+
+    def paths(items):
+        if items is None or isinstance(items, (str, bytes, dict)):
+            return items
+        return [_os.fspath(r) if isinstance(r, _os.PathLike) else r for r in items]
+
+    fitted, report = self._identify(paths(runs), fit, paths(validate), rate_window, segment)
+    return fitted, _json.loads(report)
+
+
+Model.identify = _identify
 Model.from_dict = staticmethod(_from_dict)
 Model.from_file = staticmethod(_from_file)
 Model.to_dict = _to_dict

@@ -17,6 +17,7 @@
 #include "ipend/core/check.hpp"
 #include "ipend/io/csv.hpp"
 #include "ipend/io/gnuplot_script.hpp"
+#include "ipend/io/run_csv.hpp"
 
 namespace ipend {
 
@@ -52,64 +53,41 @@ inline void check_plot_options(const PlotOptions& o) {
 /// mark are skipped. Throws
 /// InvalidArgument starting with `source` (and the line): a missing column ("run.csv: no column
 /// t in the header …"), a field that is not a number ("run.csv:4: theta1: 'a' is not a number"),
-/// no samples. The CSV dialect is csv.hpp's.
+/// no samples. The CSV dialect is csv.hpp's; the reader is io/run_csv.hpp's, angles as written.
 inline RunSeries read_run_series(std::istream& in, const std::string& source, int links = -1) {
-  using detail::fail;
-  std::string line;
-  long number = 0;
-  if (!csv::next_line(in, line, number))
-    fail(source, "empty file (expected a CSV header t,x,theta1,...)");
-  const std::vector<std::string> header = csv::split(line);
-  const auto index = [&](const std::string& name) -> long {
-    long at = -1;
-    for (std::size_t c = 0; c < header.size(); ++c)
-      if (header[c] == name) {
-        if (at >= 0) fail(source, "column " + name + " appears twice in the header");
-        at = static_cast<long>(c);
-      }
-    return at;
-  };
-  const std::string got = ", got \"" + csv::shown(line) + "\"";
-  std::vector<std::string> names{"t", "x"};
-  for (const std::string& n : names)
-    if (index(n) < 0)
-      fail(source, "no column " + n + " in the header (expected a CSV of ipend simulate: " +
-                       "t,x,theta1,...)" + got);
-  int found = 0;
-  while (index("theta" + std::to_string(found + 1)) >= 0) ++found;
-  if (found == 0) fail(source, "no column theta1 in the header" + got);
-  if (links >= 0 && found != links)
-    fail(source, "expected " + std::to_string(links) + " angle columns theta1..theta" +
-                     std::to_string(links) + " (the model's links), got " + std::to_string(found));
-  for (int i = 1; i <= found; ++i) names.push_back("theta" + std::to_string(i));
-  std::vector<std::size_t> columns;
-  for (const std::string& n : names) columns.push_back(static_cast<std::size_t>(index(n)));
-
+  const MeasuredRun run = read_measured_run(in, source, links, RunInput::none, false);
   RunSeries r;
-  r.angles.resize(static_cast<std::size_t>(found));
-  while (csv::next_line(in, line, number)) {
-    if (csv::blank(line)) continue;
-    const std::vector<std::string> f = csv::split(line);
-    csv::require_fields(source, number, f, header.size());
-    for (std::size_t k = 0; k < columns.size(); ++k) {
-      const double v = csv::number(source, number, names[k], f[columns[k]]);
-      if (k == 0) {
-        if (!r.t.empty() && !(v > r.t.back()))
-          fail(csv::where(source, number) + ": t", "must be greater than the previous time " +
-                                                       format_number(r.t.back()) + ", got " +
-                                                       format_number(v));
-        r.t.push_back(v);
-      } else if (k == 1) {
-        r.x.push_back(v);
-      } else {
-        r.angles[k - 2].push_back(v);
-      }
-    }
+  r.t = run.t;
+  const auto samples = static_cast<std::size_t>(run.q.rows());
+  r.x.resize(samples);
+  r.angles.assign(static_cast<std::size_t>(run.q.cols() - 1), std::vector<double>(samples));
+  for (std::size_t k = 0; k < samples; ++k) {
+    const auto row = static_cast<Eigen::Index>(k);
+    r.x[k] = run.q(row, 0);
+    for (std::size_t i = 0; i < r.angles.size(); ++i) r.angles[i][k] = run.q(row, static_cast<Eigen::Index>(i + 1));
   }
-  if (in.bad()) fail(source, "read error");
-  if (r.t.empty()) fail(source, "no samples after the header");
   return r;
 }
+
+namespace detail {
+
+/// The PNG terminal lines of ipend's plots: pngcairo when this gnuplot has it, else png; then
+/// the output (gnuplot_set_output).
+inline std::string gnuplot_png_terminal(const PlotOptions& o, const std::string& png_path) {
+  const std::string size = std::to_string(o.width) + "," + std::to_string(o.height);
+  return "if (strstrt(GPVAL_TERMINALS, 'pngcairo') > 0) {\n"
+         "  set terminal pngcairo size " +
+         size +
+         " font 'sans,10' noenhanced\n"
+         "} else {\n"
+         "  set terminal png size " +
+         size +
+         " noenhanced\n"
+         "}\n" +
+         gnuplot_set_output(png_path, "png_path");
+}
+
+}  // namespace detail
 
 /// A gnuplot script that writes the run to `png_path` (empty: gnuplot's standard output, as `ipend
 /// plot` uses it; a name with a control byte is refused) as a PNG of o.width × o.height pixels:
@@ -124,20 +102,10 @@ inline std::string gnuplot_run_plot(const RunSeries& r, const PlotOptions& o,
   for (const std::vector<double>& a : r.angles)
     if (a.size() != r.t.size()) detail::fail("run", "expected one angle per time in every column");
   using detail::gnuplot_quoted;
-  const std::string size = std::to_string(o.width) + "," + std::to_string(o.height);
   std::string g;
   g += "# ipend plot: " + std::to_string(r.t.size()) + " samples, " +
        std::to_string(r.angles.size()) + " angles\n";
-  g += "if (strstrt(GPVAL_TERMINALS, 'pngcairo') > 0) {\n"
-       "  set terminal pngcairo size " +
-       size +
-       " font 'sans,10' noenhanced\n"
-       "} else {\n"
-       "  set terminal png size " +
-       size +
-       " noenhanced\n"
-       "}\n";
-  g += detail::gnuplot_set_output(png_path, "png_path");
+  g += detail::gnuplot_png_terminal(o, png_path);
   g += "$run << EOD\n";
   for (std::size_t k = 0; k < r.t.size(); ++k) {
     g += format_number(r.t[k]) + " " + format_number(r.x[k]);
@@ -152,6 +120,44 @@ inline std::string gnuplot_run_plot(const RunSeries& r, const PlotOptions& o,
   g += "set ylabel " + gnuplot_quoted(o.angle_label) + "\nset xlabel 't [s]'\n";
   g += "plot for [i = 1:" + std::to_string(r.angles.size()) +
        "] $run using 1:(column(i + 2)) with lines lw 1.5 title sprintf('theta%d', i)\n";
+  g += "unset multiplot\nset output\n";
+  return g;
+}
+
+/// A gnuplot script of measured against simulated positions (`ipend identify --plot`): one panel
+/// per coordinate over t [s] (x [m], then θ_1 … θ_N [rad]), the measured samples as a line and
+/// the simulated ones (rows of `simulated`, NaN where nothing was simulated) as a second; PNG
+/// terminal and output as gnuplot_run_plot's.
+inline std::string gnuplot_fit_plot(const std::vector<double>& t, const Eigen::MatrixXd& measured,
+                                    const Eigen::MatrixXd& simulated, const PlotOptions& o,
+                                    const std::string& png_path) {
+  check_plot_options(o);
+  const auto samples = static_cast<Eigen::Index>(t.size());
+  if (samples == 0 || measured.rows() != samples || simulated.rows() != samples ||
+      measured.cols() < 2 || simulated.cols() != measured.cols())
+    detail::fail("run", "expected one row of measured and simulated positions per time");
+  using detail::gnuplot_quoted;
+  std::string g = "# ipend identify: " + std::to_string(samples) + " samples\n";
+  g += detail::gnuplot_png_terminal(o, png_path);
+  g += "set datafile missing '?'\n$fit << EOD\n";
+  for (Eigen::Index k = 0; k < samples; ++k) {
+    g += format_number(t[static_cast<std::size_t>(k)]);
+    for (Eigen::Index c = 0; c < measured.cols(); ++c) g += " " + format_number(measured(k, c));
+    for (Eigen::Index c = 0; c < measured.cols(); ++c)
+      g += std::isfinite(simulated(k, c)) ? " " + format_number(simulated(k, c)) : std::string(" ?");
+    g += "\n";
+  }
+  g += "EOD\n";
+  const auto nv = static_cast<int>(measured.cols());
+  g += "set grid\nset key outside right top\nset lmargin 12\nset rmargin 16\n";
+  g += "set multiplot layout " + std::to_string(nv) + ",1 title " + gnuplot_quoted(o.title) + "\n";
+  for (int c = 0; c < nv; ++c) {
+    const std::string name = c == 0 ? "x" : "theta" + std::to_string(c);
+    g += "set ylabel '" + name + (c == 0 ? " [m]'\n" : " [rad]'\n");
+    g += c + 1 == nv ? "set xlabel 't [s]'\n" : "unset xlabel\n";
+    g += "plot $fit using 1:" + std::to_string(2 + c) + " with lines lw 2 lc rgb '#1f77b4' title 'measured', " +
+         "$fit using 1:" + std::to_string(2 + nv + c) + " with lines lw 1 lc rgb '#d62728' title 'simulated'\n";
+  }
   g += "unset multiplot\nset output\n";
   return g;
 }
