@@ -93,7 +93,8 @@ std::vector<MeasuredRun> runs_arg(const char* what, py::handle list, const Descr
 }
 
 py::tuple identify_py(const PyModel& model, py::handle runs_obj, py::handle fit_obj,
-                      py::handle validate_obj, py::handle rate_window, py::handle segment) {
+                      py::handle validate_obj, py::handle rate_window, py::handle segment,
+                      py::handle output_error, py::handle input_held) {
   const Description& start = model.model.description();
   std::vector<std::string> fields;
   if (py::isinstance<py::str>(fit_obj)) fail("fit", "expected a list of field names, got a str");
@@ -103,6 +104,8 @@ py::tuple identify_py(const PyModel& model, py::handle runs_obj, py::handle fit_
   IdentifyOptions o;
   o.rate_half_width = scalar_arg("rate_window", rate_window);
   o.segment = scalar_arg("segment", segment);
+  o.output_error = bool_arg("output_error", output_error);
+  o.input_held = bool_arg("input_held", input_held);
   if (!(o.rate_half_width > 0.0)) fail("rate_window", "must be > 0 s, got " + format_number(o.rate_half_width));
   const std::vector<MeasuredRun> runs = runs_arg("runs", runs_obj, start);
   const std::vector<MeasuredRun> checks =
@@ -121,7 +124,8 @@ py::tuple identify_py(const PyModel& model, py::handle runs_obj, py::handle fit_
 void bind_identify(py::module_& m, py::class_<PyModel>& model) {
   (void)m;
   model.def("_identify", &identify_py, py::arg("runs"), py::arg("fit"), py::arg("validate") = py::none(),
-            py::arg("rate_window") = 0.02, py::arg("segment") = 0.5);
+            py::arg("rate_window") = 0.02, py::arg("segment") = 0.5, py::arg("output_error") = true,
+            py::arg("input_held") = false);
 }
 
 }  // namespace ipend::python

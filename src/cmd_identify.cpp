@@ -28,7 +28,8 @@ struct Options {
   std::string model, output, report, plot;
   std::vector<std::string> runs, validate, fit;
   double rate_window = 0.02, segment = 0.5;
-  bool quiet = false;
+  std::string input_hold = "linear";
+  bool quiet = false, equation_error_only = false;
 };
 
 std::vector<ipend::MeasuredRun> read_runs(const std::vector<std::string>& paths,
@@ -81,6 +82,10 @@ void run(const Options& o) {
   ipend::IdentifyOptions options;
   options.rate_half_width = o.rate_window;
   options.segment = o.segment;
+  options.output_error = !o.equation_error_only;
+  if (o.input_hold != "linear" && o.input_hold != "held")
+    throw UsageError("--input: expected linear or held, got '" + ipend::shown(o.input_hold) + "'");
+  options.input_held = o.input_hold == "held";
   ipend::IdentifyResult result;
   std::vector<ipend::RunResidual> validation;
   try {
@@ -123,7 +128,8 @@ void run(const Options& o) {
     }
     for (const std::string& d : result.unidentifiable)
       std::printf("not identifiable (held at the start): %s\n", d.c_str());
-    std::printf("%d iterations, %.3g s; wrote %s\n", result.iterations, seconds, o.output.c_str());
+    std::printf("%d + %d iterations (equation error, output error), %.3g s; wrote %s\n",
+                result.iterations, result.output_iterations, seconds, o.output.c_str());
   }
 }
 
@@ -155,6 +161,12 @@ const ipend::cli::Registration reg{
            "half-width [s] of the rate estimate's local cubic fit (default 0.02)"));
        ipend::cli::real(app.add_option(
            "--segment", o->segment, "length [s] of the output-error segments (default 0.5)"));
+       app.add_option("--input", o->input_hold,
+                      "the recorded input between samples in the simulated segments: linear "
+                      "(default; a sampled continuous force) or held (a digital controller's "
+                      "zero-order hold)");
+       app.add_flag("--equation-error-only", o->equation_error_only,
+                    "skip the output-error refinement (docs/IDENTIFY.md)");
        app.add_flag("-q,--quiet", o->quiet, "print nothing but errors");
        return [o]() { run(*o); };
      }}};

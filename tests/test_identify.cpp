@@ -104,7 +104,7 @@ double field_value(const Description& d, const std::string& path) {
 
 }  // namespace
 
-TEST_CASE("identify: exact positions and rates at 1 kHz recover every field to 0.2 %") {
+TEST_CASE("identify: exact positions and rates at 1 kHz - the equation error recovers every field to 0.2 % - the output error to 1.5 %") {
   const Description truth = friction_truth();
   const Model<double> model(truth);
   std::vector<MeasuredRun> runs;
@@ -119,14 +119,19 @@ TEST_CASE("identify: exact positions and rates at 1 kHz recover every field to 0
   const Description start = perturbed(truth, fields);
   // A short window: exact data, and Coulomb friction's quick force reversals, which a wide
   // window smooths (at h = 0.02 s the joints' c is 4 % off).
+  // The output error's RK4 at the 1 ms sample interval (the runs were made at 0.25 ms) limits
+  // it on exact data.
   IdentifyOptions options;
   options.rate_half_width = 0.004;
   const IdentifyResult fit = identify(start, runs, fields, options);
   CHECK(fit.unidentifiable.empty());
+  CHECK(fit.output_iterations > 0);
   for (const FieldEstimate& f : fit.fields) {
-    INFO(f.path << ": start " << f.start << ", fitted " << f.value << ", truth " << field_value(truth, f.path));
+    INFO(f.path << ": start " << f.start << ", equation error " << f.equation_error << ", output error "
+                << f.value << ", truth " << field_value(truth, f.path));
     CHECK(f.identifiable);
-    CHECK(ipend::test::close(f.value, field_value(truth, f.path), 0.0, 2e-3));
+    CHECK(ipend::test::close(f.equation_error, field_value(truth, f.path), 0.0, 2e-3));
+    CHECK(ipend::test::close(f.value, field_value(truth, f.path), 0.0, 1.5e-2));
   }
   CHECK_FALSE(fit.estimated_rates);
   // The fitted model predicts the runs: the cart force's error is 0.1 % of its 5 N amplitude.
@@ -135,7 +140,7 @@ TEST_CASE("identify: exact positions and rates at 1 kHz recover every field to 0
 
 TEST_CASE("identify: quantized encoders without rates from 30 % off - qdd within 2 % and fields within 3 standard errors") {
   const Description truth = friction_truth();
-  const std::vector<MeasuredRun> runs = encoder_runs(truth, IPEND_UNDER_ASAN ? 8.0 : 20.0, 1e-3);
+  const std::vector<MeasuredRun> runs = encoder_runs(truth, IPEND_UNDER_ASAN ? 4.0 : 20.0, 1e-3);
   const Description start = perturbed(truth, all_fields);
   const IdentifyResult fit = identify(start, runs, all_fields);
   CHECK(fit.estimated_rates);
@@ -170,15 +175,17 @@ TEST_CASE("identify: quantized encoders without rates from 30 % off - qdd within
   CHECK(worst_error < 0.02 * largest);
 }
 
-TEST_CASE("identify: standard errors shrink as 1 over the square root of the samples") {
+TEST_CASE("identify: the equation error's standard errors shrink as 1 over the square root of the samples") {
   const Description truth = friction_truth();
   const std::vector<std::string> fields{"cart.damping", "cart.coulomb", "links.*.damping",
                                         "links.*.inertia"};
   const Description start = perturbed(truth, fields);
   // Runs of the same kind (the same input's sines at other phases, other starts): 2, then 8.
   const double t_end = IPEND_UNDER_ASAN ? 3.0 : 6.0;
-  const IdentifyResult shorter = identify(start, encoder_runs(truth, t_end, 2e-3, 2), fields);
-  const IdentifyResult longer = identify(start, encoder_runs(truth, t_end, 2e-3, 8), fields);
+  IdentifyOptions options;
+  options.output_error = false;
+  const IdentifyResult shorter = identify(start, encoder_runs(truth, t_end, 2e-3, 2), fields, options);
+  const IdentifyResult longer = identify(start, encoder_runs(truth, t_end, 2e-3, 8), fields, options);
   for (std::size_t f = 0; f < shorter.fields.size(); ++f) {
     const double ratio = shorter.fields[f].standard_error / longer.fields[f].standard_error;
     INFO(shorter.fields[f].path << ": " << shorter.fields[f].standard_error << " -> "
@@ -200,6 +207,7 @@ TEST_CASE("identify: cart held - free swings of a double and a triple pendulum -
     std::vector<std::string> fields{"links.*.mass", "links.*.inertia", "links.*.damping"};
     IdentifyOptions options;
     options.rate_half_width = 0.01;
+    options.output_error = false;  // what the data determine is the equation error's question
     const IdentifyResult fit = identify(perturbed(truth, fields), runs, fields, options);
     INFO(n << " links");
     // Scaling every mass, inertia and damping together changes no motion of a held cart.

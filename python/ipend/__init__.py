@@ -114,19 +114,21 @@ def _repr(self):
     return f"ipend.Model(links={self.links}, frame={ref}/{direction}, angles={self.angles})"
 
 
-def _identify(self, runs, fit, validate=None, rate_window=0.02, segment=0.5):
+def _identify(self, runs, fit, validate=None, rate_window=0.02, segment=0.5, output_error=True, input_held=False):
     """Fits the model-file fields `fit` (e.g. ["cart.damping", "links.*.inertia"]) of this model
     to recorded runs, each a CSV path (str or os.PathLike) or a dict of numpy columns t, x,
     theta1..., optional x_dot, theta1_dot..., and force (or u) — ipend.simulate's result is one.
     Returns (fitted model, report dict); the report is ipend identify --report's
-    (docs/IDENTIFY.md). validate: runs to report the fitted model's error on."""
+    (docs/IDENTIFY.md). validate: runs to report the fitted model's error on; output_error=False
+    skips the output-error refinement; input_held=True holds the recorded input between samples
+    (a digital controller's zero-order hold) instead of interpolating it."""
 
     def paths(items):
         if items is None or isinstance(items, (str, bytes, dict)):
             return items
         return [_os.fspath(r) if isinstance(r, _os.PathLike) else r for r in items]
 
-    fitted, report = self._identify(paths(runs), fit, paths(validate), rate_window, segment)
+    fitted, report = self._identify(paths(runs), fit, paths(validate), rate_window, segment, output_error, input_held)
     return fitted, _json.loads(report)
 
 

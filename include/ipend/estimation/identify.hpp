@@ -25,6 +25,9 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "ipend/algorithm/crba.hpp"
+#include "ipend/algorithm/derivatives.hpp"
+#include "ipend/algorithm/forward_dynamics.hpp"
 #include "ipend/algorithm/regressor.hpp"
 #include "ipend/algorithm/rnea.hpp"
 #include "ipend/core/check.hpp"
@@ -43,8 +46,15 @@ struct IdentifyOptions {
   double rank_tolerance = 1e-10;
   /// Gauss–Newton iterations per pass, at most.
   int max_iterations = 50;
-  /// Length [s] of the simulated segments of the output-error report.
+  /// Length [s] of the simulated segments of the output-error step and report.
   double segment = 0.5;
+  /// The recorded input between samples in the simulated segments: linear (a sampled continuous
+  /// signal, as ipend simulate's force column) or held (a digital controller's zero-order hold).
+  bool input_held = false;
+  /// Refine the equation-error fit by minimizing the output error (Levenberg–Marquardt).
+  bool output_error = true;
+  /// Levenberg–Marquardt iterations of the output-error step, at most.
+  int output_iterations = 20;
 };
 
 /// One fitted field: its path, start and fitted value and standard error. Not identifiable: a
@@ -53,6 +63,7 @@ struct IdentifyOptions {
 struct FieldEstimate {
   std::string path;
   double start = 0.0, value = 0.0, standard_error = 0.0;
+  double equation_error = 0.0;  ///< the value after the equation-error step
   bool identifiable = true;
 };
 
@@ -71,7 +82,8 @@ struct IdentifyResult {
   std::vector<std::string> unidentifiable;  ///< directions held at the start, in field names
   BaseParameterFit base;                    ///< the linear fit of p on the same weighted rows
   std::vector<RunResidual> runs;
-  int iterations = 0;
+  int iterations = 0;         ///< Gauss–Newton iterations of the equation-error step
+  int output_iterations = 0;  ///< Levenberg–Marquardt iterations of the output-error step
   double rate_bandwidth = 0.0, acceleration_bandwidth = 0.0;  ///< [Hz], at the median dt
   bool estimated_rates = false;
   int error_lag = 0;  ///< samples over which rate-estimate errors correlate (2 h / dt)
@@ -285,17 +297,40 @@ inline std::vector<UsedSamples> run_samples(const Model<double>& model,
 
 }  // namespace detail
 
+namespace detail {
+
+/// One RK4 step of ż = (v, q̈(q, v, u(t))) over dt with u(t) linear from u0 to u1 (u0 held when
+/// u1 = u0), in place.
+inline void rk4_input_step(const Model<double>& model, Data<double>& data, Eigen::VectorXd& z,
+                           double u0, double u1, double dt, Eigen::VectorXd& stage,
+                           Eigen::VectorXd& slope, Eigen::VectorXd& sum) {
+  const int nv = model.nv();
+  const double c[4] = {0.0, 0.5, 0.5, 1.0}, w[4] = {1.0, 2.0, 2.0, 1.0};
+  sum.setZero();
+  for (int s = 0; s < 4; ++s) {
+    stage = s == 0 ? z : Eigen::VectorXd(z + c[s] * dt * slope);
+    const Eigen::VectorXd& qdd = forward_dynamics(model, data, stage.head(nv), stage.tail(nv),
+                                                  u0 + c[s] * (u1 - u0));
+    slope << stage.tail(nv), qdd;
+    sum += w[s] * slope;
+  }
+  z += dt / 6.0 * sum;
+}
+
+}  // namespace detail
+
 /// The output-error RMS per coordinate (m, rad) of `model` on one run: from the measured state at
 /// the start of every segment of `segment` s, RK4 over each sample interval with the recorded
-/// input held, compared with the recorded positions at every sample of the segment. With
+/// input linear between samples (or held: `input_held`), compared with the recorded positions at every sample of the segment. With
 /// `predicted`, the simulated positions go there (one row per sample of the run; NaN where the
 /// segments do not reach, the measured state at each segment's start).
 inline std::vector<double> output_error_rms(const Model<double>& model, const MeasuredRun& run,
                                             const std::vector<DynamicsSample>& samples,
-                                            int first, double segment,
+                                            int first, double segment, bool input_held,
                                             Eigen::MatrixXd* predicted = nullptr) {
   const int nv = model.nv();
-  StepData<double> sd(model);
+  Data<double> data(model);
+  Eigen::VectorXd stage(2 * nv), slope(2 * nv), sum_k(2 * nv);
   Eigen::VectorXd sum = Eigen::VectorXd::Zero(nv), z(2 * nv);
   if (predicted)
     *predicted = Eigen::MatrixXd::Constant(static_cast<Eigen::Index>(run.t.size()), nv,
@@ -312,7 +347,10 @@ inline std::vector<double> output_error_rms(const Model<double>& model, const Me
     while (j + 1 < used && time(first + j + 1) - time(k0) <= segment * (1.0 + 1e-9)) {
       const int k = first + j;
       const DynamicsSample& x = samples[static_cast<std::size_t>(j)];
-      z = rk4_step(model, sd, z, model.input() == Input::force ? x.u : x.qdd(0), time(k + 1) - time(k));
+      const DynamicsSample& next = samples[static_cast<std::size_t>(j + 1)];
+      const bool force = model.input() == Input::force;
+      const double u0 = force ? x.u : x.qdd(0), u1 = input_held ? u0 : force ? next.u : next.qdd(0);
+      detail::rk4_input_step(model, data, z, u0, u1, time(k + 1) - time(k), stage, slope, sum_k);
       if (!z.allFinite()) break;
       sum += (z.head(nv) - run.q.row(k + 1).transpose()).cwiseAbs2();
       if (predicted) predicted->row(k + 1) = z.head(nv).transpose();
@@ -334,7 +372,7 @@ inline Eigen::MatrixXd segment_predictions(const Description& model_file, const 
   IdentifyResult scratch;
   const std::vector<detail::UsedSamples> used = detail::run_samples(model, {run}, o, scratch);
   Eigen::MatrixXd predicted;
-  output_error_rms(model, run, used[0].samples, used[0].first, o.segment, &predicted);
+  output_error_rms(model, run, used[0].samples, used[0].first, o.segment, o.input_held, &predicted);
   return predicted;
 }
 
@@ -363,11 +401,254 @@ inline std::vector<RunResidual> run_residuals(const Description& model_file,
       sum += e.cwiseAbs2();
     }
     for (int c = first; c < nv; ++c) rr.equation_rms.push_back(std::sqrt(sum(c) / std::max(rr.samples, 1)));
-    rr.output_rms = output_error_rms(model, runs[k], per_run[k].samples, per_run[k].first, o.segment);
+    rr.output_rms = output_error_rms(model, runs[k], per_run[k].samples, per_run[k].first, o.segment, o.input_held);
     out.push_back(rr);
   }
   return out;
 }
+
+namespace detail {
+
+/// The output error of fields θ on the runs' segments and, with `jacobian`, its exact
+/// sensitivities: from the measured state (q, q̇) at each segment's start, RK4 over each sample
+/// interval with the recorded input held, and along with it the forward sensitivity S = ∂z/∂θ
+/// through RK4's stages, K_i = f_z(z_i) (S + c_i h K_{i−1}) + f_θ(z_i), with
+/// f_θ = (0, ∂q̈/∂θ) and ∂q̈/∂θ = −M⁻¹ Y(q, q̇, q̈) ∂p/∂θ (M q̈ + h = Y p = Q: Q does not depend
+/// on θ; the acceleration input solves the link rows only). Residual rows w_c (q_c − q_c,measured)
+/// at every simulated sample; JᵀJ, Jᵀr and each segment's score Σ J_kᵀ r_k are accumulated.
+struct OutputError {
+  double cost = 0.0;
+  long rows = 0;
+  Eigen::MatrixXd JtJ;
+  Eigen::VectorXd Jtr;
+  std::vector<Eigen::VectorXd> segment_scores;
+};
+
+inline bool output_error(const Description& start, const std::vector<std::string>& paths,
+                         const std::vector<MeasuredRun>& runs, const std::vector<UsedSamples>& per_run,
+                         double segment, bool input_held, const Eigen::VectorXd& weights,
+                         const Eigen::VectorXd& theta, bool jacobian, OutputError& out) {
+  Description d = start;
+  if (!set_fields(d, paths, theta)) return false;
+  const Model<double> model(d);
+  const int n = model.links(), nv = n + 1, np = base_parameter_count(n);
+  const auto F = static_cast<Eigen::Index>(paths.size());
+  const long gravity_at = std::find(paths.begin(), paths.end(), "gravity") - paths.begin();
+  const bool fit_gravity = gravity_at < F, force = model.input() == Input::force;
+  Description lifted = d;
+  lifted.gravity += 1.0;
+  const Model<double> model_g(lifted);
+  // P = ∂p/∂θ (three-point differences, exact as in identify).
+  Eigen::MatrixXd P(np, F);
+  const Eigen::VectorXd p = base_parameters(model);
+  if (jacobian)
+    for (Eigen::Index f = 0; f < F; ++f) {
+      const double h = 1e-3 * std::max(std::abs(theta(f)), 1e-2);
+      Eigen::VectorXd t1 = theta, t2 = theta;
+      t1(f) += h;
+      t2(f) += 2 * h;
+      Description d1 = start, d2 = start;
+      set_fields(d1, paths, t1);
+      set_fields(d2, paths, t2);
+      P.col(f) = (-3.0 * p + 4.0 * base_parameters(Model<double>(d1)) - base_parameters(Model<double>(d2))) / (2.0 * h);
+    }
+  Data<double> data(model), data_y(model), data_m(model), data_g(model_g);
+  Eigen::VectorXd stage_z(2 * nv), stage_slope(2 * nv), stage_sum(2 * nv);
+  Eigen::MatrixXd Y(nv, np), Yg(nv, np), YP(nv, F), dqdd(nv, F), S(2 * nv, F), Z(2 * nv, F),
+      K(2 * nv, F), sum_K(2 * nv, F), row(nv, F);
+  Eigen::VectorXd z(2 * nv), zs(2 * nv), k(2 * nv), sum_k(2 * nv), e(nv);
+  // k_i and K_i at the stage state zs with sensitivity Z.
+  const auto stage = [&](double u) {
+    const Eigen::VectorXd& qdd = forward_dynamics_derivatives(model, data, zs.head(nv), zs.tail(nv), u);
+    k << zs.tail(nv), qdd;
+    regressor(model, data_y, zs.head(nv), zs.tail(nv), qdd, Y);
+    YP.noalias() = Y * P;
+    if (fit_gravity) {
+      regressor(model_g, data_g, zs.head(nv), zs.tail(nv), qdd, Yg);
+      YP.col(gravity_at) = (Yg - Y) * p;
+    }
+    const Eigen::MatrixXd& M = crba(model, data_m, zs.head(nv));
+    if (force) {
+      dqdd = -M.llt().solve(YP);
+    } else {
+      dqdd.row(0).setZero();
+      dqdd.bottomRows(n) = -M.bottomRightCorner(n, n).llt().solve(YP.bottomRows(n));
+    }
+    K.topRows(nv) = Z.bottomRows(nv);
+    K.bottomRows(nv).noalias() = data.dqdd_dq * Z.topRows(nv);
+    K.bottomRows(nv).noalias() += data.dqdd_dv * Z.bottomRows(nv);
+    K.bottomRows(nv) += dqdd;
+  };
+  out = OutputError();
+  if (jacobian) {
+    out.JtJ = Eigen::MatrixXd::Zero(F, F);
+    out.Jtr = Eigen::VectorXd::Zero(F);
+  }
+  const double c[4] = {0.0, 0.5, 0.5, 1.0}, wt[4] = {1.0, 2.0, 2.0, 1.0};
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    const MeasuredRun& run = runs[r];
+    const std::vector<DynamicsSample>& samples = per_run[r].samples;
+    const int first = per_run[r].first, used = static_cast<int>(samples.size());
+    const auto time = [&](int i) { return run.t[static_cast<std::size_t>(i)]; };
+    int i = 0;
+    while (i + 1 < used) {
+      const int k0 = first + i;
+      z << samples[static_cast<std::size_t>(i)].q, samples[static_cast<std::size_t>(i)].v;
+      S.setZero();
+      Eigen::VectorXd score = Eigen::VectorXd::Zero(jacobian ? F : 0);
+      int j = i;
+      while (j + 1 < used && time(first + j + 1) - time(k0) <= segment * (1.0 + 1e-9)) {
+        const int kk = first + j;
+        const DynamicsSample& x = samples[static_cast<std::size_t>(j)];
+        const DynamicsSample& next = samples[static_cast<std::size_t>(j + 1)];
+        const double u0 = force ? x.u : x.qdd(0), u1 = input_held ? u0 : force ? next.u : next.qdd(0);
+        const double dt = time(kk + 1) - time(kk);
+        if (!jacobian) {
+          rk4_input_step(model, data, z, u0, u1, dt, stage_z, stage_slope, stage_sum);
+        } else {
+          sum_k.setZero();
+          sum_K.setZero();
+          for (int s = 0; s < 4; ++s) {
+            if (s == 0) {
+              zs = z;
+              Z = S;
+            } else {
+              zs = z + c[s] * dt * k;
+              Z = S + c[s] * dt * K;
+            }
+            stage(u0 + c[s] * (u1 - u0));
+            sum_k += wt[s] * k;
+            sum_K += wt[s] * K;
+          }
+          z += dt / 6.0 * sum_k;
+          S += dt / 6.0 * sum_K;
+        }
+        if (!z.allFinite()) return false;
+        e = weights.cwiseProduct(z.head(nv) - run.q.row(kk + 1).transpose());
+        out.cost += e.squaredNorm();
+        out.rows += nv;
+        if (jacobian) {
+          row = weights.asDiagonal() * S.topRows(nv);
+          out.JtJ.noalias() += row.transpose() * row;
+          out.Jtr.noalias() += row.transpose() * e;
+          score.noalias() += row.transpose() * e;
+        }
+        ++j;
+      }
+      if (jacobian) out.segment_scores.push_back(score);
+      i = std::max(j, i + 1);
+    }
+  }
+  return std::isfinite(out.cost);
+}
+
+/// The output-error step (identify): Levenberg–Marquardt from the equation-error fit θ on the
+/// output error of every segment, rows weighted by 1 / (each coordinate's output-error RMS at
+/// the start of the step), in the directions the equation error determined (the held ones stay
+/// held), bounds as in the equation-error step. Standard errors clustered by segment (each
+/// starts afresh from a measured state; errors within one are correlated):
+/// Cov = (JᵀJ)⁺ (Σ_s g_s g_sᵀ) (JᵀJ)⁺, g_s the segment's score.
+inline void refine_output_error(const Description& start, const std::vector<std::string>& paths,
+                                const std::vector<MeasuredRun>& runs,
+                                const std::vector<UsedSamples>& per_run, const IdentifyOptions& o,
+                                const std::vector<Eigen::VectorXd>& held, const Eigen::VectorXd& held_scale,
+                                Eigen::VectorXd& theta, Eigen::MatrixXd& covariance,
+                                IdentifyResult& result) {
+  const auto F = static_cast<Eigen::Index>(paths.size());
+  const int nv = static_cast<int>(start.links.size()) + 1;
+  // Weights: 1 / RMS per coordinate of the equation-error fit's output error.
+  Eigen::VectorXd weights = Eigen::VectorXd::Ones(nv);
+  {
+    Description d = start;
+    set_fields(d, paths, theta);
+    const Model<double> model(d);
+    double largest = 0.0;
+    Eigen::VectorXd rms = Eigen::VectorXd::Zero(nv), sum = Eigen::VectorXd::Zero(nv);
+    long count = 0;
+    for (std::size_t r = 0; r < runs.size(); ++r) {
+      const std::vector<double> e = output_error_rms(model, runs[r], per_run[r].samples, per_run[r].first, o.segment, o.input_held);
+      const long m = static_cast<long>(per_run[r].samples.size());
+      for (int c = 0; c < nv; ++c) sum(c) += e[static_cast<std::size_t>(c)] * e[static_cast<std::size_t>(c)] * m;
+      count += m;
+    }
+    for (int c = 0; c < nv; ++c) largest = std::max(largest, rms(c) = std::sqrt(sum(c) / std::max(count, 1L)));
+    if (!(largest > 0.0)) return;  // the fit already reproduces the runs exactly
+    for (int c = 0; c < nv; ++c) weights(c) = 1.0 / std::max(rms(c), 1e-9 * largest);
+  }
+  // The held directions as unit vectors in θ.
+  std::vector<Eigen::VectorXd> fixed;
+  for (const Eigen::VectorXd& h : held) {
+    Eigen::VectorXd u = held_scale.asDiagonal() * h;
+    for (const Eigen::VectorXd& f : fixed) u -= f.dot(u) * f;
+    if (u.norm() > 1e-12) fixed.push_back(u / u.norm());
+  }
+  OutputError current, trial_error;
+  if (!output_error(start, paths, runs, per_run, o.segment, o.input_held, weights, theta, true, current)) return;
+  double lambda = 1e-3;
+  Eigen::MatrixXd basis;  // the free directions, scaled coordinates
+  Eigen::VectorXd D(F);
+  const auto free_basis = [&]() {
+    for (Eigen::Index f = 0; f < F; ++f)
+      D(f) = current.JtJ(f, f) > 0.0 ? 1.0 / std::sqrt(current.JtJ(f, f)) : 1.0;
+    Eigen::MatrixXd Q = Eigen::MatrixXd::Identity(F, F);
+    for (const Eigen::VectorXd& f : fixed) {
+      Eigen::VectorXd s = D.cwiseInverse().asDiagonal() * f;  // a held direction in scaled coordinates
+      s /= s.norm();
+      Q -= s * s.transpose();
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(Q);
+    std::vector<Eigen::Index> keep;
+    for (Eigen::Index k = 0; k < F; ++k)
+      if (eig.eigenvalues()(k) > 0.5) keep.push_back(k);
+    basis.resize(F, static_cast<Eigen::Index>(keep.size()));
+    for (std::size_t k = 0; k < keep.size(); ++k) basis.col(static_cast<Eigen::Index>(k)) = eig.eigenvectors().col(keep[k]);
+  };
+  for (int it = 0; it < o.output_iterations; ++it) {
+    free_basis();
+    if (basis.cols() == 0) break;
+    const Eigen::MatrixXd A = basis.transpose() * D.asDiagonal() * current.JtJ * D.asDiagonal() * basis;
+    const Eigen::VectorXd g = basis.transpose() * D.asDiagonal() * current.Jtr;
+    bool accepted = false;
+    while (lambda < 1e10) {
+      Eigen::MatrixXd damped = A;
+      damped.diagonal() += lambda * A.diagonal().cwiseMax(1e-12);
+      const Eigen::VectorXd step = D.asDiagonal() * (basis * damped.ldlt().solve(-g));
+      Eigen::VectorXd trial = theta + step;
+      for (Eigen::Index f = 0; f < F; ++f)
+        trial(f) = std::max(trial(f), field_lower_bound(paths[static_cast<std::size_t>(f)]));
+      if (output_error(start, paths, runs, per_run, o.segment, o.input_held, weights, trial, false, trial_error) &&
+          trial_error.cost < current.cost) {
+        const double gain = current.cost - trial_error.cost;
+        theta = trial;
+        output_error(start, paths, runs, per_run, o.segment, o.input_held, weights, theta, true, current);
+        lambda = std::max(lambda / 3.0, 1e-9);
+        accepted = gain > 1e-10 * current.cost;
+        break;
+      }
+      lambda *= 4.0;
+    }
+    ++result.output_iterations;
+    if (!accepted) break;
+  }
+  free_basis();
+  if (basis.cols() == 0) return;
+  const Eigen::MatrixXd A = basis.transpose() * D.asDiagonal() * current.JtJ * D.asDiagonal() * basis;
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(A);
+  Eigen::MatrixXd inverse = Eigen::MatrixXd::Zero(A.rows(), A.rows());
+  for (Eigen::Index k = 0; k < A.rows(); ++k)
+    if (eig.eigenvalues()(k) > 1e-12 * eig.eigenvalues().maxCoeff())
+      inverse += eig.eigenvectors().col(k) * eig.eigenvectors().col(k).transpose() / eig.eigenvalues()(k);
+  const Eigen::MatrixXd pinv = D.asDiagonal() * basis * inverse * basis.transpose() * D.asDiagonal();
+  // Centred: the mean score is the gradient left where the iterations stopped, not noise.
+  Eigen::VectorXd mean = Eigen::VectorXd::Zero(F);
+  for (const Eigen::VectorXd& g : current.segment_scores) mean += g;
+  if (!current.segment_scores.empty()) mean /= static_cast<double>(current.segment_scores.size());
+  Eigen::MatrixXd S = Eigen::MatrixXd::Zero(F, F);
+  for (const Eigen::VectorXd& g : current.segment_scores) S.noalias() += (g - mean) * (g - mean).transpose();
+  covariance = pinv * S * pinv;
+}
+
+}  // namespace detail
 
 /// Fits `fields` (expand_fit_fields' entries) of `start` to the runs (each of the model's number
 /// of links, force or acceleration input as the model's). Throws InvalidArgument naming the
@@ -593,7 +874,10 @@ inline IdentifyResult identify(const Description& start, const std::vector<Measu
     }
     run_start += length;
   }
-  const Eigen::MatrixXd covariance = pinv * S * pinv;
+  Eigen::MatrixXd covariance = pinv * S * pinv;
+  const Eigen::VectorXd theta_equation = theta;
+  if (o.output_error)
+    detail::refine_output_error(start, paths, runs, per_run, o, held, scale, theta, covariance, result);
 
   // The fields, the held directions in words, the base parameters on the same weighted rows.
   Description fitted = start;
@@ -612,6 +896,7 @@ inline IdentifyResult identify(const Description& start, const std::vector<Measu
     e.path = paths[static_cast<std::size_t>(f)];
     e.start = theta0(f);
     e.value = theta(f);
+    e.equation_error = theta_equation(f);
     double reach = 0.0;  // how much of field f's unit vector lies in the held directions
     for (const Eigen::VectorXd& h : held) reach = std::max(reach, std::abs(h(f)));
     e.identifiable = reach < 0.1;

@@ -53,6 +53,7 @@ inline nlohmann::ordered_json identify_report(const Description& start, const Id
                       {"start", f.start},
                       {"value", f.value},
                       {"standard_error", f.identifiable ? Json(f.standard_error) : Json()},
+                      {"equation_error_value", f.equation_error},
                       {"identifiable", f.identifiable}});
   const std::vector<std::string> names = base_parameter_names(links);
   Json base = Json::array();
@@ -72,7 +73,10 @@ inline nlohmann::ordered_json identify_report(const Description& start, const Id
             {"acceleration_bandwidth_hz", result.acceleration_bandwidth}}},
           {"fitted_runs", detail::residuals_json(result.runs, links, force)},
           {"validation_runs", detail::residuals_json(validation, links, force)},
+          {"method", options.output_error ? "equation error, then output error" : "equation error"},
+          {"input_between_samples", options.input_held ? "held" : "linear"},
           {"iterations", result.iterations},
+          {"output_error_iterations", result.output_iterations},
           {"seconds", seconds}};
 }
 
