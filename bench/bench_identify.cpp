@@ -66,7 +66,7 @@ const std::vector<std::string> fields{"cart.mass",       "cart.damping",    "car
                                       "links.*.mass",    "links.*.com",     "links.*.inertia",
                                       "links.*.damping", "links.*.coulomb"};
 
-void identify(benchmark::State& state, int links) {
+void identify(benchmark::State& state, int links, bool output_error) {
   const ipend::Description d = truth(links);
   const std::vector<ipend::MeasuredRun> data = runs(ipend::Model<double>(d));
   ipend::Description start = d;
@@ -74,11 +74,14 @@ void identify(benchmark::State& state, int links) {
   for (const std::string& p : ipend::expand_fit_fields(d, fields))
     *ipend::detail::field_pointer(start, p) *= k++ % 2 ? 0.7 : 1.3;
   ipend::IdentifyResult r;
+  ipend::IdentifyOptions o;
+  o.output_error = output_error;
   for (auto _ : state) {
-    r = ipend::identify(start, data, fields);
+    r = ipend::identify(start, data, fields, o);
     benchmark::DoNotOptimize(r.iterations);
   }
   state.counters["iterations"] = r.iterations;
+  state.counters["output_iterations"] = r.output_iterations;
   state.counters["held"] = static_cast<double>(r.unidentifiable.size());
   state.counters["output_rms_theta1"] = r.runs[0].output_rms[1];
 }
@@ -98,7 +101,10 @@ void replay(benchmark::State& state, int links) {
 const int registered = [] {
   for (int n : {2, 3}) {
     const std::string name = n == 2 ? "double" : "triple";
-    benchmark::RegisterBenchmark(("identify/" + name).c_str(), [n](benchmark::State& s) { identify(s, n); })
+    benchmark::RegisterBenchmark(("identify/" + name).c_str(), [n](benchmark::State& s) { identify(s, n, true); })
+        ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("identify/" + name + "/equation_error").c_str(),
+                                 [n](benchmark::State& s) { identify(s, n, false); })
         ->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark(("identify/" + name + "/replay").c_str(),
                                  [n](benchmark::State& s) { replay(s, n); })

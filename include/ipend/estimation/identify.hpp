@@ -454,6 +454,7 @@ inline bool output_error(const Description& start, const std::vector<std::string
     }
   Data<double> data(model), data_y(model), data_m(model), data_g(model_g);
   Eigen::VectorXd stage_z(2 * nv), stage_slope(2 * nv), stage_sum(2 * nv);
+  Eigen::LLT<Eigen::MatrixXd> llt(nv), llt_links(n);
   Eigen::MatrixXd Y(nv, np), Yg(nv, np), YP(nv, F), dqdd(nv, F), S(2 * nv, F), Z(2 * nv, F),
       K(2 * nv, F), sum_K(2 * nv, F), row(nv, F);
   Eigen::VectorXd z(2 * nv), zs(2 * nv), k(2 * nv), sum_k(2 * nv), e(nv);
@@ -462,22 +463,26 @@ inline bool output_error(const Description& start, const std::vector<std::string
     const Eigen::VectorXd& qdd = forward_dynamics_derivatives(model, data, zs.head(nv), zs.tail(nv), u);
     k << zs.tail(nv), qdd;
     regressor(model, data_y, zs.head(nv), zs.tail(nv), qdd, Y);
-    YP.noalias() = Y * P;
+    YP.noalias() = Y.lazyProduct(P);  // small: no GEMM dispatch
     if (fit_gravity) {
       regressor(model_g, data_g, zs.head(nv), zs.tail(nv), qdd, Yg);
-      YP.col(gravity_at) = (Yg - Y) * p;
+      YP.col(gravity_at).noalias() = (Yg - Y).lazyProduct(p);
     }
     const Eigen::MatrixXd& M = crba(model, data_m, zs.head(nv));
     if (force) {
-      dqdd = -M.llt().solve(YP);
+      llt.compute(M);
+      dqdd = YP;
+      llt.solveInPlace(dqdd);
     } else {
       dqdd.row(0).setZero();
-      dqdd.bottomRows(n) = -M.bottomRightCorner(n, n).llt().solve(YP.bottomRows(n));
+      llt_links.compute(M.bottomRightCorner(n, n));
+      dqdd.bottomRows(n) = YP.bottomRows(n);
+      llt_links.solveInPlace(dqdd.bottomRows(n));
     }
     K.topRows(nv) = Z.bottomRows(nv);
-    K.bottomRows(nv).noalias() = data.dqdd_dq * Z.topRows(nv);
-    K.bottomRows(nv).noalias() += data.dqdd_dv * Z.bottomRows(nv);
-    K.bottomRows(nv) += dqdd;
+    K.bottomRows(nv).noalias() = data.dqdd_dq.lazyProduct(Z.topRows(nv));
+    K.bottomRows(nv).noalias() += data.dqdd_dv.lazyProduct(Z.bottomRows(nv));
+    K.bottomRows(nv) -= dqdd;
   };
   out = OutputError();
   if (jacobian) {
@@ -529,9 +534,10 @@ inline bool output_error(const Description& start, const std::vector<std::string
         out.rows += nv;
         if (jacobian) {
           row = weights.asDiagonal() * S.topRows(nv);
-          out.JtJ.noalias() += row.transpose() * row;
-          out.Jtr.noalias() += row.transpose() * e;
-          score.noalias() += row.transpose() * e;
+          out.JtJ.noalias() += row.transpose().lazyProduct(row);
+          const Eigen::VectorXd g = row.transpose().lazyProduct(e);
+          out.Jtr += g;
+          score += g;
         }
         ++j;
       }
@@ -622,7 +628,7 @@ inline void refine_output_error(const Description& start, const std::vector<std:
         theta = trial;
         output_error(start, paths, runs, per_run, o.segment, o.input_held, weights, theta, true, current);
         lambda = std::max(lambda / 3.0, 1e-9);
-        accepted = gain > 1e-10 * current.cost;
+        accepted = gain > 1e-6 * current.cost;  // below this the change is far inside the error bars
         break;
       }
       lambda *= 4.0;
@@ -753,8 +759,9 @@ inline IdentifyResult identify(const Description& start, const std::vector<Measu
   const auto residual = [&](const Eigen::VectorXd& th, Eigen::VectorXd& r) {
     Eigen::VectorXd p;
     if (!base_of(th, p)) return false;
-    r = A * p - b;
-    if (fit_gravity) r += (th(gravity_at) - start.gravity) * (G * p);
+    r.noalias() = A * p;
+    r -= b;
+    if (fit_gravity) r.noalias() += (th(gravity_at) - start.gravity) * (G * p);
     for (Eigen::Index k = 0; k < rows; ++k) r(k) *= w(channel(k));
     return r.allFinite();
   };
@@ -763,13 +770,13 @@ inline IdentifyResult identify(const Description& start, const std::vector<Measu
   const auto jacobian = [&](const Eigen::VectorXd& th, Eigen::MatrixXd& J) {
     Eigen::MatrixXd P;
     jacobian_p(th, P);
+    J.resize(rows, F);
+    J.noalias() = A * P;
     if (fit_gravity) {
       Eigen::VectorXd p;
       base_of(th, p);
-      J = (A + (th(gravity_at) - start.gravity) * G) * P;
-      J.col(gravity_at) = G * p;
-    } else {
-      J = A * P;
+      J.noalias() += (th(gravity_at) - start.gravity) * (G * P);
+      J.col(gravity_at).noalias() = G * p;
     }
     for (Eigen::Index k = 0; k < rows; ++k) J.row(k) *= w(channel(k));
   };
@@ -782,8 +789,7 @@ inline IdentifyResult identify(const Description& start, const std::vector<Measu
   // construction (projected out), not left to the eigenvalues, which the rate estimate's errors
   // would lift above any tolerance.
   const bool homogeneous = b.cwiseAbs().maxCoeff() == 0.0;
-  const auto pseudo_inverse = [&](const Eigen::MatrixXd& J) {
-    const Eigen::MatrixXd JtJ = J.transpose() * J;
+  const auto pseudo_inverse = [&](const Eigen::MatrixXd& JtJ) {
     for (Eigen::Index f = 0; f < F; ++f) scale(f) = JtJ(f, f) > 0.0 ? 1.0 / std::sqrt(JtJ(f, f)) : 1.0;
     Eigen::MatrixXd scaled = scale.asDiagonal() * JtJ * scale.asDiagonal();
     if (homogeneous) {
@@ -820,7 +826,33 @@ inline IdentifyResult identify(const Description& start, const std::vector<Measu
       ++result.iterations;
       Eigen::MatrixXd J;
       jacobian(theta, J);
-      const Eigen::VectorXd step = -pseudo_inverse(J) * (J.transpose() * r);
+      const Eigen::MatrixXd JtJ = J.transpose() * J;
+      const Eigen::VectorXd Jtr = J.transpose() * r;
+      // Active set: a field at its bound that the step would push beyond stays there; the step
+      // is taken again in the other fields (without it Gauss–Newton zig-zags along the bound).
+      std::vector<bool> active(static_cast<std::size_t>(F), false);
+      Eigen::VectorXd step;
+      for (Eigen::Index round = 0; round <= F; ++round) {
+        Eigen::MatrixXd JtJa = JtJ;
+        Eigen::VectorXd Jtra = Jtr;
+        for (Eigen::Index f = 0; f < F; ++f)
+          if (active[static_cast<std::size_t>(f)]) {
+            JtJa.row(f).setZero();
+            JtJa.col(f).setZero();
+            Jtra(f) = 0.0;
+          }
+        step = -pseudo_inverse(JtJa) * Jtra;
+        bool added = false;
+        for (Eigen::Index f = 0; f < F; ++f) {
+          const double bound = detail::field_lower_bound(paths[static_cast<std::size_t>(f)]);
+          if (!active[static_cast<std::size_t>(f)] && theta(f) <= bound + 1e-12 * std::max(1.0, std::abs(theta(f))) &&
+              step(f) < 0.0) {
+            active[static_cast<std::size_t>(f)] = true;
+            added = true;
+          }
+        }
+        if (!added) break;
+      }
       double alpha = 1.0;
       bool moved = false;
       for (int halving = 0; halving < 40; ++halving, alpha *= 0.5) {
@@ -831,7 +863,7 @@ inline IdentifyResult identify(const Description& start, const std::vector<Measu
         if (!residual(trial, rt)) continue;
         const double ct = rt.squaredNorm();
         if (ct <= cost) {
-          moved = cost - ct > 1e-14 * std::max(cost, 1e-300);
+          moved = cost - ct > 1e-8 * std::max(cost, 1e-300);
           theta = trial;
           r = rt;
           cost = ct;
@@ -859,7 +891,7 @@ inline IdentifyResult identify(const Description& start, const std::vector<Measu
   Eigen::MatrixXd J;
   jacobian(theta, J);
   residual(theta, r);
-  const Eigen::MatrixXd pinv = pseudo_inverse(J);
+  const Eigen::MatrixXd pinv = pseudo_inverse(Eigen::MatrixXd(J.transpose() * J));
   Eigen::MatrixXd scores = Eigen::MatrixXd::Zero(F, static_cast<Eigen::Index>(total));
   for (Eigen::Index k = 0; k < rows; ++k) scores.col(k / per_sample) += J.row(k).transpose() * r(k);
   Eigen::MatrixXd S = scores * scores.transpose();
