@@ -49,10 +49,10 @@ endif()
 # Its objects go into a shared module as well as into executables.
 set_target_properties(ipend_control_instances PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-# Three translation units, compiled in parallel (NO_EXTRAS: no LTO, whose link step costs more
-# than it gains here): the model's bindings (JSON, simulation, control), the batched kernels and
-# environment cores (fixed-size models), and identification.
-pybind11_add_module(ipend_python MODULE NO_EXTRAS module.cpp batch.cpp identify.cpp)
+# Two translation units, compiled in parallel (NO_EXTRAS: no LTO, whose link step costs more
+# than it gains here): the model's bindings (JSON, simulation, control, identification:
+# identify.hpp) and the batched kernels and environment cores (fixed-size models).
+pybind11_add_module(ipend_python MODULE NO_EXTRAS module.cpp batch.cpp)
 set_target_properties(ipend_python PROPERTIES OUTPUT_NAME _ipend LIBRARY_OUTPUT_DIRECTORY
                                               ${CMAKE_CURRENT_BINARY_DIR}/ipend)
 target_link_libraries(ipend_python PRIVATE ipend::ipend Boost::headers nlohmann_json::nlohmann_json

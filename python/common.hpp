@@ -297,7 +297,5 @@ inline bool method_is_rk4(py::handle method) {
 }
 
 void bind_batch(py::module_& m, py::class_<PyModel>& model);
-/// Model._identify (python/identify.cpp).
-void bind_identify(py::module_& m, py::class_<PyModel>& model);
 
 }  // namespace ipend::python

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "common.hpp"
+#include "identify.hpp"
 
 namespace ipend::python {
 namespace {
@@ -448,5 +449,5 @@ PYBIND11_MODULE(_ipend, m) {
   m.def("_simulate", &simulate_py, py::arg("model"), py::arg("t_end"), py::arg("q0") = py::none(),
         py::arg("v0") = py::none());
   bind_batch(m, model);
-  bind_identify(m, model);
+  bind_identify(model);
 }

@@ -68,7 +68,7 @@ if(IPEND_SANITIZE)
     endif()
     add_test(NAME "doctest ${name}" COMMAND ipend_tests --source-file=*/${name})
     set_tests_properties("doctest ${name}" PROPERTIES SKIP_RETURN_CODE ${IPEND_SKIP_RETURN_CODE})
-    if(name MATCHES "^test_cli|^test_trajectory|^test_derivatives|^test_aba")
+    if(name MATCHES "^test_cli|^test_trajectory|^test_identify|^test_derivatives|^test_aba")
       set_tests_properties("doctest ${name}" PROPERTIES COST 100)
     endif()
   endforeach()
@@ -84,8 +84,10 @@ endif()
 # The swing-up tests solve trajectory optimizations and replay each plan four times: built -O0
 # under the sanitizers they take ~3 min, at -O1 ~20 s (the sanitizers check -O1 code as well).
 # The precompiled header is built -O0 there, and Clang refuses it for an -O1 file: it parses its own.
+# The identification tests (Gauss–Newton and output-error runs over 60 000 samples) likewise: 5 min
+# under the sanitizers at -O0.
 if(CMAKE_BUILD_TYPE STREQUAL "Debug")
-  set_source_files_properties(test_trajectory.cpp TARGET_DIRECTORY ipend_tests
+  set_source_files_properties(test_trajectory.cpp test_identify.cpp TARGET_DIRECTORY ipend_tests
                               PROPERTIES COMPILE_OPTIONS -O1 SKIP_PRECOMPILE_HEADERS ON
                                          SKIP_UNITY_BUILD_INCLUSION ON)
 endif()

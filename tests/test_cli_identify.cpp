@@ -61,8 +61,10 @@ TEST_CASE("identify cli: simulated runs give back the friction of the model that
     const std::string extra = std::string(run) == "a"   ? "--sine 4,0.3 --sine 2,1.1"
                               : std::string(run) == "b" ? "--sine 3,0.5 --sine 2,1.7 --q0 0,0.4,0"
                                                         : "--sine 5,0.2 --pulse 3,1,1.2";
+    // Shorter under the sanitizers, whose CLI runs the fit at -O0 (about 50 times slower).
+    const std::string span = IPEND_UNDER_ASAN ? " --t-end 6 --dt 0.004 " : " --t-end 8 --dt 0.002 ";
     const Result sim = ipend::test::ipend_cli("simulate " + quote((dir / "truth.json").string()) +
-                                              " --t-end 8 --dt 0.002 " + extra + " -q -o " +
+                                              span + extra + " -q -o " +
                                               quote((dir / (std::string(run) + ".csv")).string()));
     INFO("stderr: " << sim.err);
     REQUIRE(sim.code == 0);

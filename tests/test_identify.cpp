@@ -175,6 +175,23 @@ TEST_CASE("identify: quantized encoders without rates from 30 % off - qdd within
   CHECK(worst_error < 0.02 * largest);
 }
 
+TEST_CASE("identify: 100 Hz encoder samples - the output error recovers the friction and the inertias to 3 %") {
+  // At 100 Hz the rate window must span 3 samples each side (h = 0.04 s): the equation error is
+  // then biased by the filter; the output-error step, which needs no rates but the segments'
+  // initial ones, removes the bias.
+  const Description truth = friction_truth();
+  const std::vector<std::string> fields{"cart.damping", "cart.coulomb", "links.*.inertia", "links.*.damping"};
+  const std::vector<MeasuredRun> runs = encoder_runs(truth, IPEND_UNDER_ASAN ? 6.0 : 20.0, 1e-2);
+  IdentifyOptions options;
+  options.rate_half_width = 0.04;
+  const IdentifyResult fit = identify(perturbed(truth, fields), runs, fields, options);
+  for (const FieldEstimate& f : fit.fields) {
+    INFO(f.path << ": equation error " << f.equation_error << ", output error " << f.value << " +- "
+                << f.standard_error << ", truth " << field_value(truth, f.path));
+    CHECK(ipend::test::close(f.value, field_value(truth, f.path), 0.0, 0.03));
+  }
+}
+
 TEST_CASE("identify: the equation error's standard errors shrink as 1 over the square root of the samples") {
   const Description truth = friction_truth();
   const std::vector<std::string> fields{"cart.damping", "cart.coulomb", "links.*.damping",

@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
+#pragma once
 // Model.identify (docs/PYTHON.md, docs/IDENTIFY.md): runs as CSV paths or dicts of numpy columns
 // (ipend.simulate's result is one), the library's identify and report, the fitted model and the
-// report (JSON text, which the Python side turns into a dict).
+// report (JSON text, which the Python side turns into a dict). Included by module.cpp: a
+// translation unit of its own compiled pybind11, Eigen and JSON again (70 s of the test command).
 #include <chrono>
 #include <fstream>
 #include <ipend/io/identify_report.hpp>
@@ -12,7 +14,7 @@
 #include "common.hpp"
 
 namespace ipend::python {
-namespace {
+namespace identify_detail {
 
 /// A dict of columns as a MeasuredRun: t, x, theta1 … thetaN required, x_dot … all or none,
 /// force (or u) for the force input, u optional for the acceleration input; angles unwrapped.
@@ -119,11 +121,10 @@ py::tuple identify_py(const PyModel& model, py::handle runs_obj, py::handle fit_
                         identify_report(start, result, validation, o, seconds).dump());
 }
 
-}  // namespace
+}  // namespace identify_detail
 
-void bind_identify(py::module_& m, py::class_<PyModel>& model) {
-  (void)m;
-  model.def("_identify", &identify_py, py::arg("runs"), py::arg("fit"), py::arg("validate") = py::none(),
+inline void bind_identify(py::class_<PyModel>& model) {
+  model.def("_identify", &identify_detail::identify_py, py::arg("runs"), py::arg("fit"), py::arg("validate") = py::none(),
             py::arg("rate_window") = 0.02, py::arg("segment") = 0.5, py::arg("output_error") = true,
             py::arg("input_held") = false);
 }
