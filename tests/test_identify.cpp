@@ -123,9 +123,11 @@ TEST_CASE("identify: exact positions and rates at 1 kHz - the equation error rec
   // it on exact data.
   IdentifyOptions options;
   options.rate_half_width = 0.004;
+  // Under the sanitizers (about 20 times slower) the output-error step runs in the next test only.
+  options.output_error = !IPEND_UNDER_ASAN;
   const IdentifyResult fit = identify(start, runs, fields, options);
   CHECK(fit.unidentifiable.empty());
-  CHECK(fit.output_iterations > 0);
+  CHECK((fit.output_iterations > 0) == !IPEND_UNDER_ASAN);
   for (const FieldEstimate& f : fit.fields) {
     INFO(f.path << ": start " << f.start << ", equation error " << f.equation_error << ", output error "
                 << f.value << ", truth " << field_value(truth, f.path));
@@ -140,7 +142,7 @@ TEST_CASE("identify: exact positions and rates at 1 kHz - the equation error rec
 
 TEST_CASE("identify: quantized encoders without rates from 30 % off - qdd within 2 % and fields within 3 standard errors") {
   const Description truth = friction_truth();
-  const std::vector<MeasuredRun> runs = encoder_runs(truth, IPEND_UNDER_ASAN ? 4.0 : 20.0, 1e-3);
+  const std::vector<MeasuredRun> runs = encoder_runs(truth, IPEND_UNDER_ASAN ? 3.0 : 20.0, 1e-3);
   const Description start = perturbed(truth, all_fields);
   const IdentifyResult fit = identify(start, runs, all_fields);
   CHECK(fit.estimated_rates);
@@ -253,7 +255,9 @@ TEST_CASE("identify: what a run does not excite is held and named") {
     truth.coulomb_velocity = 1e4;
     truth.links[0].coulomb = 300.0;  // c tanh(w / v_c) = 0.03 w
     const std::vector<std::string> fields{"links.1.damping", "links.1.coulomb", "cart.damping"};
-    const IdentifyResult fit = identify(perturbed(truth, fields), encoder_runs(truth, 4.0, 2e-3), fields);
+    IdentifyOptions options;
+    options.output_error = !IPEND_UNDER_ASAN;  // held directions are the equation error's
+    const IdentifyResult fit = identify(perturbed(truth, fields), encoder_runs(truth, 4.0, 2e-3), fields, options);
     REQUIRE(fit.unidentifiable.size() == 1);
     CHECK(fit.unidentifiable[0].find("links.1.damping") != std::string::npos);
     CHECK(fit.unidentifiable[0].find("links.1.coulomb") != std::string::npos);
