@@ -160,6 +160,27 @@ inline bool set_fields(Description& d, const std::vector<std::string>& paths,
   }
 }
 
+/// P = ∂p/∂θ at θ (p0 = p(θ)): three-point forward differences, exact up to rounding because p
+/// is at most quadratic in each field; forward so that a field at its bound 0 stays valid.
+inline Eigen::MatrixXd base_parameter_jacobian(const Description& start,
+                                               const std::vector<std::string>& paths,
+                                               const Eigen::VectorXd& theta,
+                                               const Eigen::VectorXd& p0) {
+  Eigen::MatrixXd P(p0.size(), theta.size());
+  for (Eigen::Index f = 0; f < theta.size(); ++f) {
+    const double h = 1e-3 * std::max(std::abs(theta(f)), 1e-2);
+    Eigen::VectorXd t1 = theta, t2 = theta;
+    t1(f) += h;
+    t2(f) += 2 * h;
+    Description d1 = start, d2 = start;
+    set_fields(d1, paths, t1);
+    set_fields(d2, paths, t2);
+    P.col(f) = (-3.0 * p0 + 4.0 * base_parameters(Model<double>(d1)) -
+                base_parameters(Model<double>(d2))) / (2.0 * h);
+  }
+  return P;
+}
+
 }  // namespace detail
 
 /// The field paths a `--fit` list names: each entry a path (`cart.mass`, `links.2.inertia`,
@@ -438,20 +459,8 @@ inline bool output_error(const Description& start, const std::vector<std::string
   Description lifted = d;
   lifted.gravity += 1.0;
   const Model<double> model_g(lifted);
-  // P = ∂p/∂θ (three-point differences, exact as in identify).
-  Eigen::MatrixXd P(np, F);
   const Eigen::VectorXd p = base_parameters(model);
-  if (jacobian)
-    for (Eigen::Index f = 0; f < F; ++f) {
-      const double h = 1e-3 * std::max(std::abs(theta(f)), 1e-2);
-      Eigen::VectorXd t1 = theta, t2 = theta;
-      t1(f) += h;
-      t2(f) += 2 * h;
-      Description d1 = start, d2 = start;
-      set_fields(d1, paths, t1);
-      set_fields(d2, paths, t2);
-      P.col(f) = (-3.0 * p + 4.0 * base_parameters(Model<double>(d1)) - base_parameters(Model<double>(d2))) / (2.0 * h);
-    }
+  const Eigen::MatrixXd P = jacobian ? base_parameter_jacobian(start, paths, theta, p) : Eigen::MatrixXd(np, F);
   Data<double> data(model), data_y(model), data_m(model), data_g(model_g);
   Eigen::VectorXd stage_z(2 * nv), stage_slope(2 * nv), stage_sum(2 * nv);
   Eigen::LLT<Eigen::MatrixXd> llt(nv), llt_links(n);
@@ -724,22 +733,11 @@ inline IdentifyResult identify(const Description& start, const std::vector<Measu
     return true;
   };
   const auto jacobian_p = [&](const Eigen::VectorXd& th, Eigen::MatrixXd& P) {
-    P.resize(np, F);
-    Eigen::VectorXd p0, p1, p2;
+    Eigen::VectorXd p0;
     base_of(th, p0);
-    for (Eigen::Index f = 0; f < F; ++f) {
-      const double h = 1e-3 * std::max(std::abs(th(f)), 1e-2);
-      Eigen::VectorXd t1 = th, t2 = th;
-      t1(f) += h;
-      t2(f) += 2 * h;
-      Description d1 = start, d2 = start;
-      detail::set_fields(d1, paths, t1);
-      detail::set_fields(d2, paths, t2);
-      p1 = base_parameters(Model<double>(d1));
-      p2 = base_parameters(Model<double>(d2));
-      P.col(f) = (-3.0 * p0 + 4.0 * p1 - p2) / (2.0 * h);
-    }
+    P = detail::base_parameter_jacobian(start, paths, th, p0);
   };
+
   // The entries of p the used rows see (the acceleration input's link rows: no m, δ_0, c_0).
   Eigen::VectorXd seen = Eigen::VectorXd::Ones(np);
   if (first == 1) seen(0) = seen(2 * n + 1) = seen(3 * n + 2) = 0.0;
