@@ -268,17 +268,15 @@ class VectorEnvCore {
   }
 
  private:
-  /// Rows to reset get the fresh states (kept in fresh_, and which one in fresh_row_, to be
-  /// returned after the step); fresh_row_[i] = −1 for the other rows.
+  /// The fresh states of the rows to reset (kept in fresh_, and which one in fresh_row_;
+  /// fresh_row_[i] = −1 for the other rows). finish_rows alone puts them into z_, after the
+  /// step: the physics step of such a row (of its ended state) is discarded there.
   void place_fresh(const double* f) {
     fresh_.assign(f, f + pending_ * nz_);
     std::int64_t k = 0;
     for (py::ssize_t i = 0; i < num_envs_; ++i) {
       const std::size_t s = static_cast<std::size_t>(i);
       fresh_row_[s] = autoreset_[s] ? k++ : -1;
-      if (fresh_row_[s] >= 0)
-        std::memcpy(&z_[s * static_cast<std::size_t>(nz_)], f + fresh_row_[s] * nz_,
-                    static_cast<std::size_t>(nz_) * sizeof(double));
     }
   }
 

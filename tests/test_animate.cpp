@@ -308,6 +308,57 @@ TEST_CASE("animate: the gnuplot script has one plot per frame and the delay of t
                  "motion: expected 2 coordinates per sample");
 }
 
+TEST_CASE(
+    "animate: the script plays the run forwards with each frame's cart and time on its chain") {
+  // x = 0.1 t and θ = 0.5 t on [0.5, 2]: frame k is the run at t = 0.5 + 0.04 k, so its cart sits
+  // at 0.1 t and the cart's rectangle, the time label and the datablock index must all be frame
+  // k's, in increasing time from the first row (a script that plays the frames in reverse, or
+  // pairs one frame's cart with another's chain, fails here).
+  const Model<double> model(single(0.5));
+  const Motion m = motion_of(single_csv(0.5, 2.0, 0.01), 1);
+  const AnimationOptions o;
+  const double half_width = scene(model).cart_width / 2;
+  const std::string g = gnuplot_animation(model, m, o, "a.gif");
+  // The chain datablock: blocks separated by a blank line pair, the cart's point first.
+  const std::size_t begin = g.find("$chain << EOD\n"), end = g.find("EOD\n", begin + 14);
+  REQUIRE(begin != std::string::npos);
+  REQUIRE(end != std::string::npos);
+  std::vector<double> chain_x;
+  bool first_of_block = true;
+  std::istringstream block(g.substr(begin + 14, end - begin - 14));
+  for (std::string line; std::getline(block, line);) {
+    if (line.empty()) {
+      first_of_block = true;
+      continue;
+    }
+    if (first_of_block) chain_x.push_back(std::stod(line.substr(0, line.find(' '))));
+    first_of_block = false;
+  }
+  std::vector<double> rect_x, label_t;
+  std::vector<int> index;
+  std::istringstream script(g.substr(end));
+  for (std::string line; std::getline(script, line);) {
+    if (line.rfind("set object 1 rect from ", 0) == 0)
+      rect_x.push_back(std::stod(line.substr(23)) + half_width);
+    else if (line.rfind("set label 1 't = ", 0) == 0)
+      label_t.push_back(std::stod(line.substr(17)));
+    else if (line.rfind("plot $chain index ", 0) == 0)
+      index.push_back(std::stoi(line.substr(18)));
+  }
+  REQUIRE(chain_x.size() == 38);  // 0.5, 0.54, … 1.98
+  REQUIRE(rect_x.size() == chain_x.size());
+  REQUIRE(label_t.size() == chain_x.size());
+  REQUIRE(index.size() == chain_x.size());
+  for (std::size_t k = 0; k < chain_x.size(); ++k) {
+    CAPTURE(k);
+    const double t = 0.5 + 0.04 * static_cast<double>(k);
+    CHECK(index[k] == static_cast<int>(k));
+    CHECK(std::abs(label_t[k] - t) <= 1e-9);  // t has two decimals, as printed
+    CHECK(chain_x[k] == doctest::Approx(0.1 * t).epsilon(1e-9));
+    CHECK(rect_x[k] == doctest::Approx(chain_x[k]).epsilon(1e-9));
+  }
+}
+
 #ifndef IPEND_CLI
 
 TEST_CASE("animate cli: not built") {

@@ -5,16 +5,21 @@
 #include <stdlib.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <ipend/io/equations.hpp>
 #include <ipend/algorithm/forward_dynamics.hpp>
-#include <ipend/io/json.hpp>
 #include <ipend/algorithm/lagrangian_form.hpp>
+#include <ipend/io/equations.hpp>
+#include <ipend/io/json.hpp>
+#include <map>
 #include <random>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -116,7 +121,8 @@ Description sample_model(int n, int combo, std::mt19937& rng) {
   if (pair % 5 == 1) {
     d.coulomb_velocity = 0.1 + 0.05 * (pair % 7);
     d.cart.coulomb = 2 * d.cart.damping;
-    for (int i = 0; i < n; i += 2) d.links[std::size_t(i)].coulomb = 3 * d.links[std::size_t(i)].damping;
+    for (int i = 0; i < n; i += 2)
+      d.links[std::size_t(i)].coulomb = 3 * d.links[std::size_t(i)].damping;
   }
   return d;
 }
@@ -206,6 +212,226 @@ const std::vector<Case>& cases() {
 
 bool have(const char* tool) {
   return run(std::string("command -v ") + tool + " >/dev/null 2>&1") == 0;
+}
+
+/// A reader of the LaTeX that LatexNotation prints, written here from its output's grammar (not
+/// from the printer): sums of signed products of juxtaposed factors, each factor a number
+/// (1.5 \cdot 10^{-5}), \tfrac{a}{b}, a symbol (m_{1}, \delta_{0}, r_{i,w2}, v_{c}, g), a
+/// coordinate (x, {\theta}_{1}, \dot{x}, \ddot{\theta}_{2}), u, \cos / \sin / \tanh of a bracket or
+/// of one signed multiple of a coordinate, a bracketed sum, each optionally raised to ^{p}; "/"
+/// inside \tanh. It evaluates the text at given coordinates and symbol values and fails on anything
+/// else.
+class LatexReader {
+ public:
+  std::map<std::string, double> symbols;  ///< m_{1} → value, …
+  Eigen::VectorXd q, v, a;                ///< coordinates, rates, accelerations
+  double u = 0.0;                         ///< the input of an acceleration-input model
+
+  double evaluate(const std::string& text) {
+    s_ = text;
+    at_ = 0;
+    const double r = sum();
+    space();
+    if (at_ != s_.size()) fail("trailing text");
+    return r;
+  }
+
+ private:
+  std::string s_;
+  std::size_t at_ = 0;
+
+  [[noreturn]] void fail(const std::string& what) const {
+    throw std::runtime_error("LaTeX reader: " + what + " at '" + s_.substr(at_, 40) + "' in '" +
+                             s_.substr(0, 200) + "'");
+  }
+  void space() {
+    while (at_ < s_.size() && s_[at_] == ' ') ++at_;
+  }
+  bool take(const std::string& t) {
+    space();
+    if (s_.compare(at_, t.size(), t) != 0) return false;
+    at_ += t.size();
+    return true;
+  }
+  void expect(const std::string& t) {
+    if (!take(t)) fail("expected '" + t + "'");
+  }
+  /// The text up to the brace that closes one opened just before.
+  std::string braced() {
+    const std::size_t end = s_.find('}', at_);
+    if (end == std::string::npos) fail("unclosed brace");
+    std::string r = s_.substr(at_, end - at_);
+    at_ = end + 1;
+    return r;
+  }
+  int integer() {
+    space();
+    char* end = nullptr;
+    const long r = std::strtol(s_.c_str() + at_, &end, 10);
+    if (end == s_.c_str() + at_) fail("expected an integer");
+    at_ = static_cast<std::size_t>(end - s_.c_str());
+    return static_cast<int>(r);
+  }
+  double sum() {
+    double r = product();
+    for (;;) {
+      if (take("+"))
+        r += product();
+      else if (take("-"))
+        r -= product();
+      else
+        return r;
+    }
+  }
+  bool factor_ahead() {
+    space();
+    return at_ < s_.size() && s_[at_] != '+' && s_[at_] != '-' && s_[at_] != ')';
+  }
+  double product() {
+    const double sign = take("-") ? -1.0 : 1.0;
+    double r = power();
+    while (factor_ahead()) r = take("/") ? r / power() : r * power();
+    return sign * r;
+  }
+  double power() {
+    double r = atom();
+    while (take("^{")) {
+      const int p = integer();
+      expect("}");
+      r = std::pow(r, p);
+    }
+    return r;
+  }
+  /// A coordinate of derivative order `order` (the \dot{ or \ddot{ already read).
+  double coordinate(int order) {
+    const Eigen::VectorXd& z = order == 0 ? q : order == 1 ? v : a;
+    int i = 0;
+    if (take("\\theta")) {
+      expect("}");
+      expect("_{");
+      i = integer();
+      expect("}");
+    } else {
+      expect("x");
+      if (order > 0) expect("}");
+    }
+    if (i < 0 || i >= z.size()) fail("no coordinate " + std::to_string(i));
+    return z(i);
+  }
+  double atom() {
+    space();
+    if (at_ >= s_.size()) fail("expected a factor");
+    if (take("(")) {
+      const double r = sum();
+      expect(")");
+      return r;
+    }
+    if (std::isdigit(static_cast<unsigned char>(s_[at_]))) {
+      char* end = nullptr;
+      double r = std::strtod(s_.c_str() + at_, &end);
+      at_ = static_cast<std::size_t>(end - s_.c_str());
+      if (take("\\cdot 10^{")) {
+        const int e = integer();
+        expect("}");
+        r *= std::pow(10.0, e);
+      }
+      return r;
+    }
+    if (take("\\tfrac{")) {
+      const int num = integer();
+      expect("}{");
+      const int den = integer();
+      expect("}");
+      return double(num) / den;
+    }
+    for (const char* f : {"\\cos", "\\sin", "\\tanh"}) {
+      if (!take(f)) continue;
+      double arg = 0.0;
+      if (take("(")) {
+        arg = sum();
+        expect(")");
+      } else {  // one signed multiple of a coordinate
+        const double sign = take("-") ? -1.0 : 1.0;
+        space();
+        const int k = std::isdigit(static_cast<unsigned char>(s_[at_])) ? integer() : 1;
+        arg = sign * k * atom();
+      }
+      return f[1] == 'c' ? std::cos(arg) : f[1] == 's' ? std::sin(arg) : std::tanh(arg);
+    }
+    if (take("\\ddot{")) return coordinate(2);
+    if (take("\\dot{")) return coordinate(1);
+    if (take("{\\theta}")) {  // as \dot{\theta}_{i} without the dot
+      expect("_{");
+      const int i = integer();
+      expect("}");
+      if (i < 1 || i >= q.size()) fail("no coordinate " + std::to_string(i));
+      return q(i);
+    }
+    if (s_[at_] == 'x' && s_.compare(at_, 2, "x_") != 0) return coordinate(0);
+    if (take("u")) return u;
+    // A symbol: a letter or a backslash name, and its subscript.
+    std::size_t end = at_ + 1;
+    if (s_[at_] == '\\')
+      while (end < s_.size() && std::isalpha(static_cast<unsigned char>(s_[end]))) ++end;
+    std::string name = s_.substr(at_, end - at_);
+    at_ = end;
+    if (s_.compare(at_, 2, "_{") == 0) {
+      at_ += 2;
+      name += "_{" + braced() + "}";
+    }
+    const auto it = symbols.find(name);
+    if (it == symbols.end()) fail("unknown symbol '" + name + "'");
+    return it->second;
+  }
+};
+
+/// The LaTeX names of the parameter symbols, from MODEL.md's notation (m_{1}, \delta_{0}, the
+/// weight's m_{w1}, r_{i,w1}; m alone for the total mass).
+std::string latex_symbol(const detail::eq::Sym& s) {
+  static const std::map<std::string, std::string> base = {
+      {"g", "g"},           {"m", "m"},   {"L", "L"},   {"l", "l"},         {"J", "J"},
+      {"delta", "\\delta"}, {"mw", "m"},  {"pw", "p"},  {"rw", "r"},        {"hw", "h"},
+      {"riw", "r"},         {"row", "r"}, {"Jw", "J"},  {"beta", "\\beta"}, {"alpha", "\\alpha"},
+      {"coulomb", "c"},     {"vc", "v"},  {"mtot", "m"}};
+  if (s.base == "g" || s.base == "mtot") return base.at(s.base);
+  if (s.base == "vc") return "v_{c}";
+  const std::string i = std::to_string(s.index);
+  const std::string sub = s.base == "riw"                          ? "i,w" + i
+                          : s.base == "row"                        ? "o,w" + i
+                          : s.base.size() == 2 && s.base[1] == 'w' ? "w" + i
+                                                                   : i;
+  return base.at(s.base) + "_{" + sub + "}";
+}
+
+/// One LaTeX document's entries: "lhs &= rhs" lines by their lhs, and the written-out rows
+/// ("& lhs = rhs") in order; the long sums' line breaks joined.
+struct LatexEntries {
+  std::vector<std::pair<std::string, std::string>> defined;  ///< in order
+  std::vector<std::pair<std::string, std::string>> rows;
+};
+
+LatexEntries latex_entries(std::string t) {
+  const std::string brk = " \\\\\n  &\\qquad";
+  for (std::size_t p = t.find(brk); p != std::string::npos; p = t.find(brk, p))
+    t.replace(p, brk.size(), " ");
+  LatexEntries e;
+  std::istringstream in(t);
+  for (std::string line; std::getline(in, line);) {
+    if (line.size() < 5 || line.compare(0, 2, "  ") != 0 ||
+        line.compare(line.size() - 3, 3, " \\\\") != 0)
+      continue;
+    line = line.substr(2, line.size() - 5);
+    if (line.compare(0, 2, "& ") == 0) {
+      const std::size_t eq = line.rfind(" = ");
+      REQUIRE(eq != std::string::npos);
+      e.rows.push_back({line.substr(2, eq - 2), line.substr(eq + 3)});
+    } else {
+      const std::size_t eq = line.find(" &= ");
+      REQUIRE(eq != std::string::npos);
+      e.defined.push_back({line.substr(0, eq), line.substr(eq + 4)});
+    }
+  }
+  return e;
 }
 
 }  // namespace
@@ -410,6 +636,98 @@ TEST_CASE("equations: the generated Octave runs and agrees with the library to 1
                  << std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()
                  << " s");
   CHECK(compared == 3 * static_cast<int>(cases().size()));
+  CHECK(worst <= 1e-12);
+}
+
+TEST_CASE("equations: the LaTeX read back gives the library's M and h and Euler-Lagrange rows") {
+  // Every model of the sample (every frame, convention, friction law, weight shape, the
+  // simplified model, the acceleration input; numbers and symbols; expanded and, for relative
+  // angles above 4 links, the factored P, G form) is printed, read back by LatexReader and
+  // evaluated at its states; M and h must be the library's to 1e-12 and each written-out row,
+  // at the library's q̈, its right-hand side F or 0.
+  double worst = 0.0;
+  int models = 0, factored = 0, rows = 0;
+  for (const Case& c : cases()) {
+    const Model<double> model(c.d);
+    Data<double> data(model);
+    const int nv = model.nv();
+    EquationOptions o;
+    o.format = EquationFormat::latex;
+    o.symbolic = c.symbolic;
+    const std::string tex = equations(model, o);
+    CAPTURE(tex);
+    const LatexEntries e = latex_entries(tex);
+    LatexReader r;
+    if (c.symbolic)
+      for (const auto& [sym, value] : detail::eq::parameters(model).primitives)
+        r.symbols[latex_symbol(sym)] = value;
+    std::map<std::string, std::string> entry;
+    for (const auto& [lhs, rhs] : e.defined) entry[lhs] = rhs;
+    const bool is_factored = entry.count("P_{00}") > 0;
+    factored += is_factored;
+    for (std::size_t s = 0; s < c.q.size(); ++s) {
+      r.q = c.q[s];
+      r.v = c.v[s];
+      r.u = c.u[s];
+      // The lumped constants under "where", in their order, then the entries.
+      for (const auto& [lhs, rhs] : e.defined)
+        if (lhs[0] != 'M' && lhs[0] != 'h' && lhs[0] != 'P' && lhs[0] != 'G' && lhs != "Q")
+          r.symbols[lhs] = r.evaluate(rhs);
+      Eigen::MatrixXd M(nv, nv);
+      Eigen::VectorXd h(nv);
+      const char mat = is_factored ? 'P' : 'M', vec = is_factored ? 'G' : 'h';
+      for (int i = 0; i < nv; ++i) {
+        const std::string hi = std::string(1, vec) + "_{" + std::to_string(i) + "}";
+        REQUIRE(entry.count(hi) == 1);
+        h(i) = r.evaluate(entry[hi]);
+        for (int k = 0; k < nv; ++k) {
+          const std::string mik =
+              std::string(1, mat) + "_{" + std::to_string(i) + std::to_string(k) + "}";
+          REQUIRE(entry.count(mik) == 1);
+          M(i, k) = r.evaluate(entry[mik]);
+        }
+      }
+      if (is_factored) {  // M = Eᵀ P E, h = Eᵀ G, E = diag(1, s L), as the text above them says
+        Eigen::MatrixXd E = Eigen::MatrixXd::Zero(nv, nv);
+        E(0, 0) = 1.0;
+        for (int i = 1; i < nv; ++i)
+          for (int k = 1; k <= i; ++k) E(i, k) = model.sign();
+        M = (E.transpose() * M * E).eval();
+        h = (E.transpose() * h).eval();
+        if (model.simplified()) {
+          M.row(0).tail(nv - 1).setZero();
+          h(0) = 0.0;
+        }
+      }
+      const Eigen::MatrixXd M_ref = mass_matrix(model, data, c.q[s]);
+      const Eigen::VectorXd h_ref = bias_forces(model, data, c.q[s], c.v[s]);
+      worst = std::max(worst, (M - M_ref).cwiseAbs().maxCoeff() / M_ref.cwiseAbs().maxCoeff());
+      worst = std::max(
+          worst, (h - h_ref).cwiseAbs().maxCoeff() / std::max(h_ref.cwiseAbs().maxCoeff(), 1e-300));
+      if (is_factored) continue;
+      // The Euler–Lagrange rows at the library's accelerations.
+      r.a = forward_dynamics(model, data, c.q[s], c.v[s], c.u[s]);
+      REQUIRE(e.rows.size() == static_cast<std::size_t>(nv));
+      double scale = std::abs(c.u[s]);
+      Eigen::VectorXd residual(nv);
+      for (int i = 0; i < nv; ++i) {
+        const double rhs =
+            e.rows[std::size_t(i)].second == "F" || e.rows[std::size_t(i)].second == "u" ? c.u[s]
+                                                                                         : 0.0;
+        CHECK((e.rows[std::size_t(i)].second ==
+               (i == 0 ? (model.input() == Input::acceleration ? "u" : "F") : "0")));
+        residual(i) = r.evaluate(e.rows[std::size_t(i)].first) - rhs;
+        scale = std::max(scale, M_ref.row(i).cwiseAbs().dot(r.a.cwiseAbs()) + std::abs(h_ref(i)));
+      }
+      worst = std::max(worst, residual.cwiseAbs().maxCoeff() / scale);
+      rows += nv;
+    }
+    ++models;
+  }
+  MESSAGE("LaTeX: " << models << " models (" << factored << " factored), " << rows
+                    << " written-out rows, worst relative error " << worst);
+  CHECK(models == static_cast<int>(cases().size()));
+  CHECK(factored > 0);
   CHECK(worst <= 1e-12);
 }
 

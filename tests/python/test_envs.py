@@ -104,6 +104,25 @@ def test_cart_pendulum_termination_and_truncation():
     assert np.array_equal(z, [0, math.pi, math.pi, 0, 0, 0])
 
 
+def test_termination_wraps_the_angle():
+    """A link a whole turn (or several) from upright is upright: the threshold applies to the
+    angle wrapped into [-pi, pi], so 2 pi + 0.01 goes on and 2 pi + 0.5 ends."""
+    for turns in (1, -1, 3):
+        for offset, ends in ((0.01, False), (-0.01, False), (0.5, True)):
+            env = envs.CartPendulum(model=DOUBLE)
+            env.reset(options={"state": [0, 2 * math.pi * turns + offset, 0, 0, 0, 0]})
+            terminated = env.step(1)[2]
+            assert terminated == ends, (turns, offset)
+            # The vector env's own step (its C++ core) on the second link of copy 1.
+            vec = envs.CartPendulumVector(2, model=DOUBLE)
+            vec.reset(seed=0)
+            z = np.zeros((2, 6))
+            z[1, 2] = 2 * math.pi * turns + offset
+            vec._core.reset(z)
+            te = vec.step(np.ones(2, dtype=np.int64))[2]
+            assert list(te) == [False, ends], (turns, offset)
+
+
 def test_reset_options():
     env = envs.CartPendulum(model=DOUBLE)
     z, _ = env.reset(seed=0, options={"low": -0.001, "high": 0.001})
@@ -173,6 +192,13 @@ def test_vector_env_autoreset_next_step():
             assert np.all(r2[done] == 0.0) and not te2[done].any() and not tr2[done].any()
             assert np.all(np.abs(o2[done]) <= 0.05), "a fresh start state near upright"
             assert np.all(r2[~done] == 1.0)
+            # Those copies go on from the start state they returned: the next step is a
+            # CartPendulum's step from it, bit for bit.
+            o3 = vec.step(np.ones(n, dtype=np.int64))[0]
+            for i in np.flatnonzero(done):
+                single = envs.CartPendulum(model=DOUBLE)
+                single.reset(options={"state": o2[i]})
+                assert np.array_equal(single.step(1)[0], o3[i]), f"copy {i} after its reset"
             break
     assert ended_once
     # Truncation counts steps per copy: with no termination every copy truncates at step 40.
