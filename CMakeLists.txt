@@ -56,9 +56,15 @@ endif()
 # in parallel) and linked into our own programs, which declare them extern (a minute of compile
 # time per including file otherwise).
 if(IPEND_BUILD_CLI OR IPEND_BUILD_EXAMPLES OR IPEND_BUILD_TESTS OR IPEND_BUILD_BENCHMARKS)
-  add_library(ipend_control_instances OBJECT src/control_instances.cpp src/linearize_instances.cpp)
+  add_library(ipend_control_instances OBJECT src/control_instances.cpp src/linearize_instances.cpp
+                                             src/identify_instances.cpp)
   target_link_libraries(ipend_control_instances PUBLIC ipend::ipend PRIVATE ipend_project_options)
-  target_compile_definitions(ipend_control_instances INTERFACE IPEND_EXTERN_CONTROL)
+  target_compile_definitions(ipend_control_instances INTERFACE IPEND_EXTERN_CONTROL IPEND_EXTERN_IDENTIFY)
+  # The identification tests run it over 60 000 samples: 5 min under the sanitizers at -O0.
+  if(CMAKE_BUILD_TYPE STREQUAL "Debug")
+    set_source_files_properties(src/identify_instances.cpp TARGET_DIRECTORY ipend_control_instances
+                                PROPERTIES COMPILE_OPTIONS -O1)
+  endif()
 endif()
 
 # Before src/ and tests/: it chooses the Python interpreter (one that has numpy) for both.

@@ -42,9 +42,10 @@ if(NOT TARGET ipend_control_instances)
   find_package(Boost 1.74 REQUIRED)
   find_package(nlohmann_json 3.10 REQUIRED)
   add_library(ipend_control_instances OBJECT ${PROJECT_SOURCE_DIR}/src/control_instances.cpp
-                                             ${PROJECT_SOURCE_DIR}/src/linearize_instances.cpp)
+                                             ${PROJECT_SOURCE_DIR}/src/linearize_instances.cpp
+                                             ${PROJECT_SOURCE_DIR}/src/identify_instances.cpp)
   target_link_libraries(ipend_control_instances PUBLIC ipend::ipend PRIVATE ipend_project_options)
-  target_compile_definitions(ipend_control_instances INTERFACE IPEND_EXTERN_CONTROL)
+  target_compile_definitions(ipend_control_instances INTERFACE IPEND_EXTERN_CONTROL IPEND_EXTERN_IDENTIFY)
 endif()
 # Its objects go into a shared module as well as into executables.
 set_target_properties(ipend_control_instances PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -37,6 +37,19 @@
 #include "ipend/integration/step.hpp"
 #include "ipend/model/model.hpp"
 
+// ipend's own programs (CMake target ipend_control_instances, which defines IPEND_EXTERN_IDENTIFY)
+// compile the functions below that run the algorithms once, in src/identify_instances.cpp
+// (IPEND_IDENTIFY_INSTANCES): elsewhere they are only declared, saving 30–45 s of compile time
+// per including file. Users of the header need neither macro: everything is inline.
+#if defined(IPEND_EXTERN_IDENTIFY) && !defined(IPEND_IDENTIFY_INSTANCES)
+#define IPEND_IDENTIFY_DECLARATIONS_ONLY
+#endif
+#if defined(IPEND_EXTERN_IDENTIFY) || defined(IPEND_IDENTIFY_INSTANCES)
+#define IPEND_IDENTIFY_API
+#else
+#define IPEND_IDENTIFY_API inline
+#endif
+
 namespace ipend {
 
 struct IdentifyOptions {
@@ -162,6 +175,7 @@ inline bool set_fields(Description& d, const std::vector<std::string>& paths,
 
 /// P = ∂p/∂θ at θ (p0 = p(θ)): three-point forward differences, exact up to rounding because p
 /// is at most quadratic in each field; forward so that a field at its bound 0 stays valid.
+#ifndef IPEND_IDENTIFY_DECLARATIONS_ONLY
 inline Eigen::MatrixXd base_parameter_jacobian(const Description& start,
                                                const std::vector<std::string>& paths,
                                                const Eigen::VectorXd& theta,
@@ -180,6 +194,7 @@ inline Eigen::MatrixXd base_parameter_jacobian(const Description& start,
   }
   return P;
 }
+#endif
 
 }  // namespace detail
 
@@ -255,6 +270,7 @@ struct UsedSamples {
 
 /// The samples of the runs as DynamicsSamples (rates estimated where not recorded), with the
 /// bandwidths of the estimate at the first run's median sample interval.
+#ifndef IPEND_IDENTIFY_DECLARATIONS_ONLY
 inline std::vector<UsedSamples> run_samples(const Model<double>& model,
                                                             const std::vector<MeasuredRun>& runs,
                                                             const IdentifyOptions& o,
@@ -315,6 +331,7 @@ inline std::vector<UsedSamples> run_samples(const Model<double>& model,
   }
   return all;
 }
+#endif
 
 }  // namespace detail
 
@@ -322,6 +339,7 @@ namespace detail {
 
 /// One RK4 step of ż = (v, q̈(q, v, u(t))) over dt with u(t) linear from u0 to u1 (u0 held when
 /// u1 = u0), in place.
+#ifndef IPEND_IDENTIFY_DECLARATIONS_ONLY
 inline void rk4_input_step(const Model<double>& model, Data<double>& data, Eigen::VectorXd& z,
                            double u0, double u1, double dt, Eigen::VectorXd& stage,
                            Eigen::VectorXd& slope, Eigen::VectorXd& sum) {
@@ -337,6 +355,7 @@ inline void rk4_input_step(const Model<double>& model, Data<double>& data, Eigen
   }
   z += dt / 6.0 * sum;
 }
+#endif
 
 }  // namespace detail
 
@@ -345,10 +364,15 @@ inline void rk4_input_step(const Model<double>& model, Data<double>& data, Eigen
 /// input linear between samples (or held: `input_held`), compared with the recorded positions at every sample of the segment. With
 /// `predicted`, the simulated positions go there (one row per sample of the run; NaN where the
 /// segments do not reach, the measured state at each segment's start).
-inline std::vector<double> output_error_rms(const Model<double>& model, const MeasuredRun& run,
-                                            const std::vector<DynamicsSample>& samples,
-                                            int first, double segment, bool input_held,
-                                            Eigen::MatrixXd* predicted = nullptr) {
+IPEND_IDENTIFY_API std::vector<double> output_error_rms(const Model<double>& model,
+                                                        const MeasuredRun& run,
+                                                        const std::vector<DynamicsSample>& samples,
+                                                        int first, double segment, bool input_held,
+                                                        Eigen::MatrixXd* predicted = nullptr)
+#ifdef IPEND_IDENTIFY_DECLARATIONS_ONLY
+    ;
+#else
+{
   const int nv = model.nv();
   Data<double> data(model);
   Eigen::VectorXd stage(2 * nv), slope(2 * nv), sum_k(2 * nv);
@@ -384,11 +408,17 @@ inline std::vector<double> output_error_rms(const Model<double>& model, const Me
   for (int c = 0; c < nv; ++c) r[static_cast<std::size_t>(c)] = count ? std::sqrt(sum(c) / count) : 0.0;
   return r;
 }
+#endif
 
 /// The positions `model` predicts for one run, segment by segment as output_error_rms simulates
 /// them (for a plot of measured against simulated).
-inline Eigen::MatrixXd segment_predictions(const Description& model_file, const MeasuredRun& run,
-                                           const IdentifyOptions& o = {}) {
+IPEND_IDENTIFY_API Eigen::MatrixXd segment_predictions(const Description& model_file,
+                                                       const MeasuredRun& run,
+                                                       const IdentifyOptions& o = {})
+#ifdef IPEND_IDENTIFY_DECLARATIONS_ONLY
+    ;
+#else
+{
   const Model<double> model(model_file);
   IdentifyResult scratch;
   const std::vector<detail::UsedSamples> used = detail::run_samples(model, {run}, o, scratch);
@@ -396,13 +426,18 @@ inline Eigen::MatrixXd segment_predictions(const Description& model_file, const 
   output_error_rms(model, run, used[0].samples, used[0].first, o.segment, o.input_held, &predicted);
   return predicted;
 }
+#endif
 
 /// The residuals of `model` on each run: the equation error RMS per coordinate row and the
 /// output error RMS per coordinate over segments of o.segment s (RunResidual). Throws as identify
 /// does for bad runs.
-inline std::vector<RunResidual> run_residuals(const Description& model_file,
-                                              const std::vector<MeasuredRun>& runs,
-                                              const IdentifyOptions& o = {}) {
+IPEND_IDENTIFY_API std::vector<RunResidual> run_residuals(const Description& model_file,
+                                                          const std::vector<MeasuredRun>& runs,
+                                                          const IdentifyOptions& o = {})
+#ifdef IPEND_IDENTIFY_DECLARATIONS_ONLY
+    ;
+#else
+{
   const Model<double> model(model_file);
   if (model.simplified())
     detail::fail("model", "the simplified model has no regressor form (its cart row is m x'' = F)");
@@ -427,6 +462,7 @@ inline std::vector<RunResidual> run_residuals(const Description& model_file,
   }
   return out;
 }
+#endif
 
 namespace detail {
 
@@ -445,6 +481,7 @@ struct OutputError {
   std::vector<Eigen::VectorXd> segment_scores;
 };
 
+#ifndef IPEND_IDENTIFY_DECLARATIONS_ONLY
 inline bool output_error(const Description& start, const std::vector<std::string>& paths,
                          const std::vector<MeasuredRun>& runs, const std::vector<UsedSamples>& per_run,
                          double segment, bool input_held, const Eigen::VectorXd& weights,
@@ -556,6 +593,7 @@ inline bool output_error(const Description& start, const std::vector<std::string
   }
   return std::isfinite(out.cost);
 }
+#endif
 
 /// The output-error step (identify): Levenberg–Marquardt from the equation-error fit θ on the
 /// output error of every segment, rows weighted by 1 / (each coordinate's output-error RMS at
@@ -563,6 +601,7 @@ inline bool output_error(const Description& start, const std::vector<std::string
 /// held), bounds as in the equation-error step. Standard errors clustered by segment (each
 /// starts afresh from a measured state; errors within one are correlated):
 /// Cov = (JᵀJ)⁺ (Σ_s g_s g_sᵀ) (JᵀJ)⁺, g_s the segment's score.
+#ifndef IPEND_IDENTIFY_DECLARATIONS_ONLY
 inline void refine_output_error(const Description& start, const std::vector<std::string>& paths,
                                 const std::vector<MeasuredRun>& runs,
                                 const std::vector<UsedSamples>& per_run, const IdentifyOptions& o,
@@ -662,15 +701,21 @@ inline void refine_output_error(const Description& start, const std::vector<std:
   for (const Eigen::VectorXd& g : current.segment_scores) S.noalias() += (g - mean) * (g - mean).transpose();
   covariance = pinv * S * pinv;
 }
+#endif
 
 }  // namespace detail
 
 /// Fits `fields` (expand_fit_fields' entries) of `start` to the runs (each of the model's number
 /// of links, force or acceleration input as the model's). Throws InvalidArgument naming the
 /// argument for bad input, a field with no effect on the used rows, or the simplified model.
-inline IdentifyResult identify(const Description& start, const std::vector<MeasuredRun>& runs,
-                               const std::vector<std::string>& field_entries,
-                               const IdentifyOptions& o = {}) {
+IPEND_IDENTIFY_API IdentifyResult identify(const Description& start,
+                                           const std::vector<MeasuredRun>& runs,
+                                           const std::vector<std::string>& field_entries,
+                                           const IdentifyOptions& o = {})
+#ifdef IPEND_IDENTIFY_DECLARATIONS_ONLY
+    ;
+#else
+{
   using detail::fail;
   const Model<double> model0(start);
   if (model0.simplified())
@@ -941,5 +986,6 @@ inline IdentifyResult identify(const Description& start, const std::vector<Measu
   result.runs = run_residuals(fitted, runs, o);
   return result;
 }
+#endif
 
 }  // namespace ipend
