@@ -27,11 +27,21 @@ double rich_force(double t, double a, int run) {
   return u;
 }
 
-/// A run of `model` from z0, sampled every dt for t_end, the force u(t); positions quantized to
-/// steps of dx [m] and dtheta [rad] (0: exact) and, with `rates`, the exact rates recorded too.
+/// Gaussian sensor noise on the recorded positions: standard deviations [m], [rad] and the seed.
+struct SensorNoise {
+  double x = 0.0, theta = 0.0;
+  unsigned seed = 1;
+};
+
+/// A run of `model` from z0, sampled every dt for t_end, the force u(t); positions with `noise`
+/// added, then quantized to steps of dx [m] and dtheta [rad] (0: exact) and, with `rates`, the
+/// exact rates recorded too.
 template <typename Input>
 MeasuredRun sampled_run(const Model<double>& model, Eigen::VectorXd z, double dt, double t_end,
-                        Input input, double dx, double dtheta, bool rates, const std::string& name) {
+                        Input input, double dx, double dtheta, bool rates, const std::string& name,
+                        const SensorNoise& noise = {}) {
+  std::mt19937 rng(noise.seed);
+  std::normal_distribution<double> gauss(0.0, 1.0);
   const int nv = model.nv(), steps = static_cast<int>(std::round(t_end / dt));
   StepData<double> sd(model);
   MeasuredRun run;
@@ -45,7 +55,10 @@ MeasuredRun sampled_run(const Model<double>& model, Eigen::VectorXd z, double dt
   for (int k = 0; k <= steps; ++k) {
     const double t = k * dt;
     run.t.push_back(t);
-    for (int c = 0; c < nv; ++c) run.q(k, c) = quantize(z(c), c == 0 ? dx : dtheta);
+    for (int c = 0; c < nv; ++c) {
+      const double sigma = c == 0 ? noise.x : noise.theta;
+      run.q(k, c) = quantize(z(c) + (sigma > 0.0 ? sigma * gauss(rng) : 0.0), c == 0 ? dx : dtheta);
+    }
     if (rates) run.v.row(k) = z.tail(nv).transpose();
     run.u(k) = input(t);
     for (int s = 0; s < 4; ++s) z = rk4_step(model, sd, z, input(t + s * dt / 4), dt / 4);
@@ -84,15 +97,18 @@ Description perturbed(const Description& d, const std::vector<std::string>& path
 }
 
 /// `count` runs of the truth from different starts, sampled every dt: 16 384-count encoders,
-/// 10 µm cart steps.
-std::vector<MeasuredRun> encoder_runs(const Description& truth, double t_end, double dt, int count = 3) {
+/// 10 µm cart steps, optionally with sensor noise before the quantization.
+std::vector<MeasuredRun> encoder_runs(const Description& truth, double t_end, double dt, int count = 3,
+                                      SensorNoise noise = {}) {
   const Model<double> model(truth);
   std::vector<MeasuredRun> runs;
   for (int r = 0; r < count; ++r) {
     Eigen::VectorXd z = Eigen::VectorXd::Zero(2 * model.nv());
     z(1) = 0.3 * (r % 5) - 0.6;
     runs.push_back(sampled_run(model, z, dt, t_end, [r](double t) { return rich_force(t, 6.0, r); },
-                               1e-5, 6.283185307179586 / 16384, false, "run" + std::to_string(r)));
+                               1e-5, 6.283185307179586 / 16384, false, "run" + std::to_string(r),
+                               noise));
+    ++noise.seed;
   }
   return runs;
 }
@@ -140,9 +156,14 @@ TEST_CASE("identify: exact positions and rates at 1 kHz - the equation error rec
   for (const RunResidual& r : fit.runs) CHECK(r.equation_rms[0] < 5e-3);
 }
 
-TEST_CASE("identify: quantized encoders without rates from 30 % off - qdd within 2 % and fields within 3 standard errors") {
+TEST_CASE("identify: noisy quantized encoders without rates from 30 % off - qdd within 2 % and fields within 3 standard errors") {
   const Description truth = friction_truth();
-  const std::vector<MeasuredRun> runs = encoder_runs(truth, IPEND_UNDER_ASAN ? 3.0 : 20.0, 1e-3);
+  // Sensor noise of 20 µm on the cart and 2 counts (0.77 mrad) on the angles, then 10 µm and
+  // 16 384-count quantization.
+  SensorNoise noise;
+  noise.x = 2e-5;
+  noise.theta = 2 * 6.283185307179586 / 16384;
+  const std::vector<MeasuredRun> runs = encoder_runs(truth, IPEND_UNDER_ASAN ? 3.0 : 20.0, 1e-3, 3, noise);
   const Description start = perturbed(truth, all_fields);
   const IdentifyResult fit = identify(start, runs, all_fields);
   CHECK(fit.estimated_rates);
@@ -157,6 +178,8 @@ TEST_CASE("identify: quantized encoders without rates from 30 % off - qdd within
       CHECK(f.identifiable);
       CHECK(f.standard_error > 0.0);
       CHECK(std::abs(f.value - t) <= 3.0 * f.standard_error);
+      MESSAGE(f.path << " " << f.value << " +- " << f.standard_error << " (truth " << t << ", "
+                     << (f.value - t) / f.standard_error << " standard errors)");
     }
   }
   // The fitted and the true model's accelerations on states and forces no run visited.
@@ -173,7 +196,7 @@ TEST_CASE("identify: quantized encoders without rates from 30 % off - qdd within
     worst_error = std::max(worst_error, (a - b).cwiseAbs().maxCoeff());
     largest = std::max(largest, a.cwiseAbs().maxCoeff());
   }
-  INFO("worst |qdd error| " << worst_error << " of max |qdd| " << largest);
+  MESSAGE("worst |qdd error| " << worst_error << " of max |qdd| " << largest);
   CHECK(worst_error < 0.02 * largest);
 }
 

@@ -662,6 +662,9 @@ inline void refine_output_error(const Description& start, const std::vector<std:
     if (basis.cols() == 0) break;
     const Eigen::MatrixXd A = basis.transpose() * D.asDiagonal() * current.JtJ * D.asDiagonal() * basis;
     const Eigen::VectorXd g = basis.transpose() * D.asDiagonal() * current.Jtr;
+    // Converged when even the full Gauss–Newton step would lower the cost by less than the
+    // threshold below (the quadratic model's decrease gᵀ A⁻¹ g): no trial, no new Jacobian.
+    if (g.dot(A.ldlt().solve(g)) <= 1e-6 * current.cost) break;
     bool accepted = false;
     while (lambda < 1e10) {
       Eigen::MatrixXd damped = A;
