@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 // Model.identify (docs/PYTHON.md, docs/IDENTIFY.md): runs as CSV paths or dicts of numpy columns
-// (ipend.simulate's result is one), the library's identify and report, the fitted model and the
-// report (JSON text, which the Python side turns into a dict). Included by module.cpp: a
-// translation unit of its own compiled pybind11, Eigen and JSON again (70 s of the test command).
+// (ipend.simulate's result is one; python/ipend/__init__.py turns 2-D arrays into such dicts),
+// the library's identify and report, the fitted model and the report (JSON text, which the
+// Python side turns into a dict). Included by module.cpp.
 #include <chrono>
 #include <fstream>
 #include <ipend/io/identify_report.hpp>
@@ -73,7 +73,8 @@ MeasuredRun run_from_dict(const py::dict& d, int links, bool force, const std::s
 
 std::vector<MeasuredRun> runs_arg(const char* what, py::handle list, const Description& d) {
   if (!py::isinstance<py::list>(list) && !py::isinstance<py::tuple>(list))
-    fail(what, "expected a list of CSV paths or dicts of columns, got " + type_name(list));
+    fail(what, "expected a list of runs (CSV paths, dicts of columns or 2-D arrays), got " +
+                   type_name(list));
   const int links = static_cast<int>(d.links.size());
   const bool force = d.input == Input::force;
   std::vector<MeasuredRun> runs;
@@ -88,7 +89,8 @@ std::vector<MeasuredRun> runs_arg(const char* what, py::handle list, const Descr
     } else if (py::isinstance<py::dict>(item)) {
       runs.push_back(run_from_dict(item.cast<py::dict>(), links, force, name));
     } else {
-      fail(name, "expected a CSV path (str) or a dict of columns, got " + type_name(item));
+      fail(name,
+           "expected a CSV path (str), a dict of columns or a 2-D array, got " + type_name(item));
     }
   }
   return runs;

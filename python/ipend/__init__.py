@@ -11,6 +11,8 @@ numpy in, numpy out (float64). See docs/PYTHON.md for the whole API.
 import json as _json
 import os as _os
 
+import numpy as _np
+
 from ._ipend import (  # noqa: F401  (the package's public names)
     InvalidArgument,
     Model,
@@ -114,21 +116,43 @@ def _repr(self):
     return f"ipend.Model(links={self.links}, frame={ref}/{direction}, angles={self.angles})"
 
 
+def _run_columns(model, a, name):
+    """A 2-D array of samples as identify's dict of columns: n + 3 columns t, x, theta1..thetaN,
+    u, or 2n + 4 columns t, x, theta1..thetaN, x_dot, theta1_dot..thetaN_dot, u (u the force, or
+    the cart acceleration of an `input: acceleration` model)."""
+    a = _np.asarray(a)
+    n = model.links
+    if a.ndim != 2 or a.shape[1] not in (n + 3, 2 * n + 4) or a.dtype.kind not in "fiu":
+        raise InvalidArgument(
+            f"{name}: expected a 2-D array of samples by {n + 3} columns (t, x, theta1..theta{n}, u) "
+            f"or {2 * n + 4} (t, x, theta1..theta{n}, x_dot, theta1_dot..theta{n}_dot, u), "
+            f"got shape {a.shape} of dtype {a.dtype}")
+    names = ["t", "x"] + [f"theta{i}" for i in range(1, n + 1)]
+    if a.shape[1] == 2 * n + 4:
+        names += ["x_dot"] + [f"theta{i}_dot" for i in range(1, n + 1)]
+    names.append("force" if model.input == "force" else "u")
+    return {c: _np.ascontiguousarray(a[:, k], dtype=_np.float64) for k, c in enumerate(names)}
+
+
 def _identify(self, runs, fit, validate=None, rate_window=0.02, segment=0.5, output_error=True, input_held=False):
     """Fits the model-file fields `fit` (e.g. ["cart.damping", "links.*.inertia"]) of this model
-    to recorded runs, each a CSV path (str or os.PathLike) or a dict of numpy columns t, x,
-    theta1..., optional x_dot, theta1_dot..., and force (or u) — ipend.simulate's result is one.
-    Returns (fitted model, report dict); the report is ipend identify --report's
+    to recorded runs, each a CSV path (str or os.PathLike), a dict of numpy columns t, x,
+    theta1..., optional x_dot, theta1_dot..., and force (or u) — ipend.simulate's result is one —
+    or a 2-D array of samples with the columns t, x, theta1..thetaN, u or t, x, theta1..thetaN,
+    x_dot, theta1_dot..thetaN_dot, u (u the force, or the cart acceleration). Returns (fitted model, report dict); the report is ipend identify --report's
     (docs/IDENTIFY.md). validate: runs to report the fitted model's error on; output_error=False
     skips the output-error refinement; input_held=True holds the recorded input between samples
     (a digital controller's zero-order hold) instead of interpolating it."""
 
-    def paths(items):
-        if items is None or isinstance(items, (str, bytes, dict)):
+    def paths(items, what):
+        if items is None or isinstance(items, (str, bytes, dict, _np.ndarray)):
             return items
-        return [_os.fspath(r) if isinstance(r, _os.PathLike) else r for r in items]
+        return [_os.fspath(r) if isinstance(r, _os.PathLike)
+                else _run_columns(self, r, f"{what}[{k}]") if isinstance(r, _np.ndarray) else r
+                for k, r in enumerate(items)]
 
-    fitted, report = self._identify(paths(runs), fit, paths(validate), rate_window, segment, output_error, input_held)
+    fitted, report = self._identify(paths(runs, "runs"), fit, paths(validate, "validate"), rate_window, segment,
+                                    output_error, input_held)
     return fitted, _json.loads(report)
 
 

@@ -70,6 +70,25 @@ def test_csv_paths_and_no_rates(runs, tmp_path):
     assert [r["run"] for r in report["fitted_runs"]] == [str(p) for p in paths]
 
 
+def test_arrays_are_the_dicts(runs):
+    """A 2-D array of samples with the columns t, x, theta1, theta2, (x_dot, theta1_dot,
+    theta2_dot,) force is the dict of those columns: the same fit, bit for bit."""
+    fields = ["cart.damping", "links.*.damping"]
+    for cols in (["t", "x", "theta1", "theta2", "x_dot", "theta1_dot", "theta2_dot", "force"],
+                 ["t", "x", "theta1", "theta2", "force"]):
+        dicts = [{c: r[c] for c in cols} for r in runs]
+        arrays = [np.column_stack([r[c] for c in cols]) for r in runs]
+        by_dict, report_dict = start_model().identify(dicts, fit=fields, output_error=False)
+        by_array, report_array = start_model().identify(arrays, fit=fields, output_error=False)
+        assert by_array.to_dict() == by_dict.to_dict()
+        assert [f["value"] for f in report_array["fields"]] == [f["value"] for f in report_dict["fields"]]
+        assert report_array["rates"]["estimated"] is (len(cols) == 5)
+    with pytest.raises(ipend.InvalidArgument, match=r"^runs\[1\]: expected a 2-D array of samples by 5 columns"):
+        start_model().identify([arrays[0], arrays[1][:, :4]], fit=fields)
+    with pytest.raises(ipend.InvalidArgument, match=r"^validate\[0\]: expected a 2-D array .* got shape \(10,\)"):
+        start_model().identify(arrays, fit=fields, validate=[np.zeros(10)])
+
+
 def test_bad_input_names_the_argument(runs):
     m = start_model()
     with pytest.raises(ipend.InvalidArgument, match=r"^fit: 'cart\.masss' is not a fittable field"):
