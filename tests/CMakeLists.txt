@@ -175,6 +175,11 @@ if(TARGET ipend)
   # not depend on the build, so only the optimized build runs them. The export's code runs under
   # the sanitizers in test_equations.cpp (every format).
   if(NOT IPEND_SANITIZE)
+    # docs/IDENTIFY.md's worked example, end to end; it fails when a field lands more than 3
+    # standard errors from the truth.
+    add_test(NAME identify_worked_example
+             COMMAND bash ${PROJECT_SOURCE_DIR}/examples/identify/run.sh $<TARGET_FILE:ipend>
+                     ${CMAKE_CURRENT_BINARY_DIR}/identify_example)
     foreach(tool latex octave)
       add_test(NAME equations_${tool}
                COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/equations_tools.sh $<TARGET_FILE:ipend>
