@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
-// `ipend linearize`, `ipend equilibria`, `ipend lqr`: the linearization, the 2^n equilibria and
-// an LQR design of a model file, as JSON (docs/CONTROL.md).
+// `ipend linearize`, `ipend equilibria`, `ipend lqr`, `ipend place`, `ipend kalman`: the
+// linearization, the 2^n equilibria, an LQR, a pole placement and a steady-state Kalman filter
+// of a model file, as JSON (docs/CONTROL.md).
 #include <unistd.h>
 
 #include <algorithm>
@@ -8,8 +9,10 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
-#include <ipend/control/lqr.hpp>
 #include <ipend/control/equilibria.hpp>
+#include <ipend/control/kalman.hpp>
+#include <ipend/control/lqr.hpp>
+#include <ipend/control/place.hpp>
 #include <ipend/io/json.hpp>
 #include <ipend/control/linearize.hpp>
 #include <ipend/integration/step.hpp>
@@ -392,7 +395,57 @@ const ipend::cli::Registration equilibria_reg{
        return [o]() { run_equilibria(*o); };
      }}};
 
-// ---- lqr -------------------------------------------------------------------------------------
+// ---- lqr, place, kalman ----------------------------------------------------------------------
+
+/// Refuses an operating point that is not a rest point (ż(z*, u*) ≠ 0): a design about it (`why`)
+/// would not hold there.
+void require_equilibrium(const ipend::Model<double>& model, const OperatingPoint& op,
+                         const std::string& why) {
+  ipend::Data<double> data(model);
+  ipend::forward_dynamics_derivatives(model, data, op.q, op.v, op.u);
+  const Eigen::VectorXd zdot = motion_at(op, data);
+  if (zdot.size() == 0) return;
+  std::string shown;
+  for (Eigen::Index i = 0; i < zdot.size() && i < 8; ++i)
+    shown += (i ? "," : "") + ipend::format_number(zdot(i));
+  if (zdot.size() > 8) shown += ",...";
+  throw UsageError("--at: the operating point is not an equilibrium (zdot = [" + shown +
+                   "], not 0): " + why +
+                   "; give an equilibrium name (upright, downward, ...) or `ipend linearize` for "
+                   "the linearization");
+}
+
+/// The linearization at the point, discretized with a zero-order hold when --sample-time is
+/// given (then dt > 0 is returned in `dt`).
+ipend::DiscreteSystem<double> design_system(const ipend::Model<double>& model,
+                                            const OperatingPoint& op, const Point& point,
+                                            double& dt) {
+  const ipend::Linearization<double> lin = ipend::linearize(model, op.q, op.v, op.u);
+  require_finite(lin.A, "A");
+  dt = 0.0;
+  ipend::DiscreteSystem<double> d;
+  if (!point.dt_opt->count()) {
+    d.A = lin.A;
+    d.B = lin.B;
+    return d;
+  }
+  dt = sample_time(point);
+  try {
+    return ipend::c2d(lin, dt);
+  } catch (const ipend::InvalidArgument& e) {
+    throw ipend::cli::option_error(e, {{"dt", "--sample-time"}});
+  }
+}
+
+/// A library error of a design as the option it comes from.
+UsageError design_error(const ipend::InvalidArgument& e) {
+  return ipend::cli::option_error(e, {{"poles", "--poles"},
+                                      {"A, B", "--at"},
+                                      {"C", "--measure"},
+                                      {"Q", "--process-noise"},
+                                      {"R", "--measurement-noise"}});
+}
+
 
 struct LqrOptions {
   std::string model, q_diag, r = "1";
@@ -418,22 +471,7 @@ void run_lqr(const LqrOptions& o) {
   const double dt = o.point.dt_opt->count() ? sample_time(o.point) : 0.0;
   ipend::cli::warn_ill_conditioned("lqr", ipend::mass_matrix_condition_estimate(model, op.q),
                                    "at the operating point");
-  {
-    // An LQR holds z at z* only if z* is a rest point: ż(z*, u*) = 0.
-    ipend::Data<double> data(model);
-    ipend::forward_dynamics_derivatives(model, data, op.q, op.v, op.u);
-    const Eigen::VectorXd zdot = motion_at(op, data);
-    if (zdot.size()) {
-      std::string shown;
-      for (Eigen::Index i = 0; i < zdot.size() && i < 8; ++i)
-        shown += (i ? "," : "") + ipend::format_number(zdot(i));
-      if (zdot.size() > 8) shown += ",...";
-      throw UsageError(
-          "--at: the operating point is not an equilibrium (zdot = [" + shown +
-          "], not 0): an LQR about it cannot hold the state there; give an equilibrium name "
-          "(upright, downward, ...) or `ipend linearize` for the linearization");
-    }
-  }
+  require_equilibrium(model, op, "an LQR about it cannot hold the state there");
   stage(o.point, model.links(), 200, "lqr: linearization");
   const ipend::Linearization<double> lin = ipend::linearize(model, op.q, op.v, op.u);
   require_finite(lin.A, "A");
@@ -486,6 +524,162 @@ const ipend::cli::Registration lqr_reg{
                                  "xdot, angle rates); default all 1");
        app.add_option("--r", o->r, "input weight r > 0, default 1");
        return [o]() { run_lqr(*o); };
+     }}};
+
+struct PlaceOptions {
+  std::string model, poles;
+  Point point;
+};
+
+void run_place(const PlaceOptions& o) {
+  const ipend::Model<double> model(ipend::cli::read_model(o.model));
+  const OperatingPoint op = operating_point(model, o.point);
+  const Eigen::VectorXcd poles = ipend::parse_complex_list<UsageError>("--poles", o.poles);
+  require_equilibrium(model, op, "a state feedback about it cannot hold the state there");
+  double dt = 0.0;
+  const ipend::DiscreteSystem<double> sys = design_system(model, op, o.point, dt);
+  ipend::Placement<double> p;
+  try {
+    p = ipend::place(sys.A, sys.B, poles);
+  } catch (const ipend::InvalidArgument& e) {
+    throw design_error(e);
+  }
+  Json j = point_json(op, model);
+  if (dt > 0) j["dt"] = dt;
+  j["poles"] = complex_list(poles);
+  j["K"] = mat(p.K);
+  j["closed_loop_eigenvalues"] = complex_list(p.closed_loop_eigenvalues);
+  j["placement_error"] = p.placement_error;
+  std::cout << ipend::cli::json_text(j, o.point.pretty) << "\n";
+}
+
+const ipend::cli::Registration place_reg{
+    {"place",
+     "Print the state-feedback gain K (u = u* - K (z - z*)) that places the closed-loop "
+     "eigenvalues, as JSON",
+     [](CLI::App& app) {
+       auto o = std::make_shared<PlaceOptions>();
+       app.footer(
+           "Places the eigenvalues of A - B K at --poles for the linearization at --at (with "
+           "--sample-time: z-plane poles of the zero-order-hold discretization). One input, "
+           "2n + 2 poles; complex ones with their conjugates, written like -1+2i. Prints one "
+           "JSON object {\"equilibrium\", \"q\", \"v\", \"u\", \"input\", [\"dt\"], "
+           "\"poles\", \"K\": [[...]], \"closed_loop_eigenvalues\": [[re, im], ...], "
+           "\"placement_error\"} on one line. Method: docs/CONTROL.md. An uncontrollable "
+           "operating point, or poles the arithmetic cannot place (too close together for the "
+           "system), is an error.\n"
+           "Errors: one line on stderr, exit code 2.\n"
+           "Example: ipend place examples/models/single.json --at upright --poles "
+           "-2,-3,-1+2i,-1-2i");
+       app.add_option("model", o->model, "model file (JSON, see docs/MODEL_FILES.md)")->required();
+       add_point_options(app, o->point);
+       app.add_option("--poles", o->poles,
+                      "closed-loop eigenvalues, 2n + 2 comma-separated numbers, complex as "
+                      "a+bi with their conjugates (z-plane with --sample-time)")
+           ->required();
+       return [o]() { run_place(*o); };
+     }}};
+
+struct KalmanOptions {
+  std::string model, measure, process_noise, measurement_noise;
+  Point point;
+};
+
+void run_kalman(const KalmanOptions& o) {
+  const ipend::Model<double> model(ipend::cli::read_model(o.model));
+  const int nz = 2 * model.nv();
+  const OperatingPoint op = operating_point(model, o.point);
+  const std::vector<std::string> names = ipend::state_names(model.links());
+  std::vector<int> measured;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = o.measure.find(',', start);
+    const std::string name = o.measure.substr(start, comma - start);
+    const auto at = std::find(names.begin(), names.end(), name);
+    if (at == names.end())
+      throw UsageError("--measure: '" + ipend::shown(name) +
+                       "' is not a state of this model (x, theta1..theta" +
+                       std::to_string(model.links()) + ", x_dot, theta1_dot..)");
+    const int index = static_cast<int>(at - names.begin());
+    if (std::find(measured.begin(), measured.end(), index) != measured.end())
+      throw UsageError("--measure: '" + name + "' is named twice");
+    measured.push_back(index);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  const Eigen::VectorXd q = ipend::cli::parse_number_list("--process-noise", o.process_noise);
+  ipend::cli::require_size("--process-noise", q, nz, "one variance per state entry x, theta.., xdot, ..");
+  for (Eigen::Index i = 0; i < nz; ++i)
+    if (q(i) < 0)
+      throw UsageError("--process-noise: entry " + std::to_string(i) +
+                       " must be >= 0 (a variance), got " + ipend::format_number(q(i)));
+  const Eigen::VectorXd r =
+      ipend::cli::parse_number_list("--measurement-noise", o.measurement_noise);
+  ipend::cli::require_size("--measurement-noise", r, static_cast<int>(measured.size()),
+                           "one variance per --measure name");
+  for (Eigen::Index i = 0; i < r.size(); ++i)
+    if (!(r(i) > 0))
+      throw UsageError("--measurement-noise: entry " + std::to_string(i) +
+                       " must be > 0 (a variance), got " + ipend::format_number(r(i)));
+  require_equilibrium(model, op, "a steady-state filter about it does not describe the motion");
+  double dt = 0.0;
+  const ipend::DiscreteSystem<double> sys = design_system(model, op, o.point, dt);
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(measured.size()), nz);
+  for (std::size_t i = 0; i < measured.size(); ++i) C(static_cast<Eigen::Index>(i), measured[i]) = 1.0;
+  const Eigen::MatrixXd Q = q.asDiagonal(), R = r.asDiagonal();
+  ipend::Kalman<double> k;
+  try {
+    k = dt > 0 ? ipend::dlqe(sys.A, C, Q, R) : ipend::lqe(sys.A, C, Q, R);
+  } catch (const ipend::InvalidArgument& e) {
+    throw design_error(e);
+  }
+  Json j = point_json(op, model);
+  if (dt > 0) j["dt"] = dt;
+  Json m = Json::array();
+  for (int i : measured) m.push_back(names[static_cast<std::size_t>(i)]);
+  j["measure"] = m;
+  j["process_noise"] = vec(q);
+  j["measurement_noise"] = vec(r);
+  j["L"] = mat(k.gain);
+  j["P"] = mat(k.P);
+  if (dt > 0) j["Z"] = mat(k.Z);
+  j["estimator_eigenvalues"] = complex_list(k.estimator_eigenvalues);
+  j["riccati_residual"] = k.residual;
+  std::cout << ipend::cli::json_text(j, o.point.pretty) << "\n";
+}
+
+const ipend::cli::Registration kalman_reg{
+    {"kalman", "Print a steady-state Kalman filter gain L and its covariance, as JSON",
+     [](CLI::App& app) {
+       auto o = std::make_shared<KalmanOptions>();
+       app.footer(
+           "For the linearization at --at with process noise of variances --process-noise on "
+           "every state (G = I) and measurements of the states --measure with variances "
+           "--measurement-noise: continuous, the Kalman-Bucy gain L = P C' R^-1 (Octave's "
+           "lqe); with --sample-time, the zero-order-hold discretization's measurement-update "
+           "gain L = M = P C' (C P C' + R)^-1 of the predicted covariance P, and the updated "
+           "covariance Z (Octave's dlqe). Prints one JSON object {\"equilibrium\", \"q\", \"v\", "
+           "\"u\", \"input\", [\"dt\"], \"measure\", \"process_noise\", "
+           "\"measurement_noise\", \"L\": [[... 2n + 2 rows x m ...]], \"P\", [\"Z\"], "
+           "\"estimator_eigenvalues\", \"riccati_residual\"} on one line. Conventions: "
+           "docs/CONTROL.md. Outputs that leave an unstable mode unseen (not detectable) are an "
+           "error.\n"
+           "Errors: one line on stderr, exit code 2.\n"
+           "Example: ipend kalman examples/models/single.json --at upright --measure x,theta1 "
+           "--process-noise 0,0,1e-4,1e-2 --measurement-noise 1e-8,1e-6");
+       app.add_option("model", o->model, "model file (JSON, see docs/MODEL_FILES.md)")->required();
+       add_point_options(app, o->point);
+       app.add_option("--measure", o->measure,
+                      "measured states, comma-separated names: x, theta1..thetaN, x_dot, "
+                      "theta1_dot..")
+           ->required();
+       app.add_option("--process-noise", o->process_noise,
+                      "process-noise variances, 2n + 2 numbers >= 0 (x, angles, xdot, rates)")
+           ->required();
+       app.add_option("--measurement-noise", o->measurement_noise,
+                      "measurement-noise variances, one > 0 per --measure name")
+           ->required();
+       return [o]() { run_kalman(*o); };
      }}};
 
 }  // namespace

@@ -159,6 +159,12 @@ if(IPEND_REQUIRE_ALL_TESTS)
       message(FATAL_ERROR "IPEND_REQUIRE_ALL_TESTS: ${tool} not found; run cmake/install-deps.sh")
     endif()
   endforeach()
+  # test_place.cpp and test_kalman.cpp compare with Octave's control package (octave-control).
+  execute_process(COMMAND ${IPEND_HAVE_octave-cli} --no-window-system --quiet --eval "pkg load control"
+                  RESULT_VARIABLE rc OUTPUT_QUIET ERROR_QUIET)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "IPEND_REQUIRE_ALL_TESTS: Octave has no control package; run cmake/install-deps.sh")
+  endif()
 endif()
 if(TARGET ipend)
   # Hostile output names (newlines, quotes, $(...), a leading '-', .partial/.tmp, an input named

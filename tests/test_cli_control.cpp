@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
-// `ipend linearize`, `ipend equilibria` and `ipend lqr` run as separate processes: output
-// against the library (plumbing), against the single cart-pole's closed form and physical laws
-// (independent), and bad input gives exit code 2 with exactly one line on stderr.
+// `ipend linearize`, `ipend equilibria`, `ipend lqr`, `ipend place` and `ipend kalman` run as
+// separate processes: output against the library (plumbing), against the single cart-pole's
+// closed form and physical laws (independent), and bad input gives exit code 2 with exactly one
+// line on stderr.
 #include "cli_runner.hpp"
 #include "support.hpp"
 
@@ -20,8 +21,11 @@ TEST_CASE("cli control: not built") {
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <ipend/control/lqr.hpp>
 #include <ipend/control/equilibria.hpp>
+#include <ipend/control/kalman.hpp>
+#include <ipend/control/linearize.hpp>
+#include <ipend/control/lqr.hpp>
+#include <ipend/io/numbers.hpp>
 #include <ipend/io/json.hpp>
 #include <iterator>
 #include <string>
@@ -230,6 +234,56 @@ TEST_CASE("cli: eval --derivatives prints the library's analytic derivatives") {
   CHECK(!plain.contains("dqdd_dq"));
 }
 
+TEST_CASE("cli: place puts the eigenvalues of A - BK at --poles - continuous and z-plane") {
+  for (const char* dt : {"", " --sample-time 0.01"}) {
+    const std::string common = model_path("double.json") + " --at upright" + dt;
+    const json lin = parse_output(ipend_cli("linearize " + common));
+    const std::string poles = *dt ? "0.9,0.85,0.8,0.95+0.1i,0.95-0.1i,0.7" : "-2,-3,-1+2i,-1-2i,-4,-5";
+    const json j = parse_output(ipend_cli("place " + common + " --poles " + poles));
+    const Eigen::MatrixXd A = matrix_of(lin["A"]), B = matrix_of(lin["B"]), K = matrix_of(j["K"]);
+    REQUIRE(K.rows() == 1);
+    REQUIRE(K.cols() == 6);
+    const Eigen::VectorXcd wanted = parse_complex_list("poles", poles);
+    CHECK(complex_of(j["poles"]) == wanted);
+    // A − B K recomputed here from the printed linearization: its eigenvalues are the poles.
+    const Eigen::VectorXcd l = Eigen::EigenSolver<Eigen::MatrixXd>(A - B * K).eigenvalues();
+    for (Eigen::Index i = 0; i < 6; ++i) {
+      double best = 1e300;
+      for (Eigen::Index k = 0; k < 6; ++k) best = std::min(best, std::abs(l(k) - wanted(i)));
+      CAPTURE(wanted(i));
+      CHECK(best < 1e-8);
+    }
+    CHECK(j["placement_error"].get<double>() < 1e-8);
+    CHECK(j.contains("dt") == (*dt != 0));
+  }
+}
+
+TEST_CASE("cli: kalman prints lqe's gain for measured x and theta1 - and dlqe's with --sample-time") {
+  const std::string single = model_path("single.json");
+  const std::string noise = " --measure x,theta1 --process-noise 0,0,1e-4,1e-2 --measurement-noise 1e-8,1e-6";
+  const Model<double> model(load_model(std::string(IPEND_SOURCE_DIR) + "/examples/models/single.json"));
+  const Linearization<double> lin = linearize(model, equilibrium(model, "upright").q);
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(2, 4);
+  C(0, 0) = C(1, 1) = 1.0;
+  const Eigen::MatrixXd Q = Eigen::Vector4d(0, 0, 1e-4, 1e-2).asDiagonal();
+  const Eigen::MatrixXd R = Eigen::Vector2d(1e-8, 1e-6).asDiagonal();
+  for (const bool discrete : {false, true}) {
+    CAPTURE(discrete);
+    const json j = parse_output(ipend_cli("kalman " + single + noise + (discrete ? " --sample-time 0.01" : "")));
+    const Kalman<double> k = discrete ? dlqe(c2d(lin, 0.01).A, C, Q, R) : lqe(lin.A, C, Q, R);
+    const Eigen::MatrixXd L = matrix_of(j["L"]), P = matrix_of(j["P"]);
+    REQUIRE(L.rows() == 4);
+    REQUIRE(L.cols() == 2);
+    CHECK((L - k.gain).norm() <= 1e-12 * k.gain.norm());
+    CHECK((P - k.P).norm() <= 1e-12 * k.P.norm());
+    CHECK(j["measure"] == json::array({"x", "theta1"}));
+    CHECK(j.contains("Z") == discrete);
+    // The estimator's eigenvalues are stable (inside the unit circle with --sample-time).
+    for (const std::complex<double>& e : complex_of(j["estimator_eigenvalues"]))
+      CHECK((discrete ? std::abs(e) < 1 : e.real() < 0));
+  }
+}
+
 TEST_CASE("cli: control commands reject bad input with one line and exit code 2") {
   const std::string single = model_path("single.json");
   check_error("linearize " + single + " --at sideways", "--at: unknown equilibrium 'sideways'");
@@ -244,6 +298,22 @@ TEST_CASE("cli: control commands reject bad input with one line and exit code 2"
   check_error("lqr " + single + " --q-diag 0,1,1,1", "Riccati: no stabilizing solution");
   check_error("lqr " + single + " --q-diag 0,1,1,1 --dt 0.01", "Riccati: no stabilizing solution");
   check_error("equilibria /nonexistent.json", "/nonexistent.json: cannot open");
+  check_error("place " + single + " --poles -1,-2,-3", "--poles: expected 4 (one per state), got 3");
+  check_error("place " + single + " --poles -1,-2,-1+2i,-1-3i",
+              "--poles: the complex pole -1+2i needs its conjugate");
+  check_error("place " + single + " --poles -1,-2,-3,-4+", "--poles: '-4+' is not a number");
+  check_error("place " + single + " --poles -1,-2,-3,-4 --at 0.1,0.3",
+              "--at: the operating point is not an equilibrium");
+  check_error("place " + single, "--poles is required");
+  const std::string kal = "kalman " + single + " --process-noise 1,1,1,1 ";
+  check_error(kal + "--measure x,thet --measurement-noise 1,1", "--measure: 'thet' is not a state");
+  check_error(kal + "--measure x,x --measurement-noise 1,1", "--measure: 'x' is named twice");
+  check_error(kal + "--measure x --measurement-noise 1,1", "--measurement-noise: expected 1 number");
+  check_error(kal + "--measure x --measurement-noise 0", "--measurement-noise: entry 0 must be > 0");
+  check_error("kalman " + single + " --process-noise 1,-1,1,1 --measure x --measurement-noise 1",
+              "--process-noise: entry 1 must be >= 0");
+  check_error(kal + "--measure theta1 --measurement-noise 1",
+              "--measure: the measured outputs do not see the mode");
 }
 
 #endif

@@ -3,6 +3,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <complex>
 #include <string>
 
 #include "../src/number_list.hpp"
@@ -80,6 +81,34 @@ TEST_CASE("number list: every bad item is one line naming the option and the tex
   const std::string e = error_of(std::string(10000, 'a'));
   CHECK(e.size() < 100);
   CHECK(e.find('\n') == std::string::npos);
+}
+
+TEST_CASE("complex list: real - imaginary and both parts as place --poles reads them") {
+  using C = std::complex<double>;
+  const Eigen::VectorXcd z =
+      ipend::parse_complex_list<UsageError>("--poles", "-2, 3i,-i,+i,-1+2i,-1-1.5j,1e-3-2e+1i,pi/2+2i");
+  REQUIRE(z.size() == 8);
+  CHECK(z(0) == C(-2, 0));
+  CHECK(z(1) == C(0, 3));
+  CHECK(z(2) == C(0, -1));
+  CHECK(z(3) == C(0, 1));
+  CHECK(z(4) == C(-1, 2));
+  CHECK(z(5) == C(-1, -1.5));
+  CHECK(z(6) == C(1e-3, -20));  // the exponent's signs do not split the parts
+  CHECK(z(7) == C(std::acos(-1.0) / 2, 2));
+  const auto error = [](const char* text) {
+    try {
+      ipend::parse_complex_list<UsageError>("--poles", text);
+    } catch (const UsageError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  CHECK(error("-1+2k") == "--poles: '-1+2k' is not a number");
+  CHECK(error("a+2i") == "--poles: 'a+2i' is not a complex number (expected e.g. -1+2i, 3i, -2)");
+  CHECK(error("1+ii") == "--poles: '1+ii' is not a complex number (expected e.g. -1+2i, 3i, -2)");
+  CHECK(error("-1,,2") == "--poles: empty item in '-1,,2'");
+  CHECK(error("") == "--poles: expected a list of complex numbers, got ''");
 }
 
 }  // namespace ipend_test_cli_number_list

@@ -348,8 +348,23 @@ MatrixX<Scalar> care(const MatrixX<Scalar>& A, const MatrixArg<Scalar>& B,
   detail::check_lqr_inputs(A, B, Q, R, Qs, Rs);
   const Eigen::Index m = A.rows();
   const MatrixX<Scalar> G = B * Rs.llt().solve(B.transpose());
+  // Balanced when G and Q differ by more than ~10^4 in norm (R ≪ Q, as in a Kalman filter of
+  // precise sensors): diag(I, tI)⁻¹ H diag(I, tI) has the blocks −t G and −Q / t and the same
+  // eigenvalues, with t a power of two near √(‖Q‖/‖G‖) (exact arithmetic); its solution is X / t.
+  // Unbalanced, ‖H‖ is G's and the axis test below would take well-separated eigenvalues for
+  // ones on the imaginary axis.
+  Scalar t(1);
+  {
+    using std::log2;
+    using std::round;
+    const Scalar g = G.norm(), q = Qs.norm();
+    if (g > Scalar(0) && q > Scalar(0)) {
+      const Scalar e = round(Scalar(0.5) * log2(q / g));
+      if (std::abs(e) >= Scalar(7)) t = std::ldexp(Scalar(1), static_cast<int>(e));
+    }
+  }
   MatrixX<Scalar> H(2 * m, 2 * m);
-  H << A, -G, -Qs, -A.transpose();
+  H << A, -t * G, -Qs / t, -A.transpose();
   MatrixXc<Scalar> T, U;
   const Eigen::Index stable = detail::ordered_schur(H, false, T, U);
   const char* no_solution =
@@ -365,7 +380,7 @@ MatrixX<Scalar> care(const MatrixX<Scalar>& A, const MatrixArg<Scalar>& B,
   if (!(lu.rcond() > Scalar(100) * std::numeric_limits<Scalar>::epsilon()))
     detail::fail("Riccati", no_solution);
   const MatrixXc<Scalar> Xc = lu.solve(U.bottomLeftCorner(m, m).transpose()).transpose();
-  MatrixX<Scalar> X = detail::symmetric_part(MatrixX<Scalar>(Xc.real()));
+  MatrixX<Scalar> X = detail::symmetric_part(MatrixX<Scalar>(t * Xc.real()));
   Scalar res = care_residual(A, B, Qs, Rs, X);
   for (int it = 0; it < 3 && res > Scalar(0); ++it) {
     const MatrixX<Scalar> Ac = A - G * X;

@@ -8,6 +8,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <complex>
 #include <cstddef>
 #include <string>
 #include <system_error>
@@ -92,41 +93,93 @@ double parse_number(const std::string& option, const std::string& text) {
   return x;
 }
 
+namespace detail::numbers {
+
+/// The items of a list: separated by commas; spaces and tabs around a comma are ignored, and a
+/// run of spaces or tabs alone also separates. An empty item ("0,,1", "0,", ",0", "") throws
+/// Error naming `option` (`what` names the list's kind in the message for an empty list).
+template <typename Error>
+std::vector<std::string> list_items(const std::string& option, const std::string& text,
+                                    const char* what) {
+  std::vector<std::string> items;
+  std::size_t i = 0;
+  const std::size_t n = text.size();
+  while (i < n && is_space(text[i])) ++i;
+  if (i == n) throw Error(option + ": expected a list of " + what + ", got '" + shown(text) + "'");
+  while (true) {
+    // item: up to the next comma or blank
+    std::size_t j = i;
+    while (j < n && text[j] != ',' && !is_space(text[j])) ++j;
+    if (j == i) throw Error(option + ": empty item in '" + shown(text) + "'");
+    items.push_back(text.substr(i, j - i));
+    // separator: blanks, at most one comma, blanks
+    std::size_t k = j;
+    while (k < n && is_space(text[k])) ++k;
+    bool comma = false;
+    if (k < n && text[k] == ',') {
+      comma = true;
+      ++k;
+      while (k < n && is_space(text[k])) ++k;
+    }
+    if (k == n) {
+      if (comma) throw Error(option + ": empty item in '" + shown(text) + "'");
+      break;
+    }
+    i = k;
+  }
+  return items;
+}
+
+}  // namespace detail::numbers
+
 /// A list of numbers (each as parse_number reads it) separated by commas; spaces and tabs around
 /// a comma are ignored, and a run of spaces or tabs alone also separates, so "0,0.1,-pi/2",
 /// "0, 0.1, -pi/2" and "0 0.1 -pi/2" are the same list. An empty item ("0,,1", "0,", ",0", "")
 /// is an error. Throws Error naming `option` and the offending text.
 template <typename Error = InvalidArgument>
 Eigen::VectorXd parse_number_list(const std::string& option, const std::string& text) {
+  const std::vector<std::string> items = detail::numbers::list_items<Error>(option, text, "numbers");
+  Eigen::VectorXd v(static_cast<Eigen::Index>(items.size()));
+  for (std::size_t k = 0; k < items.size(); ++k)
+    v(static_cast<Eigen::Index>(k)) = parse_number<Error>(option, items[k]);
+  return v;
+}
+
+/// A list of complex numbers, separated as parse_number_list's items: each a real number ("-2",
+/// "pi"), an imaginary one ("3i", "-i", "2.5j") or both ("-1+2i", "-1-1.5i"), each part as
+/// parse_number reads it, the imaginary one followed by i or j, no blank inside an item. Throws
+/// Error naming `option` and the item otherwise.
+template <typename Error = InvalidArgument>
+Eigen::VectorXcd parse_complex_list(const std::string& option, const std::string& text) {
   namespace d = detail::numbers;
-  std::vector<double> values;
-  std::size_t i = 0;
-  const std::size_t n = text.size();
-  while (i < n && d::is_space(text[i])) ++i;
-  if (i == n) throw Error(option + ": expected a list of numbers, got '" + d::shown(text) + "'");
-  while (true) {
-    // item: up to the next comma or blank
-    std::size_t j = i;
-    while (j < n && text[j] != ',' && !d::is_space(text[j])) ++j;
-    if (j == i) throw Error(option + ": empty item in '" + d::shown(text) + "'");
-    values.push_back(parse_number<Error>(option, text.substr(i, j - i)));
-    // separator: blanks, at most one comma, blanks
-    std::size_t k = j;
-    while (k < n && d::is_space(text[k])) ++k;
-    bool comma = false;
-    if (k < n && text[k] == ',') {
-      comma = true;
-      ++k;
-      while (k < n && d::is_space(text[k])) ++k;
+  const std::vector<std::string> items = d::list_items<Error>(option, text, "complex numbers");
+  Eigen::VectorXcd v(static_cast<Eigen::Index>(items.size()));
+  for (std::size_t k = 0; k < items.size(); ++k) {
+    const std::string& item = items[k];
+    double re = 0.0, im = 0.0;
+    const char last = item.back();
+    if (last == 'i' || last == 'j') {
+      // The imaginary part starts at the last sign that is not the first character and does
+      // not follow an exponent's e.
+      std::size_t at = 0;
+      for (std::size_t p = item.size() - 1; p > 0; --p)
+        if ((item[p] == '+' || item[p] == '-') && item[p - 1] != 'e' && item[p - 1] != 'E') {
+          at = p;
+          break;
+        }
+      std::string imag = item.substr(at, item.size() - 1 - at);
+      if (imag.empty() || imag == "+" || imag == "-") imag += "1";
+      try {
+        if (at > 0) re = parse_number<Error>(option, item.substr(0, at));
+        im = parse_number<Error>(option, imag);
+      } catch (const Error&) {
+        d::fail<Error>(option, item, "is not a complex number (expected e.g. -1+2i, 3i, -2)");
+      }
+    } else {
+      re = parse_number<Error>(option, item);
     }
-    if (k == n) {
-      if (comma) throw Error(option + ": empty item in '" + d::shown(text) + "'");
-      break;
-    }
-    i = k;
+    v(static_cast<Eigen::Index>(k)) = std::complex<double>(re, im);
   }
-  Eigen::VectorXd v(static_cast<Eigen::Index>(values.size()));
-  for (std::size_t k = 0; k < values.size(); ++k) v(static_cast<Eigen::Index>(k)) = values[k];
   return v;
 }
 
