@@ -237,6 +237,48 @@ TEST_CASE("identify: the equation error's standard errors shrink as 1 over the s
   }
 }
 
+TEST_CASE("identify: the output error's standard errors shrink as 1 over the square root of the samples on regular swings") {
+  // The reported standard errors are the output-error step's, clustered by segment. On chaotic
+  // runs a few segments dominate them (docs/IDENTIFY.md, "Known limits"); on regular swings about
+  // the hanging state, with sensor noise, they follow 1/sqrt(N): 4x the data halves them.
+  const Description truth = friction_truth();
+  const Model<double> model(truth);
+  const std::vector<std::string> fields{"cart.damping", "cart.coulomb", "links.*.damping"};
+  // 10 s runs: 40 segments in the 2 runs, so the clustered errors' own scatter (about 1 / sqrt(2 *
+  // 40)) leaves the ratio well inside the bounds.
+  const double t_end = 10.0;
+  const auto hanging_runs = [&](int count) {
+    std::vector<MeasuredRun> runs;
+    SensorNoise noise;
+    noise.x = 2e-5;
+    noise.theta = 2 * 6.283185307179586 / 16384;
+    for (int r = 0; r < count; ++r) {
+      Eigen::VectorXd z = Eigen::VectorXd::Zero(2 * model.nv());
+      z(1) = 3.141592653589793 + 0.2 * (r % 3 - 1);
+      z(2) = 3.141592653589793;
+      noise.seed = 100 + static_cast<unsigned>(r);
+      runs.push_back(sampled_run(model, z, 1e-3, t_end, [r](double t) { return rich_force(t, 2.0, r); },
+                                 1e-5, 6.283185307179586 / 16384, false, "hang" + std::to_string(r), noise));
+    }
+    return runs;
+  };
+  const IdentifyResult shorter = identify(perturbed(truth, fields), hanging_runs(2), fields);
+  const IdentifyResult longer = identify(perturbed(truth, fields), hanging_runs(8), fields);
+  CHECK(shorter.output_iterations > 0);
+  CHECK(longer.output_iterations > 0);
+  for (std::size_t f = 0; f < shorter.fields.size(); ++f) {
+    const double ratio = shorter.fields[f].standard_error / longer.fields[f].standard_error;
+    const double t = field_value(truth, shorter.fields[f].path);
+    MESSAGE(shorter.fields[f].path << ": " << shorter.fields[f].standard_error << " -> "
+                                   << longer.fields[f].standard_error << " (ratio " << ratio
+                                   << ", 4x the data); fitted " << longer.fields[f].value << " against "
+                                   << t);
+    CHECK(ratio > 1.4);
+    CHECK(ratio < 2.9);
+    CHECK(std::abs(longer.fields[f].value - t) <= 3.0 * longer.fields[f].standard_error);
+  }
+}
+
 TEST_CASE("identify: cart held - free swings of a double and a triple pendulum - the common scale is held and named") {
   for (int n : {2, 3}) {
     Description truth = ipend::test::chain(n, 40 + n);

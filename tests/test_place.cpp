@@ -102,7 +102,8 @@ TEST_CASE("place: the double integrator's gain by hand - K = (p1 p2) and -(p1 + 
   B << 0, 1;
   const std::vector<std::pair<Cx, Cx>> cases = {
       {-1.0, -2.0}, {Cx(-1, 2), Cx(-1, -2)}, {-3.0, -3.0}, {0.5, -4.0}};
-  for (const auto& [p1, p2] : cases) {
+  for (const std::pair<Cx, Cx>& pair : cases) {
+    const Cx p1 = pair.first, p2 = pair.second;
     CAPTURE(p1);
     CAPTURE(p2);
     Eigen::VectorXcd p(2);
