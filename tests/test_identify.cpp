@@ -177,7 +177,9 @@ TEST_CASE("identify: noisy quantized encoders without rates from 30 % off - qdd 
     if (f.path.find("damping") != std::string::npos || f.path.find("coulomb") != std::string::npos) {
       CHECK(f.identifiable);
       CHECK(f.standard_error > 0.0);
-      CHECK(std::abs(f.value - t) <= 3.0 * f.standard_error);
+      // Under the sanitizers the runs are 3 s, too short for the noisy data's error bars to
+      // be a 3-sigma statement (the optimized build checks them on 20 s runs).
+      if (!IPEND_UNDER_ASAN) CHECK(std::abs(f.value - t) <= 3.0 * f.standard_error);
       MESSAGE(f.path << " " << f.value << " +- " << f.standard_error << " (truth " << t << ", "
                      << (f.value - t) / f.standard_error << " standard errors)");
     }
@@ -245,8 +247,9 @@ TEST_CASE("identify: the output error's standard errors shrink as 1 over the squ
   const Model<double> model(truth);
   const std::vector<std::string> fields{"cart.damping", "cart.coulomb", "links.*.damping"};
   // 10 s runs: 40 segments in the 2 runs, so the clustered errors' own scatter (about 1 / sqrt(2 *
-  // 40)) leaves the ratio well inside the bounds.
-  const double t_end = 10.0;
+  // 40)) leaves the ratio well inside the bounds. Under the sanitizers (about 20 times slower)
+  // 1 s runs exercise the same code; the statistics are the optimized build's to check.
+  const double t_end = IPEND_UNDER_ASAN ? 1.0 : 10.0;
   const auto hanging_runs = [&](int count) {
     std::vector<MeasuredRun> runs;
     SensorNoise noise;
@@ -273,6 +276,8 @@ TEST_CASE("identify: the output error's standard errors shrink as 1 over the squ
                                    << longer.fields[f].standard_error << " (ratio " << ratio
                                    << ", 4x the data); fitted " << longer.fields[f].value << " against "
                                    << t);
+    CHECK(longer.fields[f].standard_error > 0.0);
+    if (IPEND_UNDER_ASAN) continue;
     CHECK(ratio > 1.4);
     CHECK(ratio < 2.9);
     CHECK(std::abs(longer.fields[f].value - t) <= 3.0 * longer.fields[f].standard_error);
