@@ -415,21 +415,18 @@ void require_equilibrium(const ipend::Model<double>& model, const OperatingPoint
                    "the linearization");
 }
 
-/// The linearization at the point, discretized with a zero-order hold when --sample-time is
-/// given (then dt > 0 is returned in `dt`).
+/// The linearization at the point (A, B), discretized with a zero-order hold for a sample time
+/// dt > 0 (dt = 0: continuous), for lqr, place and kalman.
 ipend::DiscreteSystem<double> design_system(const ipend::Model<double>& model,
-                                            const OperatingPoint& op, const Point& point,
-                                            double& dt) {
+                                            const OperatingPoint& op, double dt) {
   const ipend::Linearization<double> lin = ipend::linearize(model, op.q, op.v, op.u);
   require_finite(lin.A, "A");
-  dt = 0.0;
-  ipend::DiscreteSystem<double> d;
-  if (!point.dt_opt->count()) {
+  if (!(dt > 0)) {
+    ipend::DiscreteSystem<double> d;
     d.A = lin.A;
     d.B = lin.B;
     return d;
   }
-  dt = sample_time(point);
   try {
     return ipend::c2d(lin, dt);
   } catch (const ipend::InvalidArgument& e) {
@@ -473,25 +470,13 @@ void run_lqr(const LqrOptions& o) {
                                    "at the operating point");
   require_equilibrium(model, op, "an LQR about it cannot hold the state there");
   stage(o.point, model.links(), 200, "lqr: linearization");
-  const ipend::Linearization<double> lin = ipend::linearize(model, op.q, op.v, op.u);
-  require_finite(lin.A, "A");
+  const ipend::DiscreteSystem<double> sys = design_system(model, op, dt);
   stage(o.point, model.links(), 200, "lqr: Riccati equation (O(n^3))");
   const Eigen::MatrixXd Q = qd.asDiagonal();
   const Eigen::MatrixXd R = Eigen::MatrixXd::Constant(1, 1, r);
   Json j = point_json(op, model);
-  ipend::Lqr<double> l;
-  if (o.point.dt_opt->count()) {
-    ipend::DiscreteSystem<double> d;
-    try {
-      d = ipend::c2d(lin, dt);
-    } catch (const ipend::InvalidArgument& e) {
-      throw ipend::cli::option_error(e, {{"dt", "--sample-time"}});
-    }
-    l = ipend::dlqr(d.A, d.B, Q, R);
-    j["dt"] = dt;
-  } else {
-    l = ipend::lqr(lin.A, lin.B, Q, R);
-  }
+  const ipend::Lqr<double> l = dt > 0 ? ipend::dlqr(sys.A, sys.B, Q, R) : ipend::lqr(sys.A, sys.B, Q, R);
+  if (dt > 0) j["dt"] = dt;
   j["q_diag"] = vec(qd);
   j["r"] = r;
   j["K"] = mat(l.K);
@@ -535,9 +520,9 @@ void run_place(const PlaceOptions& o) {
   const ipend::Model<double> model(ipend::cli::read_model(o.model));
   const OperatingPoint op = operating_point(model, o.point);
   const Eigen::VectorXcd poles = ipend::parse_complex_list<UsageError>("--poles", o.poles);
+  const double dt = o.point.dt_opt->count() ? sample_time(o.point) : 0.0;
   require_equilibrium(model, op, "a state feedback about it cannot hold the state there");
-  double dt = 0.0;
-  const ipend::DiscreteSystem<double> sys = design_system(model, op, o.point, dt);
+  const ipend::DiscreteSystem<double> sys = design_system(model, op, dt);
   ipend::Placement<double> p;
   try {
     p = ipend::place(sys.A, sys.B, poles);
@@ -621,9 +606,9 @@ void run_kalman(const KalmanOptions& o) {
     if (!(r(i) > 0))
       throw UsageError("--measurement-noise: entry " + std::to_string(i) +
                        " must be > 0 (a variance), got " + ipend::format_number(r(i)));
+  const double dt = o.point.dt_opt->count() ? sample_time(o.point) : 0.0;
   require_equilibrium(model, op, "a steady-state filter about it does not describe the motion");
-  double dt = 0.0;
-  const ipend::DiscreteSystem<double> sys = design_system(model, op, o.point, dt);
+  const ipend::DiscreteSystem<double> sys = design_system(model, op, dt);
   Eigen::MatrixXd C = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(measured.size()), nz);
   for (std::size_t i = 0; i < measured.size(); ++i) C(static_cast<Eigen::Index>(i), measured[i]) = 1.0;
   const Eigen::MatrixXd Q = q.asDiagonal(), R = r.asDiagonal();

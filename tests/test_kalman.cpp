@@ -8,8 +8,6 @@
 #include <ipend/control/linearize.hpp>
 #include <ipend/io/json.hpp>
 
-#include <sys/wait.h>
-
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -19,27 +17,12 @@
 #include <string>
 #include <vector>
 
+#include "octave_control.hpp"
 #include "support.hpp"
 
 namespace {
 
 using namespace ipend;
-
-int kalman_run(const std::string& command) {
-  const int status = std::system(command.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string kalman_octave(const Eigen::MatrixXd& m) {
-  std::ostringstream s;
-  s.precision(17);
-  s << "[";
-  for (Eigen::Index i = 0; i < m.rows(); ++i) {
-    for (Eigen::Index j = 0; j < m.cols(); ++j) s << (j ? " " : "") << m(i, j);
-    s << (i + 1 < m.rows() ? "; " : "");
-  }
-  return s.str() + "]";
-}
 
 /// A pendulum of option combination k with random parameters (1–3 links).
 Description kalman_model(int k, std::mt19937& rng) {
@@ -99,8 +82,7 @@ TEST_CASE("dlqe: the scalar system x' = a x + w - y = x + v by the quadratic for
 }
 
 TEST_CASE("lqe and dlqe: the gains and covariances of Octave's control package to 1e-8 on pendulums") {
-  if (kalman_run("command -v octave-cli >/dev/null 2>&1") != 0 ||
-      kalman_run("octave-cli --no-window-system --quiet --eval 'pkg load control' >/dev/null 2>&1") != 0) {
+  if (!test::have_octave_control()) {
     test::skip_test("no octave-cli with the control package (Debian octave-control)");
     return;
   }
@@ -132,15 +114,15 @@ TEST_CASE("lqe and dlqe: the gains and covariances of Octave's control package t
     if (discrete) lin.A = c2d(lin, 0.01).A;
     const Kalman<double> est = discrete ? dlqe(lin.A, C, Q, R) : lqe(lin.A, C, Q, R);
     ours.push_back({est.gain, est.P, est.residual});
-    script << "A = " << kalman_octave(lin.A) << "; C = " << kalman_octave(C) << "; Q = "
-           << kalman_octave(Q) << "; R = " << kalman_octave(R) << ";\n"
+    script << "A = " << test::octave_matrix(lin.A) << "; C = " << test::octave_matrix(C) << "; Q = "
+           << test::octave_matrix(Q) << "; R = " << test::octave_matrix(R) << ";\n"
            << (discrete ? "[L, P] = dlqe(A, eye(" : "[L, P] = lqe(A, eye(") << nz
            << "), C, Q, R);\nprintf('%.17g\\n', L, P);\n";
   }
   const std::string dir = test::temp_path("kalman_octave");
   std::filesystem::create_directories(dir);
   std::ofstream(dir + "/run.m") << script.str();
-  REQUIRE(kalman_run("cd '" + dir + "' && octave-cli --no-window-system --quiet run.m > out.txt 2>/dev/null") == 0);
+  REQUIRE(test::shell_status("cd '" + dir + "' && octave-cli --no-window-system --quiet run.m > out.txt 2>/dev/null") == 0);
   std::ifstream in(dir + "/out.txt");
   double worst_gain = 0.0, worst_p = 0.0, worst_residual = 0.0;
   for (const Design& d : ours) {

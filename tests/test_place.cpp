@@ -6,8 +6,6 @@
 #include <ipend/control/linearize.hpp>
 #include <ipend/control/place.hpp>
 
-#include <sys/wait.h>
-
 #include <cmath>
 #include <complex>
 #include <cstdio>
@@ -19,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "octave_control.hpp"
 #include "support.hpp"
 
 namespace {
@@ -69,28 +68,12 @@ Eigen::VectorXcd stable_poles(Eigen::Index m, std::mt19937& rng) {
   return p;
 }
 
-std::string octave_matrix(const Eigen::MatrixXd& m) {
-  std::ostringstream s;
-  s.precision(17);
-  s << "[";
-  for (Eigen::Index i = 0; i < m.rows(); ++i) {
-    for (Eigen::Index j = 0; j < m.cols(); ++j) s << (j ? " " : "") << m(i, j);
-    s << (i + 1 < m.rows() ? "; " : "");
-  }
-  return s.str() + "]";
-}
-
 std::string octave_poles(const Eigen::VectorXcd& p) {
   std::ostringstream s;
   s.precision(17);
   s << "[";
   for (Eigen::Index i = 0; i < p.size(); ++i) s << (i ? " " : "") << "complex(" << p(i).real() << ", " << p(i).imag() << ")";
   return s.str() + "]";
-}
-
-int run_command(const std::string& command) {
-  const int status = std::system(command.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 }  // namespace
@@ -166,8 +149,7 @@ TEST_CASE("place: pendulums of every option - eigenvalues of A - B K are the pol
 }
 
 TEST_CASE("place: the gains of Octave's control package (place) to 1e-8 on the same linearizations") {
-  if (run_command("command -v octave-cli >/dev/null 2>&1") != 0 ||
-      run_command("octave-cli --no-window-system --quiet --eval 'pkg load control' >/dev/null 2>&1") != 0) {
+  if (!test::have_octave_control()) {
     test::skip_test("no octave-cli with the control package (Debian octave-control)");
     return;
   }
@@ -188,13 +170,13 @@ TEST_CASE("place: the gains of Octave's control package (place) to 1e-8 on the s
       p = (p * 0.1).array().exp();
     }
     ours.push_back(place(lin.A, lin.B, p).K);
-    script << "K = place(" << octave_matrix(lin.A) << ", " << octave_matrix(lin.B) << ", "
+    script << "K = place(" << test::octave_matrix(lin.A) << ", " << test::octave_matrix(lin.B) << ", "
            << octave_poles(p) << ");\nprintf('%.17g\\n', K);\n";
   }
   const std::string dir = test::temp_path("place_octave");
   std::filesystem::create_directories(dir);
   std::ofstream(dir + "/run.m") << script.str();
-  REQUIRE(run_command("cd '" + dir + "' && octave-cli --no-window-system --quiet run.m > out.txt 2>/dev/null") == 0);
+  REQUIRE(test::shell_status("cd '" + dir + "' && octave-cli --no-window-system --quiet run.m > out.txt 2>/dev/null") == 0);
   std::ifstream in(dir + "/out.txt");
   double worst = 0.0;
   for (const Eigen::MatrixXd& K : ours) {
