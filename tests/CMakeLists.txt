@@ -22,8 +22,30 @@ set(IPEND_SKIP_RETURN_CODE 77)  # tests/main.cpp: skip_test()
 # One executable, one source file per algorithm or feature; every TEST_CASE is a CTest test (in
 # the sanitizer build every test file, below).
 file(GLOB IPEND_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
-add_executable(ipend_tests main.cpp ${IPEND_TEST_SOURCES})
-target_link_libraries(ipend_tests PRIVATE ipend::ipend Boost::headers nlohmann_json::nlohmann_json
+set(IPEND_TEST_EXECUTABLE_SOURCES ${IPEND_TEST_SOURCES})
+# The sanitizer build (Debug, -O0) compiles the two slowest test files at -O1: the swing-up tests
+# solve trajectory optimizations and replay each plan four times, the identification tests run
+# Gauss–Newton and output-error fits over thousands of samples (-O0 and instrumented: minutes).
+# Clang refuses the -O0 precompiled header for an -O1 file: they parse their own. They form an
+# object library, whose objects the link line puts first: the linker keeps the first copy of each
+# inline function, and with the -O0 unity groups' copies of Eigen's kernels linked first their -O1
+# code ran at -O0 speed (instrumented, test_trajectory.cpp 22 s against 2.6 s).
+set(IPEND_TESTS_AT_O1 ${CMAKE_CURRENT_SOURCE_DIR}/test_trajectory.cpp ${CMAKE_CURRENT_SOURCE_DIR}/test_identify.cpp)
+set(IPEND_TESTS_AT_O1_LIBRARY)
+if(CMAKE_BUILD_TYPE STREQUAL "Debug")
+  list(REMOVE_ITEM IPEND_TEST_EXECUTABLE_SOURCES ${IPEND_TESTS_AT_O1})
+  add_library(ipend_tests_at_o1 OBJECT ${IPEND_TESTS_AT_O1})
+  target_compile_options(ipend_tests_at_o1 PRIVATE -O1)
+  target_link_libraries(ipend_tests_at_o1 PRIVATE ipend::ipend Boost::headers nlohmann_json::nlohmann_json
+                                                  doctest::doctest ipend_control_instances ipend_project_options)
+  target_compile_definitions(ipend_tests_at_o1 PRIVATE IPEND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  if(TARGET ipend)
+    target_compile_definitions(ipend_tests_at_o1 PRIVATE IPEND_CLI="$<TARGET_FILE:ipend>")
+  endif()
+  set(IPEND_TESTS_AT_O1_LIBRARY ipend_tests_at_o1)
+endif()
+add_executable(ipend_tests main.cpp ${IPEND_TEST_EXECUTABLE_SOURCES})
+target_link_libraries(ipend_tests PRIVATE ${IPEND_TESTS_AT_O1_LIBRARY} ipend::ipend Boost::headers nlohmann_json::nlohmann_json
                                           doctest::doctest ipend_control_instances ipend_project_options)
 target_compile_definitions(ipend_tests PRIVATE IPEND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(TARGET ipend)
@@ -93,16 +115,6 @@ else()
   if(CMAKE_BUILD_TYPE STREQUAL "Release")
     target_compile_options(ipend_tests PRIVATE -O1)
   endif()
-endif()
-# The swing-up tests solve trajectory optimizations and replay each plan four times: built -O0
-# under the sanitizers they take ~3 min, at -O1 ~20 s (the sanitizers check -O1 code as well).
-# The precompiled header is built -O0 there, and Clang refuses it for an -O1 file: it parses its own.
-# The identification tests (Gauss–Newton and output-error runs over 60 000 samples) likewise: 5 min
-# under the sanitizers at -O0.
-if(CMAKE_BUILD_TYPE STREQUAL "Debug")
-  set_source_files_properties(test_trajectory.cpp test_identify.cpp TARGET_DIRECTORY ipend_tests
-                              PROPERTIES COMPILE_OPTIONS -O1 SKIP_PRECOMPILE_HEADERS ON
-                                         SKIP_UNITY_BUILD_INCLUSION ON)
 endif()
 
 # tests/main.cpp's guards, each shown to act: a filter that matches nothing fails; a test case
