@@ -88,7 +88,7 @@ if(IPEND_SANITIZE)
     if(name STREQUAL "test_guards.cpp")
       continue()
     endif()
-    # test_identify.cpp's noisy-encoder fit alone is most of that file's 130 s of instrumented
+    # test_identify.cpp's noisy-encoder fit alone is 21 s of that file's 27 s of instrumented
     # time: two CTests, so that the two cores share it (each case still runs once).
     if(name STREQUAL "test_identify.cpp")
       foreach(part "noisy encoders|-tc=identify: noisy*" "the others|-tce=identify: noisy*")
