@@ -13,8 +13,13 @@
 #include <ipend/io/json.hpp>
 #include <ipend/control/linearize.hpp>
 #include <ipend/integration/simulate.hpp>
+#include <ipend/control/kalman.hpp>
+#include <ipend/control/lqg.hpp>
 #include <ipend/control/lqr.hpp>
 #include <ipend/control/plan.hpp>
+#include <ipend/estimation/kalman_filter.hpp>
+#include <ipend/estimation/output_feedback.hpp>
+#include <ipend/estimation/sensor.hpp>
 #include <ipend/io/plan_csv.hpp>
 #include <limits>
 #include <memory>
@@ -43,6 +48,12 @@ struct Options {
   std::string controller, u_table, at = "upright", q_diag;
   bool lqr = false;
   double u_max = std::numeric_limits<double>::infinity(), sample_time = 0.01, r = 1.0;
+  // The rig (docs/ESTIMATION.md): sensors, an estimator, an input delay.
+  std::string measure, sensor_noise, quantize, estimator, process_noise, measurement_noise;
+  int seed = 1, delay = 0;
+  CLI::Option *measure_opt = nullptr, *sensor_noise_opt = nullptr, *quantize_opt = nullptr,
+              *seed_opt = nullptr, *estimator_opt = nullptr, *process_noise_opt = nullptr,
+              *measurement_noise_opt = nullptr, *delay_opt = nullptr;
   CLI::Option *t_end_opt = nullptr, *q0_opt = nullptr, *v0_opt = nullptr, *q_diag_opt = nullptr,
               *dt_opt = nullptr, *u_max_opt = nullptr, *at_opt = nullptr, *r_opt = nullptr,
               *sample_time_opt = nullptr, *rail_opt = nullptr, *rtol_opt = nullptr,
@@ -260,6 +271,134 @@ ipend::Plan lqr_plan(const ipend::Model<double>& model, const Options& o) {
   return plan;
 }
 
+/// The rig of the closed loop: the sensor, the estimator and the delay of the options (none of
+/// them given: no rig, the controller reads the exact state).
+struct Rig {
+  std::unique_ptr<ipend::Sensor> sensor;
+  std::unique_ptr<ipend::StateEstimator> estimator;
+  int delay = 0;
+  bool measured = false;  // --measure given: the CSV adds the y_ columns
+};
+
+/// Refuses the rig's options where they do not apply; the one place that names what each needs.
+void check_rig_options(const Options& o, bool closed_loop) {
+  const std::vector<CLI::Option*> rig{o.measure_opt,   o.sensor_noise_opt,  o.quantize_opt,
+                                      o.seed_opt,      o.estimator_opt,     o.process_noise_opt,
+                                      o.measurement_noise_opt, o.delay_opt};
+  for (const CLI::Option* option : rig)
+    if (option->count() && !closed_loop)
+      throw UsageError(option->get_name() +
+                       " sets up the rig of a closed loop: give it with --lqr or --controller");
+  for (const CLI::Option* option : {o.sensor_noise_opt, o.quantize_opt, o.seed_opt, o.estimator_opt})
+    if (option->count() && !o.measure_opt->count())
+      throw UsageError(option->get_name() + " needs --measure, the measured states");
+  for (const CLI::Option* option : {o.process_noise_opt, o.measurement_noise_opt})
+    if (option->count() && !o.estimator_opt->count())
+      throw UsageError(option->get_name() + " sets up the estimator: give it with --estimator kalman|ekf");
+  if (o.estimator_opt->count() && o.estimator != "kalman" && o.estimator != "ekf")
+    throw UsageError("--estimator: expected kalman or ekf, got '" + ipend::shown(o.estimator) + "'");
+  if (o.estimator_opt->count() && !o.process_noise_opt->count())
+    throw UsageError("--estimator needs --process-noise, the 2n + 2 variances per sample of the "
+                     "filter's process noise");
+  if (o.delay < 0) throw UsageError("--delay: must be >= 0 samples, got " + std::to_string(o.delay));
+  if (o.seed < 0) throw UsageError("--seed: must be >= 0, got " + std::to_string(o.seed));
+}
+
+/// The sensor, estimator and delay of the options for `plan`'s controller; `start` is the
+/// estimator's initial prediction (the nominal start state).
+Rig make_rig(const Options& o, const ipend::Model<double>& model, const ipend::Plan& plan,
+             const Eigen::VectorXd& start) {
+  Rig rig;
+  rig.delay = o.delay;
+  const int nz = 2 * model.nv();
+  ipend::SensorSpec spec;
+  if (o.measure_opt->count()) {
+    rig.measured = true;
+    try {
+      spec.measured = ipend::state_indices(model.links(), o.measure, "--measure");
+    } catch (const ipend::InvalidArgument& e) {
+      throw UsageError(e.what());
+    }
+  } else {  // --delay alone: the exact state, late
+    for (int i = 0; i < nz; ++i) spec.measured.push_back(i);
+  }
+  const Eigen::Index m = static_cast<Eigen::Index>(spec.measured.size());
+  if (o.sensor_noise_opt->count()) {
+    spec.noise = ipend::cli::parse_number_list("--sensor-noise", o.sensor_noise);
+    ipend::cli::require_size("--sensor-noise", spec.noise, m, "one standard deviation per --measure name");
+  }
+  if (o.quantize_opt->count()) {
+    const Eigen::VectorXd counts = ipend::cli::parse_number_list("--quantize", o.quantize);
+    ipend::cli::require_size("--quantize", counts, 2, "counts per metre of the cart, counts per revolution of the angles");
+    spec.counts_per_meter = counts(0);
+    spec.counts_per_revolution = counts(1);
+  }
+  spec.seed = static_cast<std::uint64_t>(o.seed);
+  try {
+    rig.sensor = std::make_unique<ipend::Sensor>(spec, model.links());
+  } catch (const ipend::InvalidArgument& e) {
+    throw ipend::cli::option_error(e, {{"noise", "--sensor-noise"},
+                                       {"counts_per_meter", "--quantize"},
+                                       {"counts_per_revolution", "--quantize"}});
+  }
+  if (!o.estimator_opt->count()) {
+    if (o.measure_opt->count() && m < nz) {
+      const std::vector<std::string> names = ipend::state_names(model.links());
+      for (int i = 0; i < nz; ++i)
+        if (std::find(spec.measured.begin(), spec.measured.end(), i) == spec.measured.end())
+          throw UsageError("--measure: " + names[static_cast<std::size_t>(i)] +
+                           " is not measured: give --estimator kalman|ekf to estimate it, or "
+                           "measure every state");
+    }
+    return rig;
+  }
+  const Eigen::VectorXd q = ipend::cli::parse_number_list("--process-noise", o.process_noise);
+  ipend::cli::require_size("--process-noise", q, nz, "one variance per state entry x, theta.., xdot, ..");
+  for (Eigen::Index i = 0; i < nz; ++i)
+    if (q(i) < 0)
+      throw UsageError("--process-noise: entry " + std::to_string(i) + " must be >= 0 (a variance), got " +
+                       ipend::format_number(q(i)));
+  Eigen::VectorXd r = rig.sensor->error_variance();
+  if (o.measurement_noise_opt->count()) {
+    r = ipend::cli::parse_number_list("--measurement-noise", o.measurement_noise);
+    ipend::cli::require_size("--measurement-noise", r, m, "one variance per --measure name");
+  }
+  const std::vector<std::string> names = ipend::state_names(model.links());
+  for (Eigen::Index i = 0; i < m; ++i)
+    if (!(r(i) > 0))
+      throw UsageError(
+          o.measurement_noise_opt->count()
+              ? "--measurement-noise: entry " + std::to_string(i) + " must be > 0 (a variance), got " +
+                    ipend::format_number(r(i))
+              : "--measurement-noise: needed, " + names[static_cast<std::size_t>(spec.measured[static_cast<std::size_t>(i)])] +
+                    " has neither --sensor-noise nor --quantize (its error variance would be 0)");
+  const Eigen::MatrixXd C = ipend::output_matrices(model, spec.measured).C;
+  const Eigen::MatrixXd Q = q.asDiagonal(), R = r.asDiagonal();
+  if (o.estimator == "ekf") {
+    const Eigen::MatrixXd P0 = Q + C.transpose() * R * C;
+    rig.estimator = std::make_unique<ipend::ExtendedKalmanFilter<>>(model, plan.dt, C, Q, R, start, P0);
+    return rig;
+  }
+  // kalman: the steady-state filter (dlqe) of the zero-order-hold linearization at --at.
+  Eigen::VectorXd target = Eigen::VectorXd::Zero(nz);
+  try {
+    target.head(model.nv()) =
+        ipend::equilibrium_state(model, ipend::parse_equilibrium_name(o.at, model.links(), "--at"));
+  } catch (const ipend::InvalidArgument& e) {
+    throw UsageError(e.what());
+  }
+  const ipend::DiscreteSystem<double> d =
+      ipend::c2d(ipend::linearize(model, target.head(model.nv())), plan.dt);
+  ipend::Kalman<double> k;
+  try {
+    k = ipend::dlqe(d.A, C, Q, R);
+  } catch (const ipend::InvalidArgument& e) {
+    throw ipend::cli::option_error(e, {{"C", "--measure"}, {"Q", "--process-noise"}, {"R", "--measurement-noise"}});
+  }
+  rig.estimator = std::make_unique<ipend::KalmanFilter>(ipend::steady_state_filter(d, C, Q, R, k, target, 0.0, start));
+  return rig;
+}
+
 void run(const Options& o) {
   ipend::cli::one_standard_input(
       {{"the model", o.model}, {"--controller", o.controller}, {"--u-table", o.u_table}});
@@ -298,6 +437,7 @@ void run(const Options& o) {
   if (!o.controller.empty())
     plan = std::make_unique<ipend::Plan>(load_plan(o.controller, model, o.u_max));
   if (o.lqr) plan = std::make_unique<ipend::Plan>(lqr_plan(model, o));
+  check_rig_options(o, plan != nullptr);
   const bool from_plan = plan && !o.controller.empty();
   if (!o.t_end_opt->count() && !from_plan)
     throw UsageError("--t-end is required (except with --controller: then the plan's end)");
@@ -375,10 +515,21 @@ void run(const Options& o) {
   std::size_t k = 0;
   ipend::SimulationResult r;
   // To a temporary file renamed on success: a run that fails leaves no CSV (nor a partial one).
+  // The rig, when an option sets one up: the estimator starts at the plan's first state (for
+  // --lqr its target).
+  const bool on_rig = plan && (o.measure_opt->count() || o.delay_opt->count());
+  Rig rig;
+  if (on_rig) rig = make_rig(o, model, *plan, plan->z.col(0));
   const auto write = [&](std::ostream& out) {
-    const ipend::CsvWriter csv(out, model.links());
+    std::unique_ptr<ipend::CsvWriter> csv;
+    std::unique_ptr<ipend::FeedbackCsvWriter> rig_csv;
+    if (on_rig && rig.measured)
+      rig_csv = std::make_unique<ipend::FeedbackCsvWriter>(out, model.links(), rig.sensor->spec().measured,
+                                                           rig.estimator != nullptr);
+    else
+      csv = std::make_unique<ipend::CsvWriter>(out, model.links());
     const std::function<void(const ipend::Sample&)> observer = [&](const ipend::Sample& s) {
-      csv(s);
+      if (csv) (*csv)(s);
       const double e = s.kinetic + s.potential;
       if (k++ == 0) e0 = e;
       drift = std::max(drift, std::abs(e - e0));
@@ -386,7 +537,25 @@ void run(const Options& o) {
       peak_x = std::max(peak_x, std::abs(s.z(0)));
       if (!plan) peak_u = std::max(peak_u, std::abs(input(s.t, s.z)));
     };
-    if (plan) {
+    if (on_rig) {
+      const ipend::Plan& pl = *plan;
+      ipend::OutputFeedback loop;
+      loop.sensor = rig.sensor.get();
+      loop.estimator = rig.estimator.get();
+      loop.delay = rig.delay;
+      r = ipend::simulate_output_feedback(
+          model, z0,
+          [&](double t, const ipend::StateRef& z_hat) {
+            const double u = pl.control(t, z_hat);
+            peak_u = std::max(peak_u, std::abs(u));
+            return u;
+          },
+          pl.dt, loop, so,
+          [&](const ipend::Sample& s, const Eigen::VectorXd& y, const Eigen::VectorXd& z_hat) {
+            if (rig_csv) (*rig_csv)(s, y, z_hat);
+            observer(s);
+          });
+    } else if (plan) {
       const ipend::Plan& pl = *plan;
       r = ipend::simulate_sampled(
           model, z0,
@@ -462,7 +631,10 @@ const ipend::cli::Registration registration{
            "at t0 + k dt (k = 0, 1, ...; times printed as the shortest decimal that reads back) "
            "and one at --t-end. Open loop: --pulse, --step, --sine (each may be repeated; they "
            "add up) or --u-table; they are cart forces [N], or cart accelerations [m/s^2] for "
-           "models with \"input\": \"acceleration\". Closed loop: --controller or --lqr. "
+           "models with \"input\": \"acceleration\". Closed loop: --controller or --lqr; "
+           "on a rig (docs/ESTIMATION.md) with --measure, --sensor-noise, --quantize, --seed, "
+           "--estimator and --delay, the CSV adds y_<name> per measured state and, with "
+           "--estimator, <name>_hat per state (both as of the last controller sample). "
            "Initial state: --q0 (numbers, pi allowed, or an equilibrium name), else --at's "
            "equilibrium, else 0. Lists and names: docs/CLI.md.\n"
            "Errors: one line on stderr, exit code 2; no CSV is left behind.\n"
@@ -524,6 +696,30 @@ const ipend::cli::Registration registration{
            ipend::cli::real(app.add_option("--r", o->r, "--lqr: input weight > 0 (default 1)"));
        o->sample_time_opt = ipend::cli::real(app.add_option(
            "--sample-time", o->sample_time, "--lqr: controller sample time [s] (default 0.01)"));
+       o->measure_opt = app.add_option("--measure", o->measure,
+                                       "rig: the measured states, comma-separated names (x, "
+                                       "theta1..thetaN, x_dot, theta1_dot..); adds y_ columns");
+       o->sensor_noise_opt = app.add_option(
+           "--sensor-noise", o->sensor_noise,
+           "rig: Gaussian noise, one standard deviation per --measure name (default none)");
+       o->quantize_opt = app.add_option(
+           "--quantize", o->quantize,
+           "rig: encoder resolution of the positions, counts per metre (cart) and counts per "
+           "revolution (angles), e.g. 50000,4096 (0: none)");
+       o->seed_opt = ipend::cli::whole(app.add_option("--seed", o->seed, "rig: seed of the sensor noise (default 1)"));
+       o->estimator_opt = app.add_option(
+           "--estimator", o->estimator,
+           "rig: kalman (steady-state filter of the linearization at --at) or ekf (extended "
+           "Kalman filter on the RK4 step); adds _hat columns");
+       o->process_noise_opt = app.add_option(
+           "--process-noise", o->process_noise,
+           "--estimator: process-noise variances per sample, 2n + 2 numbers >= 0");
+       o->measurement_noise_opt = app.add_option(
+           "--measurement-noise", o->measurement_noise,
+           "--estimator: measurement variances, one > 0 per --measure name (default the "
+           "sensor's: noise^2 + resolution^2/12)");
+       o->delay_opt = ipend::cli::whole(app.add_option(
+           "--delay", o->delay, "rig: input delay in controller samples (default 0)"));
        return [o]() { run(*o); };
      }}};
 

@@ -46,6 +46,8 @@ inline void eigen_assertion_failed(const char* what, const char* file, int line)
 #include <ipend/ipend.hpp>
 #include <ipend/integration/simulate.hpp>
 #include <ipend/integration/step.hpp>
+#include <ipend/estimation/kalman_filter.hpp>
+#include <ipend/estimation/sensor.hpp>
 
 #include <Eigen/Core>
 
@@ -251,6 +253,44 @@ void rhs_without_malloc(const Description& d) {
 TEST_CASE("no heap allocation per call: the simulation right-hand side") {
   rhs_without_malloc<2>(test::chain(2));
   for (int n : {1, 2, 10, 100}) rhs_without_malloc<Eigen::Dynamic>(test::chain(n));
+}
+
+TEST_CASE("no heap allocation per call: the sensor and the Kalman filters") {
+  for (int n : {1, 3}) {
+    const Model<double> model(test::chain(n));
+    const int nz = 2 * model.nv();
+    SensorSpec spec;
+    spec.measured = {0, 1};
+    spec.noise = Eigen::Vector2d(1e-4, 1e-3);
+    spec.counts_per_meter = 5e4;
+    spec.counts_per_revolution = 4096;
+    Sensor sensor(spec, n);
+    Eigen::MatrixXd C = Eigen::MatrixXd::Zero(2, nz);
+    C(0, 0) = C(1, 1) = 1.0;
+    const Eigen::MatrixXd Q = 1e-4 * Eigen::MatrixXd::Identity(nz, nz), R = 1e-6 * Eigen::MatrixXd::Identity(2, 2);
+    const Eigen::MatrixXd A = Eigen::MatrixXd::Identity(nz, nz) + 0.01 * Eigen::MatrixXd::Ones(nz, nz);
+    const Eigen::MatrixXd B = Eigen::MatrixXd::Constant(nz, 1, 0.01);
+    const Eigen::VectorXd z = Eigen::VectorXd::Constant(nz, 0.1);
+    KalmanFilter kf(A, B, C, Q, R, Eigen::VectorXd::Zero(nz), 0.0);
+    KalmanFilter fixed = kf;
+    fixed.fix_gain(Eigen::MatrixXd::Constant(nz, 2, 0.1));
+    ExtendedKalmanFilter<> ekf(model, 0.01, C, Q, R, z, Q);
+    const Counts c = during([&] {
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::VectorXd& y = sensor.measure(z);
+        kf.update(y);
+        kf.predict(0.5);
+        fixed.update(y);
+        fixed.predict(0.5);
+        ekf.update(y);
+        ekf.predict(0.5);
+      }
+    });
+    CHECK(c.heap == 0);
+    CHECK(c.eigen == 0);
+    CHECK(ekf.estimate().allFinite());
+    CHECK(kf.covariance().allFinite());
+  }
 }
 
 TEST_CASE("no heap allocation per call: the guard sees an allocation made on purpose") {

@@ -34,6 +34,30 @@ inline std::vector<std::string> state_names(int links) {
   return names;
 }
 
+/// The indices into z of the comma-separated state names `names` (state_names: "x,theta1"
+/// → {0, 1}), in their order. Throws InvalidArgument naming `field` for a name that is not a
+/// state of a `links`-link model, a name given twice, or an empty list.
+inline std::vector<int> state_indices(int links, const std::string& names, const std::string& field) {
+  const std::vector<std::string> all = state_names(links);
+  std::vector<int> indices;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = names.find(',', start);
+    const std::string name = names.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    const auto at = std::find(all.begin(), all.end(), name);
+    if (at == all.end())
+      throw InvalidArgument(field + ": '" + detail::shown(name) + "' is not a state of this model (x, theta1..theta" +
+                            std::to_string(links) + ", x_dot, theta1_dot..)");
+    const int index = static_cast<int>(at - all.begin());
+    if (std::find(indices.begin(), indices.end(), index) != indices.end())
+      throw InvalidArgument(field + ": '" + name + "' is named twice");
+    indices.push_back(index);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return indices;
+}
+
 /// ψ̇ = T v (or ψ̈ = T q̈, or ψ − ψ_ref = T q): x unchanged; absolute angles ψ̇_1 = s θ̇_1,
 /// ψ̇_i = s(θ̇_i − θ̇_{i−1}); relative angles ψ̇_i = s θ̇_i.
 template <typename Scalar, int N, typename DV, typename DOut>
