@@ -20,6 +20,7 @@
 #include <ipend/estimation/kalman_filter.hpp>
 #include <ipend/estimation/output_feedback.hpp>
 #include <ipend/estimation/sensor.hpp>
+#include <ipend/io/controller_c.hpp>
 #include <ipend/io/plan_csv.hpp>
 #include <limits>
 #include <memory>
@@ -278,6 +279,9 @@ struct Rig {
   std::unique_ptr<ipend::StateEstimator> estimator;
   int delay = 0;
   bool measured = false;  // --measure given: the CSV adds the y_ columns
+  // --estimator kalman: its model and gain, for the C export.
+  Eigen::MatrixXd A, B, M;
+  Eigen::VectorXd z_op;
 };
 
 /// Refuses the rig's options where they do not apply; the one place that names what each needs.
@@ -396,6 +400,10 @@ Rig make_rig(const Options& o, const ipend::Model<double>& model, const ipend::P
     throw ipend::cli::option_error(e, {{"C", "--measure"}, {"Q", "--process-noise"}, {"R", "--measurement-noise"}});
   }
   rig.estimator = std::make_unique<ipend::KalmanFilter>(ipend::steady_state_filter(d, C, Q, R, k, target, 0.0, start));
+  rig.A = d.A;
+  rig.B = d.B;
+  rig.M = k.gain;
+  rig.z_op = target;
   return rig;
 }
 
@@ -620,6 +628,53 @@ void run(const Options& o) {
   }
 }
 
+/// The options of a closed loop and its rig, shared by simulate and export-controller.
+void add_closed_loop_options(CLI::App& app, Options& o) {
+  app.add_option("--controller", o.controller,
+                 "closed loop: replay a plan CSV of `ipend swingup` (u = clamp(u* - K (z - "
+                 "z*), +-u_max) held over each of its samples); starts at its first state");
+  app.add_flag("--lqr", o.lqr,
+               "closed loop: discrete LQR about --at for a zero-order hold at --sample-time");
+  app.add_option("--u-table", o.u_table,
+                 "open loop: replay a recorded input, a CSV with columns t and u (or force), "
+                 "each value held until the next time");
+  o.u_max_opt = ipend::cli::real(app.add_option(
+      "--u-max", o.u_max, "input bound of --controller (required) and --lqr (default none)"));
+  o.at_opt = app.add_option("--at", o.at,
+                             "equilibrium (upright, downward, up-down, ...): the initial "
+                             "positions unless --q0, and --lqr's target (default upright)");
+  o.q_diag_opt = app.add_option("--q-diag", o.q_diag,
+                                 "--lqr: state weights, 2n + 2 numbers >= 0 (default all 1)");
+  o.r_opt =
+      ipend::cli::real(app.add_option("--r", o.r, "--lqr: input weight > 0 (default 1)"));
+  o.sample_time_opt = ipend::cli::real(app.add_option(
+      "--sample-time", o.sample_time, "--lqr: controller sample time [s] (default 0.01)"));
+  o.measure_opt = app.add_option("--measure", o.measure,
+                                  "rig: the measured states, comma-separated names (x, "
+                                  "theta1..thetaN, x_dot, theta1_dot..); adds y_ columns");
+  o.sensor_noise_opt = app.add_option(
+      "--sensor-noise", o.sensor_noise,
+      "rig: Gaussian noise, one standard deviation per --measure name (default none)");
+  o.quantize_opt = app.add_option(
+      "--quantize", o.quantize,
+      "rig: encoder resolution of the positions, counts per metre (cart) and counts per "
+      "revolution (angles), e.g. 50000,4096 (0: none)");
+  o.seed_opt = ipend::cli::whole(app.add_option("--seed", o.seed, "rig: seed of the sensor noise (default 1)"));
+  o.estimator_opt = app.add_option(
+      "--estimator", o.estimator,
+      "rig: kalman (steady-state filter of the linearization at --at) or ekf (extended "
+      "Kalman filter on the RK4 step); adds _hat columns");
+  o.process_noise_opt = app.add_option(
+      "--process-noise", o.process_noise,
+      "--estimator: process-noise variances per sample, 2n + 2 numbers >= 0");
+  o.measurement_noise_opt = app.add_option(
+      "--measurement-noise", o.measurement_noise,
+      "--estimator: measurement variances, one > 0 per --measure name (default the "
+      "sensor's: noise^2 + resolution^2/12)");
+  o.delay_opt = ipend::cli::whole(app.add_option(
+      "--delay", o.delay, "rig: input delay in controller samples (default 0)"));
+}
+
 const ipend::cli::Registration registration{
     {"simulate",
      "Integrate a model file (open loop, a swing-up plan or LQR) and write t, q, v, force, "
@@ -677,50 +732,78 @@ const ipend::cli::Registration registration{
        app.add_flag("--report", o->report,
                     "print steps, wall time, the energy change and the energy balance (E - E0 + "
                     "dissipated - work: the integrator's error) on stderr");
-       app.add_option("--controller", o->controller,
-                      "closed loop: replay a plan CSV of `ipend swingup` (u = clamp(u* - K (z - "
-                      "z*), +-u_max) held over each of its samples); starts at its first state");
-       app.add_flag("--lqr", o->lqr,
-                    "closed loop: discrete LQR about --at for a zero-order hold at --sample-time");
-       app.add_option("--u-table", o->u_table,
-                      "open loop: replay a recorded input, a CSV with columns t and u (or force), "
-                      "each value held until the next time");
-       o->u_max_opt = ipend::cli::real(app.add_option(
-           "--u-max", o->u_max, "input bound of --controller (required) and --lqr (default none)"));
-       o->at_opt = app.add_option("--at", o->at,
-                                  "equilibrium (upright, downward, up-down, ...): the initial "
-                                  "positions unless --q0, and --lqr's target (default upright)");
-       o->q_diag_opt = app.add_option("--q-diag", o->q_diag,
-                                      "--lqr: state weights, 2n + 2 numbers >= 0 (default all 1)");
-       o->r_opt =
-           ipend::cli::real(app.add_option("--r", o->r, "--lqr: input weight > 0 (default 1)"));
-       o->sample_time_opt = ipend::cli::real(app.add_option(
-           "--sample-time", o->sample_time, "--lqr: controller sample time [s] (default 0.01)"));
-       o->measure_opt = app.add_option("--measure", o->measure,
-                                       "rig: the measured states, comma-separated names (x, "
-                                       "theta1..thetaN, x_dot, theta1_dot..); adds y_ columns");
-       o->sensor_noise_opt = app.add_option(
-           "--sensor-noise", o->sensor_noise,
-           "rig: Gaussian noise, one standard deviation per --measure name (default none)");
-       o->quantize_opt = app.add_option(
-           "--quantize", o->quantize,
-           "rig: encoder resolution of the positions, counts per metre (cart) and counts per "
-           "revolution (angles), e.g. 50000,4096 (0: none)");
-       o->seed_opt = ipend::cli::whole(app.add_option("--seed", o->seed, "rig: seed of the sensor noise (default 1)"));
-       o->estimator_opt = app.add_option(
-           "--estimator", o->estimator,
-           "rig: kalman (steady-state filter of the linearization at --at) or ekf (extended "
-           "Kalman filter on the RK4 step); adds _hat columns");
-       o->process_noise_opt = app.add_option(
-           "--process-noise", o->process_noise,
-           "--estimator: process-noise variances per sample, 2n + 2 numbers >= 0");
-       o->measurement_noise_opt = app.add_option(
-           "--measurement-noise", o->measurement_noise,
-           "--estimator: measurement variances, one > 0 per --measure name (default the "
-           "sensor's: noise^2 + resolution^2/12)");
-       o->delay_opt = ipend::cli::whole(app.add_option(
-           "--delay", o->delay, "rig: input delay in controller samples (default 0)"));
+       add_closed_loop_options(app, *o);
        return [o]() { run(*o); };
+     }}};
+
+
+struct ExportOptions : Options {
+  std::string name = "ipend_controller";
+};
+
+/// `ipend export-controller`: the closed loop's controller (and filter) as a C99 header.
+void run_export(const ExportOptions& o) {
+  ipend::cli::one_standard_input({{"the model", o.model}, {"--controller", o.controller}});
+  const ipend::Model<double> model(ipend::cli::read_model(o.model));
+  ipend::cli::check_output("-o", o.out, {o.model, o.controller});
+  if (!o.u_table.empty()) throw UsageError("--u-table is an open-loop input: export-controller exports --lqr or --controller");
+  if (o.controller.empty() == !o.lqr) throw UsageError("give one controller to export: --lqr or --controller");
+  if (!(o.u_max > 0)) throw UsageError("--u-max: must be > 0, got " + ipend::format_number(o.u_max));
+  if (!o.controller.empty() && !o.u_max_opt->count())
+    throw UsageError("--controller needs --u-max, the plan's input bound (the plan file does not hold it)");
+  for (const CLI::Option* lqr_only : {o.q_diag_opt, o.r_opt, o.sample_time_opt})
+    if (lqr_only->count() && !o.lqr) throw UsageError(lqr_only->get_name() + " sets up the LQR: give it with --lqr");
+  check_rig_options(o, true);
+  if (o.seed_opt->count())
+    throw UsageError("--seed draws the simulated sensor noise: the exported controller has none");
+  if (o.estimator == "ekf")
+    throw UsageError("--estimator ekf: the C export holds the steady-state kalman filter only (an EKF in C "
+                     "would need the model's dynamics and their derivatives in C)");
+  const ipend::Plan plan = o.lqr ? lqr_plan(model, o) : load_plan(o.controller, model, o.u_max);
+  const Rig rig = make_rig(o, model, plan, plan.z.col(0));
+  ipend::ControllerExport c;
+  c.name = o.name;
+  c.plan = plan;
+  c.measured = rig.sensor->spec().measured;
+  c.delay = rig.delay;
+  if (rig.estimator) {
+    c.filter = true;
+    c.A = rig.A;
+    c.B = rig.B;
+    c.M = rig.M;
+    c.z_op = rig.z_op;
+    c.start = plan.z.col(0);
+  }
+  try {
+    ipend::cli::write_file_atomically("-o", o.out, {o.model, o.controller},
+                                      [&](std::ostream& out) { ipend::export_controller_c(out, c); });
+  } catch (const ipend::InvalidArgument& e) {
+    throw ipend::cli::option_error(e, {{"name", "--name"}});
+  }
+}
+
+const ipend::cli::Registration export_registration{
+    {"export-controller",
+     "Write the closed loop's controller (LQR or a swing-up plan, with its Kalman filter and "
+     "delay) as one C99 header",
+     [](CLI::App& app) {
+       auto o = std::make_shared<ExportOptions>();
+       app.footer(
+           "Writes NAME_init(&state) and NAME_step(&state, y, &u): what `ipend simulate` runs "
+           "with the same options at each controller sample (--measure's states as y, the "
+           "steady-state filter of --estimator kalman, --delay, the bound --u-max), as fixed-size "
+           "arrays and plain loops (C99, <math.h> only, no allocation). Without --estimator, "
+           "--measure must list every state (default all, in the order of z). docs/ESTIMATION.md.\n"
+           "Errors: one line on stderr, exit code 2; no file is left behind.\n"
+           "Example: ipend export-controller examples/models/single.json --lqr --measure "
+           "x,theta1 --quantize 50000,4096 --estimator kalman --process-noise "
+           "1e-10,1e-10,1e-6,1e-4 --u-max 20 -o ctrl.h");
+       app.add_option("model", o->model, "model file (JSON, docs/MODEL.md section 7; - for standard input)")
+           ->required();
+       app.add_option("-o,--output", o->out, "the C header to write")->required();
+       app.add_option("--name", o->name, "prefix of every C name (default ipend_controller)");
+       add_closed_loop_options(app, *o);
+       return [o]() { run_export(*o); };
      }}};
 
 }  // namespace

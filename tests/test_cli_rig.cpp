@@ -13,8 +13,12 @@ TEST_CASE("cli rig: not built") { ipend::test::skip_test("IPEND_BUILD_CLI is off
 
 #else
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <ipend/io/csv.hpp>
 #include <ipend/control/equilibria.hpp>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -148,6 +152,109 @@ TEST_CASE("cli rig: the EKF replays a swing-up plan from x and theta encoders wi
   CHECK(std::abs(end[rate]) < 0.1);
   std::filesystem::remove(plan);
   std::filesystem::remove(run);
+}
+
+namespace {
+
+/// Runs the exported controller `header` (compiled by gcc -std=c99 -Wall -Wextra -Werror
+/// -pedantic) on the y columns of every controller sample of `run` and returns the largest
+/// |u_C − force| / max(1, |force|) against the run's applied inputs.
+double exported_controller_error(const std::string& header, const Table& run, std::size_t samples) {
+  std::vector<std::size_t> y;
+  for (std::size_t i = 0; i < run.header.size(); ++i)
+    if (run.header[i].rfind("y_", 0) == 0) y.push_back(i);
+  const std::string data = temp_path("ctrl-data.txt"), driver = temp_path("ctrl-driver.c"),
+                    exe = temp_path("ctrl-driver");
+  {
+    std::ofstream out(data);
+    out << samples << " " << y.size() << "\n";
+    for (std::size_t k = 0; k < samples; ++k) {
+      for (std::size_t i : y) out << format_number(run.rows[k][i]) << " ";
+      out << format_number(run.rows[k][run.column("force")]) << "\n";
+    }
+  }
+  std::ofstream(driver) << "#include <stdio.h>\n#include <math.h>\n#include \"" << header << "\"\n"
+                        << "int main(int argc, char **argv) {\n"
+                           "  long rows, k; int m, i; double y[IPEND_CONTROLLER_NY], expected, u, err, worst = 0.0;\n"
+                           "  ipend_controller_state s;\n"
+                           "  FILE *f = argc > 1 ? fopen(argv[1], \"r\") : NULL;\n"
+                           "  if (!f || fscanf(f, \"%ld %d\", &rows, &m) != 2 || m != IPEND_CONTROLLER_NY) return 3;\n"
+                           "  ipend_controller_init(&s);\n"
+                           "  for (k = 0; k < rows; ++k) {\n"
+                           "    for (i = 0; i < m; ++i) if (fscanf(f, \"%lf\", &y[i]) != 1) return 4;\n"
+                           "    if (fscanf(f, \"%lf\", &expected) != 1) return 5;\n"
+                           "    ipend_controller_step(&s, y, &u);\n"
+                           "    err = fabs(u - expected) / (fabs(expected) > 1.0 ? fabs(expected) : 1.0);\n"
+                           "    if (err > worst) worst = err;\n"
+                           "  }\n"
+                           "  fclose(f);\n"
+                           "  printf(\"%.17g\\n\", worst);\n"
+                           "  return 0;\n"
+                           "}\n";
+  REQUIRE(std::system(("gcc -std=c99 -Wall -Wextra -Werror -pedantic " + quote(driver) + " -lm -o " + quote(exe))
+                          .c_str()) == 0);
+  const std::string out = temp_path("ctrl-out.txt");
+  REQUIRE(std::system((quote(exe) + " " + quote(data) + " > " + quote(out)).c_str()) == 0);
+  const double worst = std::stod(slurp(out));
+  for (const std::string& f : {data, driver, exe, out}) std::filesystem::remove(f);
+  return worst;
+}
+
+}  // namespace
+
+TEST_CASE("cli rig: the exported C controller gives simulate's inputs from the same measurements to 1e-12") {
+  const std::string model = quote(model_path("single.json")), run = temp_path("c-run.csv"), header = temp_path("ctrl.h");
+  const std::string options = std::string(kLqr) + kRig +
+                              "--estimator kalman --process-noise 1e-10,1e-10,1e-6,1e-4 --delay 2 --u-max 3 ";
+  REQUIRE(ipend_cli("simulate " + model + options + "--t-end 6 -q -o " + quote(run)).code == 0);
+  const std::string exported = " --lqr --at upright --q-diag 10,100,1,1 --r 0.1 --sample-time 0.01 --measure "
+                               "x,theta1 --sensor-noise 2e-5,5e-4 --quantize 50000,4096 --estimator kalman "
+                               "--process-noise 1e-10,1e-10,1e-6,1e-4 --delay 2 --u-max 3 -o ";
+  const Result e = ipend_cli("export-controller " + model + exported + quote(header));
+  INFO("stderr: " << e.err);
+  REQUIRE(e.code == 0);
+  const Table t = read_table(slurp(run));
+  double peak = 0.0;
+  for (const std::vector<double>& row : t.rows) peak = std::max(peak, std::abs(row[t.column("force")]));
+  CHECK(peak == 3.0);  // the bound acted
+  const double lqg = exported_controller_error(header, t, t.rows.size() - 1);
+  MESSAGE("LQG with delay 2 and saturation: C against simulate " << lqg);
+  CHECK(lqg <= 1e-12);
+
+  // A swing-up plan, every state measured through the encoders' counts, no filter.
+  const std::string plan = temp_path("c-plan.csv"), quanser = quote(model_path("quanser_ip02.json"));
+  REQUIRE(ipend_cli("swingup " + quanser + " --t-final 3 --sample-time 0.02 --u-max 8.6 --x-max 0.35 -q -o " +
+                    quote(plan))
+              .code == 0);
+  const std::string rig = " --controller " + quote(plan) +
+                          " --u-max 8.6 --measure x,theta1,x_dot,theta1_dot --quantize 50000,4096 --delay 1 ";
+  REQUIRE(ipend_cli("simulate " + quanser + rig + "-q -o " + quote(run)).code == 0);
+  REQUIRE(ipend_cli("export-controller " + quanser + rig + "-o " + quote(header)).code == 0);
+  const Table p = read_table(slurp(run));
+  const double swing = exported_controller_error(header, p, p.rows.size() - 1);
+  MESSAGE("swing-up plan with delay 1: C against simulate " << swing);
+  CHECK(swing <= 1e-12);
+  CHECK(std::abs(wrap_angle(p.rows.back()[p.column("theta1")])) < 0.02);
+  for (const std::string& f : {run, header, plan}) std::filesystem::remove(f);
+}
+
+TEST_CASE("cli rig: export-controller refuses what it cannot export with one line") {
+  const std::string model = quote(model_path("single.json")), header = temp_path("refused.h");
+  const auto refused = [&](const std::string& args, const std::string& expected) {
+    const Result r = ipend_cli("export-controller " + model + " " + args + " -o " + quote(header));
+    INFO("stderr: " << r.err);
+    CHECK(r.code == 2);
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+    CHECK(r.err.find(expected) != std::string::npos);
+    CHECK_FALSE(std::filesystem::exists(header));
+  };
+  refused("--measure x,theta1", "give one controller to export");
+  refused("--lqr --measure x,theta1 --quantize 5e4,4096 --estimator ekf --process-noise 0,0,1,1",
+          "--estimator ekf: the C export holds the steady-state kalman filter only");
+  refused("--lqr --measure x,theta1 --seed 4", "--seed draws the simulated sensor noise");
+  refused("--lqr --measure x,theta1", "--measure: x_dot is not measured");
+  refused("--lqr --name 9lives", "--name: must be a C identifier");
+  refused("--lqr --u-table " + model, "--u-table is an open-loop input");
 }
 
 TEST_CASE("cli rig: bad rig options are one line and exit code 2") {
