@@ -208,6 +208,11 @@ if(TARGET ipend)
   if(NOT IPEND_SANITIZE)
     # docs/IDENTIFY.md's worked example, end to end; it fails when a field lands more than 3
     # standard errors from the truth.
+    # docs/ESTIMATION.md's example: the swing-up plan replayed from x and theta encoders through
+    # the EKF, a sample late; it fails unless both runs end upright and at rest.
+    add_test(NAME output_feedback_example
+             COMMAND bash ${PROJECT_SOURCE_DIR}/examples/output_feedback/run.sh $<TARGET_FILE:ipend>
+                     ${CMAKE_CURRENT_BINARY_DIR}/output_feedback_example)
     add_test(NAME identify_worked_example
              COMMAND bash ${PROJECT_SOURCE_DIR}/examples/identify/run.sh $<TARGET_FILE:ipend>
                      ${CMAKE_CURRENT_BINARY_DIR}/identify_example)
