@@ -576,21 +576,10 @@ void run_kalman(const KalmanOptions& o) {
   const OperatingPoint op = operating_point(model, o.point);
   const std::vector<std::string> names = ipend::state_names(model.links());
   std::vector<int> measured;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = o.measure.find(',', start);
-    const std::string name = o.measure.substr(start, comma - start);
-    const auto at = std::find(names.begin(), names.end(), name);
-    if (at == names.end())
-      throw UsageError("--measure: '" + ipend::shown(name) +
-                       "' is not a state of this model (x, theta1..theta" +
-                       std::to_string(model.links()) + ", x_dot, theta1_dot..)");
-    const int index = static_cast<int>(at - names.begin());
-    if (std::find(measured.begin(), measured.end(), index) != measured.end())
-      throw UsageError("--measure: '" + name + "' is named twice");
-    measured.push_back(index);
-    if (comma == std::string::npos) break;
-    start = comma + 1;
+  try {
+    measured = ipend::state_indices(model.links(), o.measure, "--measure");
+  } catch (const ipend::InvalidArgument& e) {
+    throw UsageError(e.what());
   }
   const Eigen::VectorXd q = ipend::cli::parse_number_list("--process-noise", o.process_noise);
   ipend::cli::require_size("--process-noise", q, nz, "one variance per state entry x, theta.., xdot, ..");
