@@ -279,8 +279,8 @@ struct Rig {
   std::unique_ptr<ipend::StateEstimator> estimator;
   int delay = 0;
   bool measured = false;  // --measure given: the CSV adds the y_ columns
-  // --estimator kalman: its model and gain, for the C export.
-  Eigen::MatrixXd A, B, M;
+  // For the C export: --estimator kalman's model and gain; the filters' Q, R and P0.
+  Eigen::MatrixXd A, B, M, Q, R, P0;
   Eigen::VectorXd z_op;
 };
 
@@ -378,9 +378,11 @@ Rig make_rig(const Options& o, const ipend::Model<double>& model, const ipend::P
                     " has neither --sensor-noise nor --quantize (its error variance would be 0)");
   const Eigen::MatrixXd C = ipend::output_matrices(model, spec.measured).C;
   const Eigen::MatrixXd Q = q.asDiagonal(), R = r.asDiagonal();
+  rig.Q = Q;
+  rig.R = R;
   if (o.estimator == "ekf") {
-    const Eigen::MatrixXd P0 = Q + C.transpose() * R * C;
-    rig.estimator = std::make_unique<ipend::ExtendedKalmanFilter<>>(model, plan.dt, C, Q, R, start, P0);
+    rig.P0 = Q + C.transpose() * R * C;
+    rig.estimator = std::make_unique<ipend::ExtendedKalmanFilter<>>(model, plan.dt, C, Q, R, start, rig.P0);
     return rig;
   }
   // kalman: the steady-state filter (dlqe) of the zero-order-hold linearization at --at.
@@ -404,6 +406,7 @@ Rig make_rig(const Options& o, const ipend::Model<double>& model, const ipend::P
   rig.B = d.B;
   rig.M = k.gain;
   rig.z_op = target;
+  rig.P0 = k.P;
   return rig;
 }
 
@@ -744,7 +747,8 @@ struct ExportOptions : Options {
 /// `ipend export-controller`: the closed loop's controller (and filter) as a C99 header.
 void run_export(const ExportOptions& o) {
   ipend::cli::one_standard_input({{"the model", o.model}, {"--controller", o.controller}});
-  const ipend::Model<double> model(ipend::cli::read_model(o.model));
+  const ipend::Description description = ipend::cli::read_model(o.model);
+  const ipend::Model<double> model(description);
   ipend::cli::check_output("-o", o.out, {o.model, o.controller});
   if (!o.u_table.empty()) throw UsageError("--u-table is an open-loop input: export-controller exports --lqr or --controller");
   if (o.controller.empty() == !o.lqr) throw UsageError("give one controller to export: --lqr or --controller");
@@ -756,9 +760,6 @@ void run_export(const ExportOptions& o) {
   check_rig_options(o, true);
   if (o.seed_opt->count())
     throw UsageError("--seed draws the simulated sensor noise: the exported controller has none");
-  if (o.estimator == "ekf")
-    throw UsageError("--estimator ekf: the C export holds the steady-state kalman filter only (an EKF in C "
-                     "would need the model's dynamics and their derivatives in C)");
   const ipend::Plan plan = o.lqr ? lqr_plan(model, o) : load_plan(o.controller, model, o.u_max);
   const Rig rig = make_rig(o, model, plan, plan.z.col(0));
   ipend::ControllerExport c;
@@ -766,7 +767,14 @@ void run_export(const ExportOptions& o) {
   c.plan = plan;
   c.measured = rig.sensor->spec().measured;
   c.delay = rig.delay;
-  if (rig.estimator) {
+  if (rig.estimator && o.estimator == "ekf") {
+    c.filter = c.ekf = true;
+    c.model = description;
+    c.Q = rig.Q;
+    c.R = rig.R;
+    c.P0 = rig.P0;
+    c.start = plan.z.col(0);
+  } else if (rig.estimator) {
     c.filter = true;
     c.A = rig.A;
     c.B = rig.B;
@@ -792,7 +800,8 @@ const ipend::cli::Registration export_registration{
            "Writes NAME_init(&state) and NAME_step(&state, y, &u): what `ipend simulate` runs "
            "with the same options at each controller sample (--measure's states as y, the "
            "steady-state filter of --estimator kalman, --delay, the bound --u-max), as fixed-size "
-           "arrays and plain loops (C99, <math.h> only, no allocation). Without --estimator, "
+           "arrays and plain loops (C99, <math.h> only, no allocation; with --estimator ekf the "
+           "model's dynamics, an RK4 step and complex-step Jacobians, <tgmath.h>). Without --estimator, "
            "--measure must list every state (default all, in the order of z). docs/ESTIMATION.md.\n"
            "Errors: one line on stderr, exit code 2; no file is left behind.\n"
            "Example: ipend export-controller examples/models/single.json --lqr --measure "

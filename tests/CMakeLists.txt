@@ -156,6 +156,7 @@ if(IPEND_INSTALL AND NOT IPEND_SANITIZE)
   add_test(NAME downstream_find_package
            COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/downstream
                    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/downstream -P ${CMAKE_CURRENT_SOURCE_DIR}/downstream/run.cmake)
+  set_tests_properties(downstream_find_package PROPERTIES COST 500)
 endif()
 # The README's usage example is examples/quickstart.cpp (test_readme.cpp checks they agree and
 # runs it: its printed M against the closed form). Without the examples (the test command leaves
@@ -208,21 +209,25 @@ if(TARGET ipend)
   if(NOT IPEND_SANITIZE)
     # docs/IDENTIFY.md's worked example, end to end; it fails when a field lands more than 3
     # standard errors from the truth.
+    add_test(NAME identify_worked_example
+             COMMAND bash ${PROJECT_SOURCE_DIR}/examples/identify/run.sh $<TARGET_FILE:ipend>
+                     ${CMAKE_CURRENT_BINARY_DIR}/identify_example)
     # docs/ESTIMATION.md's example: the swing-up plan replayed from x and theta encoders through
     # the EKF, a sample late; it fails unless both runs end upright and at rest.
     add_test(NAME output_feedback_example
              COMMAND bash ${PROJECT_SOURCE_DIR}/examples/output_feedback/run.sh $<TARGET_FILE:ipend>
                      ${CMAKE_CURRENT_BINARY_DIR}/output_feedback_example)
-    add_test(NAME identify_worked_example
-             COMMAND bash ${PROJECT_SOURCE_DIR}/examples/identify/run.sh $<TARGET_FILE:ipend>
-                     ${CMAKE_CURRENT_BINARY_DIR}/identify_example)
     foreach(tool latex octave)
       add_test(NAME equations_${tool}
                COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/equations_tools.sh $<TARGET_FILE:ipend>
                        ${PROJECT_SOURCE_DIR} ${tool})
-      set_tests_properties(equations_${tool} PROPERTIES SKIP_RETURN_CODE 77)
+      set_tests_properties(equations_${tool} PROPERTIES SKIP_RETURN_CODE 77 COST 500)
     endforeach()
+    set_tests_properties(identify_worked_example PROPERTIES COST 200)
   endif()
+  # The longest single tests start first (a fresh build has no CTest timing record): the last
+  # one started otherwise ran alone at the end, 10 to 20 s of one idle core per build.
+  set_tests_properties(cli_hostile_output_names PROPERTIES COST 1000)
 endif()
 
 # libFuzzer targets over the model-file and number-list parsers, each also a short test; only in

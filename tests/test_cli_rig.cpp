@@ -202,13 +202,15 @@ double exported_controller_error(const std::string& header, const Table& run, st
 
 }  // namespace
 
-TEST_CASE("cli rig: the exported C controller gives simulate's inputs from the same measurements to 1e-12") {
+TEST_CASE("cli rig: the exported C controller gives simulate's inputs from the same measurements to 1e-12 - LQG - a plan - the EKF") {
   const std::string model = quote(model_path("single.json")), run = temp_path("c-run.csv"), header = temp_path("ctrl.h");
-  const std::string options = std::string(kLqr) + kRig +
+  // theta1 first: y's order is --measure's, not z's.
+  const std::string options = std::string(kLqr) +
+                              " --measure theta1,x --sensor-noise 5e-4,2e-5 --quantize 50000,4096 --seed 3 "
                               "--estimator kalman --process-noise 1e-10,1e-10,1e-6,1e-4 --delay 2 --u-max 3 ";
   REQUIRE(ipend_cli("simulate " + model + options + "--t-end 6 -q -o " + quote(run)).code == 0);
   const std::string exported = " --lqr --at upright --q-diag 10,100,1,1 --r 0.1 --sample-time 0.01 --measure "
-                               "x,theta1 --sensor-noise 2e-5,5e-4 --quantize 50000,4096 --estimator kalman "
+                               "theta1,x --sensor-noise 5e-4,2e-5 --quantize 50000,4096 --estimator kalman "
                                "--process-noise 1e-10,1e-10,1e-6,1e-4 --delay 2 --u-max 3 -o ";
   const Result e = ipend_cli("export-controller " + model + exported + quote(header));
   INFO("stderr: " << e.err);
@@ -221,20 +223,36 @@ TEST_CASE("cli rig: the exported C controller gives simulate's inputs from the s
   MESSAGE("LQG with delay 2 and saturation: C against simulate " << lqg);
   CHECK(lqg <= 1e-12);
 
-  // A swing-up plan, every state measured through the encoders' counts, no filter.
+  // A swing-up plan, every state measured through the encoders' counts, no filter, from theta =
+  // -pi (the plan starts at +pi: every angle error is wrapped, in C as in the library).
   const std::string plan = temp_path("c-plan.csv"), quanser = quote(model_path("quanser_ip02.json"));
   REQUIRE(ipend_cli("swingup " + quanser + " --t-final 3 --sample-time 0.02 --u-max 8.6 --x-max 0.35 -q -o " +
                     quote(plan))
               .code == 0);
   const std::string rig = " --controller " + quote(plan) +
                           " --u-max 8.6 --measure x,theta1,x_dot,theta1_dot --quantize 50000,4096 --delay 1 ";
-  REQUIRE(ipend_cli("simulate " + quanser + rig + "-q -o " + quote(run)).code == 0);
+  REQUIRE(ipend_cli("simulate " + quanser + rig + "--q0 0,-3.141592653589793 -q -o " + quote(run)).code == 0);
   REQUIRE(ipend_cli("export-controller " + quanser + rig + "-o " + quote(header)).code == 0);
   const Table p = read_table(slurp(run));
   const double swing = exported_controller_error(header, p, p.rows.size() - 1);
   MESSAGE("swing-up plan with delay 1: C against simulate " << swing);
   CHECK(swing <= 1e-12);
   CHECK(std::abs(wrap_angle(p.rows.back()[p.column("theta1")])) < 0.02);
+
+  // The same plan from x and theta1 alone, rates from the EKF (the model's dynamics, an RK4 step
+  // and complex-step Jacobians in C).
+  const std::string ekf = " --controller " + quote(plan) +
+                          " --u-max 8.6 --measure theta1,x --quantize 50000,4096 --delay 1 --estimator ekf "
+                          "--process-noise 1e-10,1e-10,1e-5,1e-3 ";
+  REQUIRE(ipend_cli("simulate " + quanser + ekf + "-q -o " + quote(run)).code == 0);
+  const Result x = ipend_cli("export-controller " + quanser + ekf + "--name ipend_controller -o " + quote(header));
+  INFO("stderr: " << x.err);
+  REQUIRE(x.code == 0);
+  const Table q = read_table(slurp(run));
+  const double through_ekf = exported_controller_error(header, q, q.rows.size() - 1);
+  MESSAGE("swing-up plan through the EKF, delay 1: C against simulate " << through_ekf);
+  CHECK(through_ekf <= 1e-12);
+  CHECK(std::abs(wrap_angle(q.rows.back()[q.column("theta1")])) < 0.02);
   for (const std::string& f : {run, header, plan}) std::filesystem::remove(f);
 }
 
@@ -249,8 +267,6 @@ TEST_CASE("cli rig: export-controller refuses what it cannot export with one lin
     CHECK_FALSE(std::filesystem::exists(header));
   };
   refused("--measure x,theta1", "give one controller to export");
-  refused("--lqr --measure x,theta1 --quantize 5e4,4096 --estimator ekf --process-noise 0,0,1,1",
-          "--estimator ekf: the C export holds the steady-state kalman filter only");
   refused("--lqr --measure x,theta1 --seed 4", "--seed draws the simulated sensor noise");
   refused("--lqr --measure x,theta1", "--measure: x_dot is not measured");
   refused("--lqr --name 9lives", "--name: must be a C identifier");

@@ -10,6 +10,11 @@
 /// wrapped into (−π, π], the input delay ū_k = u_{k−K}, the prediction
 /// ẑ_{k+1}⁻ = z_op + A (ẑ_k − z_op) + B (ū_k − u_op); *u = ū_k. The arithmetic is the
 /// library's (Plan::control, KalmanFilter, simulate_output_feedback) in the same order.
+/// With the EKF (ExtendedKalmanFilter), the update is the time-varying one of the covariance P
+/// (Joseph form, S by Cholesky) and the prediction one RK4 step of the model's (M, h, q̈)
+/// (io/equations/c.hpp's function) with F = ∂Φ/∂z by complex steps (Im Φ(ẑ + i 10⁻²⁰ e_j) /
+/// 10⁻²⁰: exact to rounding, no cancellation), P⁻ = F P Fᵀ + Q; it includes <tgmath.h>
+/// (<math.h> and <complex.h>) for the complex arithmetic.
 
 #include <cctype>
 #include <cmath>
@@ -21,6 +26,10 @@
 
 #include "ipend/control/plan.hpp"
 #include "ipend/core/check.hpp"
+#include "ipend/io/equations.hpp"
+#include "ipend/io/equations/c.hpp"
+#include "ipend/model/description.hpp"
+#include "ipend/model/model.hpp"
 
 namespace ipend {
 
@@ -36,6 +45,11 @@ struct ControllerExport {
   Eigen::MatrixXd A, B, M;
   Eigen::VectorXd z_op, start;
   double u_op = 0.0;
+  /// The filter is the EKF on the RK4 step (A, B, M, z_op unused): its model, its Q and R and
+  /// its start covariance P0 (start: ẑ_0⁻).
+  bool ekf = false;
+  Description model;
+  Eigen::MatrixXd Q, R, P0;
 };
 
 namespace detail {
@@ -81,7 +95,14 @@ inline void export_controller_c(std::ostream& out, const ControllerExport& c) {
                                                                "], got " + std::to_string(i));
     seen[static_cast<std::size_t>(i)] = true;
   }
-  if (c.filter) {
+  if (c.filter && c.ekf) {
+    if (c.model.links.size() != static_cast<std::size_t>(p.links))
+      detail::fail("model", "has " + std::to_string(c.model.links.size()) + " links, the plan " + std::to_string(p.links));
+    if (c.Q.rows() != nz || c.Q.cols() != nz || c.P0.rows() != nz || c.P0.cols() != nz)
+      detail::fail("Q", "Q and P0 must be " + std::to_string(nz) + " x " + std::to_string(nz));
+    if (c.R.rows() != m || c.R.cols() != m) detail::fail("R", "expected " + std::to_string(m) + " x " + std::to_string(m));
+    if (c.start.size() != nz) detail::fail("start", "expected " + std::to_string(nz) + " entries");
+  } else if (c.filter) {
     if (c.A.rows() != nz || c.A.cols() != nz) detail::fail("A", "expected " + std::to_string(nz) + " x " + std::to_string(nz));
     if (c.B.rows() != nz || c.B.cols() != 1) detail::fail("B", "expected " + std::to_string(nz) + " x 1");
     if (c.M.rows() != nz || c.M.cols() != m)
@@ -94,6 +115,8 @@ inline void export_controller_c(std::ostream& out, const ControllerExport& c) {
                                      " is not measured: without a filter the controller needs every state");
   }
   const std::string& N = c.name;
+  const bool ekf = c.filter && c.ekf, linear = c.filter && !c.ekf;
+  const int nv = p.links + 1;
   std::string guard = N;
   for (char& ch : guard) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
   guard += "_H";
@@ -101,15 +124,17 @@ inline void export_controller_c(std::ostream& out, const ControllerExport& c) {
       << "   Call " << N << "_init(&s) once, then " << N << "_step(&s, y, &u) every " << detail::c_number(p.dt)
       << " s with y[" << m << "] the measured\n   states in the order of " << N
       << "_measured (indices into z = x, theta1..thetaN, x_dot, theta1_dot..).\n   C99, no allocation, "
-         "<math.h> only. */\n"
-      << "#ifndef " << guard << "\n#define " << guard << "\n\n#include <math.h>\n\n";
+      << (ekf ? "<tgmath.h> (<math.h>, <complex.h>)" : "<math.h>") << " only. */\n"
+      << "#ifndef " << guard << "\n#define " << guard << "\n\n#include " << (ekf ? "<tgmath.h>" : "<math.h>") << "\n\n";
   out << "#define " << guard.substr(0, guard.size() - 2) << "_NZ " << nz << "\n";
   out << "#define " << guard.substr(0, guard.size() - 2) << "_NY " << m << "\n";
   out << "#define " << guard.substr(0, guard.size() - 2) << "_ROWS " << p.rows() << "\n";
   out << "#define " << guard.substr(0, guard.size() - 2) << "_DELAY " << c.delay << "\n\n";
   out << "typedef struct {\n  double z_hat[" << nz << "]; /* the prediction of the next sample's state */\n"
       << "  double pending[" << std::max(1, c.delay) << "]; /* inputs computed, not yet applied */\n"
-      << "  int head;\n  long k; /* samples taken */\n} " << N << "_state;\n\n";
+      << "  int head;\n  long k; /* samples taken */\n"
+      << (ekf ? "  double P[" + std::to_string(nz) + "][" + std::to_string(nz) + "]; /* the prediction's covariance */\n" : "")
+      << "} " << N << "_state;\n\n";
   out << "static const int " << N << "_measured[" << m << "] = {";
   for (Eigen::Index i = 0; i < m; ++i) out << (i ? ", " : "") << c.measured[static_cast<std::size_t>(i)];
   out << "};\n";
@@ -117,7 +142,35 @@ inline void export_controller_c(std::ostream& out, const ControllerExport& c) {
                   p.z.transpose(), true);
   detail::c_array(out, N + "_u_ref[" + std::to_string(p.rows()) + "]", p.u, false);
   detail::c_array(out, N + "_K[" + std::to_string(p.rows()) + "][" + std::to_string(nz) + "]", p.K, true);
-  if (c.filter) {
+  if (ekf) {
+    detail::c_array(out, N + "_Q[" + std::to_string(nz) + "][" + std::to_string(nz) + "]", c.Q, true);
+    detail::c_array(out, N + "_R[" + std::to_string(m) + "][" + std::to_string(m) + "]", c.R, true);
+    detail::c_array(out, N + "_P0[" + std::to_string(nz) + "][" + std::to_string(nz) + "]", c.P0, true);
+    detail::c_array(out, N + "_start[" + std::to_string(nz) + "]", c.start, false);
+    const Model<double> model(c.model);
+    const bool factored = !model.uses_absolute_angles() && model.links() > equations_relative_expanded_max_links;
+    out << "\n/* The model's M(q) qdd + h(q, qdot) = Q, solved for qdd (as ipend equations --format c), in\n"
+           "   complex arithmetic for the complex-step Jacobian of the EKF's prediction. */\n";
+    detail::eq::c_dynamics_function(out, detail::eq::ModelTerms(model, false, factored), N + "_dynamics",
+                                    "double complex");
+    const std::string T = detail::c_number(p.dt);
+    out << "\n/* One RK4 step of the sample time from z with u held (ipend::rk4_step). */\n"
+        << "static void " << N << "_rk4(const double complex z[" << nz << "], double u, double complex out["
+        << nz << "]) {\n"
+        << "  double complex stage[" << nz << "], slope[" << nz << "], sum[" << nz << "], M[" << nv * nv
+        << "], h[" << nv << "], qdd[" << nv << "];\n"
+        << "  const double half = 0.5 * " << T << ";\n"
+        << "  const double c[4] = {0.0, half, half, " << T << "}, w[4] = {1.0, 2.0, 2.0, 1.0};\n"
+        << "  int i, j;\n  for (j = 0; j < " << nz << "; ++j) sum[j] = slope[j] = 0.0;\n"
+        << "  for (i = 0; i < 4; ++i) {\n"
+        << "    for (j = 0; j < " << nz << "; ++j) stage[j] = i > 0 ? z[j] + c[i] * slope[j] : z[j];\n"
+        << "    " << N << "_dynamics(stage, stage + " << nv << ", u, M, h, qdd);\n"
+        << "    for (j = 0; j < " << nv << "; ++j) {\n      slope[j] = stage[" << nv << " + j];\n      slope["
+        << nv << " + j] = qdd[j];\n    }\n"
+        << "    for (j = 0; j < " << nz << "; ++j) sum[j] += w[i] * slope[j];\n  }\n"
+        << "  for (j = 0; j < " << nz << "; ++j) out[j] = z[j] + (" << T << " / 6.0) * sum[j];\n}\n";
+  }
+  if (linear) {
     detail::c_array(out, N + "_A[" + std::to_string(nz) + "][" + std::to_string(nz) + "]", c.A, true);
     detail::c_array(out, N + "_B[" + std::to_string(nz) + "]", c.B, false);
     detail::c_array(out, N + "_M[" + std::to_string(nz) + "][" + std::to_string(m) + "]", c.M, true);
@@ -131,11 +184,48 @@ inline void export_controller_c(std::ostream& out, const ControllerExport& c) {
   out << "static void " << N << "_init(" << N << "_state *s) {\n  int i;\n"
       << "  for (i = 0; i < " << nz << "; ++i) s->z_hat[i] = " << (c.filter ? N + "_start[i]" : "0.0") << ";\n"
       << "  for (i = 0; i < " << std::max(1, c.delay) << "; ++i) s->pending[i] = 0.0;\n"
+      << (ekf ? "  for (i = 0; i < " + std::to_string(nz * nz) + "; ++i) s->P[i / " + std::to_string(nz) + "][i % " +
+                    std::to_string(nz) + "] = " + N + "_P0[i / " + std::to_string(nz) + "][i % " + std::to_string(nz) + "];\n"
+              : "")
       << "  s->head = 0;\n  s->k = 0;\n}\n\n";
   out << "static void " << N << "_step(" << N << "_state *s, const double y[" << m << "], double *u) {\n"
       << "  int i;\n" << (c.filter ? "  int j;\n" : "") << "  long r = s->k < " << p.rows() << " ? s->k : " << p.rows() - 1 << ";\n"
       << "  double uk, applied;\n";
-  if (c.filter) {
+  if (ekf) {
+    const std::string Z = std::to_string(nz), Y = std::to_string(m), Mn = N + "_measured";
+    out << "  int a, b, q;\n"
+        << "  double PCt[" << Z << "][" << Y << "], S[" << Y << "][" << Y << "], L[" << Y << "][" << Y << "], gain[" << Z
+        << "][" << Y << "], x[" << Y << "], innovation[" << Y << "];\n"
+        << "  double IMC[" << Z << "][" << Z << "], W[" << Z << "][" << Z << "], F[" << Z << "][" << Z << "], MR[" << Z
+        << "][" << Y << "], next[" << Z << "];\n"
+        << "  double complex zc[" << Z << "], out[" << Z << "];\n"
+        << "  /* update: S = C P C' + R = L L', gain = P C' S^-1, Joseph form */\n"
+        << "  for (i = 0; i < " << Z << "; ++i) for (a = 0; a < " << Y << "; ++a) PCt[i][a] = s->P[i][" << Mn << "[a]];\n"
+        << "  for (a = 0; a < " << Y << "; ++a) for (b = 0; b < " << Y << "; ++b) S[a][b] = PCt[" << Mn << "[a]][b] + "
+        << N << "_R[a][b];\n"
+        << "  for (b = 0; b < " << Y << "; ++b) {\n    double d = S[b][b];\n"
+        << "    for (q = 0; q < b; ++q) d -= L[b][q] * L[b][q];\n    L[b][b] = sqrt(d);\n"
+        << "    for (a = b + 1; a < " << Y << "; ++a) {\n      double e = S[a][b];\n"
+        << "      for (q = 0; q < b; ++q) e -= L[a][q] * L[b][q];\n      L[a][b] = e / L[b][b];\n    }\n  }\n"
+        << "  for (i = 0; i < " << Z << "; ++i) {\n"
+        << "    for (a = 0; a < " << Y << "; ++a) {\n      double e = PCt[i][a];\n"
+        << "      for (q = 0; q < a; ++q) e -= L[a][q] * x[q];\n      x[a] = e / L[a][a];\n    }\n"
+        << "    for (a = " << Y << " - 1; a >= 0; --a) {\n      double e = x[a];\n"
+        << "      for (q = a + 1; q < " << Y << "; ++q) e -= L[q][a] * gain[i][q];\n      gain[i][a] = e / L[a][a];\n    }\n  }\n"
+        << "  for (a = 0; a < " << Y << "; ++a) innovation[a] = y[a] - s->z_hat[" << Mn << "[a]];\n"
+        << "  for (i = 0; i < " << Z << "; ++i) {\n    double correction = 0.0;\n"
+        << "    for (a = 0; a < " << Y << "; ++a) correction += gain[i][a] * innovation[a];\n"
+        << "    s->z_hat[i] += correction;\n  }\n"
+        << "  for (i = 0; i < " << Z << "; ++i) {\n    for (j = 0; j < " << Z << "; ++j) IMC[i][j] = i == j ? 1.0 : 0.0;\n"
+        << "    for (a = 0; a < " << Y << "; ++a) IMC[i][" << Mn << "[a]] -= gain[i][a];\n  }\n"
+        << "  for (i = 0; i < " << Z << "; ++i) for (j = 0; j < " << Z << "; ++j) {\n    W[i][j] = 0.0;\n"
+        << "    for (q = 0; q < " << Z << "; ++q) W[i][j] += IMC[i][q] * s->P[q][j];\n  }\n"
+        << "  for (i = 0; i < " << Z << "; ++i) for (a = 0; a < " << Y << "; ++a) {\n    MR[i][a] = 0.0;\n"
+        << "    for (b = 0; b < " << Y << "; ++b) MR[i][a] += gain[i][b] * " << N << "_R[b][a];\n  }\n"
+        << "  for (i = 0; i < " << Z << "; ++i) for (j = 0; j < " << Z << "; ++j) {\n    double e = 0.0;\n"
+        << "    for (q = 0; q < " << Z << "; ++q) e += W[i][q] * IMC[j][q];\n"
+        << "    for (a = 0; a < " << Y << "; ++a) e += MR[i][a] * gain[j][a];\n    s->P[i][j] = e;\n  }\n";
+  } else if (linear) {
     out << "  double innovation[" << m << "], dz[" << nz << "], next[" << nz << "];\n"
         << "  for (i = 0; i < " << m << "; ++i) innovation[i] = y[i] - s->z_hat[" << N << "_measured[i]];\n"
         << "  for (i = 0; i < " << nz << "; ++i) {\n    double correction = 0.0;\n"
@@ -156,7 +246,22 @@ inline void export_controller_c(std::ostream& out, const ControllerExport& c) {
         << "  s->head = (s->head + 1) % " << c.delay << ";\n";
   else
     out << "  applied = uk;\n";
-  if (c.filter) {
+  if (ekf) {
+    const std::string Z = std::to_string(nz);
+    out << "  /* predict: one RK4 step, F by complex steps, P = F P F' + Q */\n"
+        << "  for (j = 0; j < " << Z << "; ++j) zc[j] = s->z_hat[j];\n"
+        << "  " << N << "_rk4(zc, applied, out);\n"
+        << "  for (i = 0; i < " << Z << "; ++i) next[i] = creal(out[i]);\n"
+        << "  for (q = 0; q < " << Z << "; ++q) {\n"
+        << "    for (j = 0; j < " << Z << "; ++j) zc[j] = s->z_hat[j];\n"
+        << "    zc[q] += 1e-20 * I;\n    " << N << "_rk4(zc, applied, out);\n"
+        << "    for (i = 0; i < " << Z << "; ++i) F[i][q] = cimag(out[i]) / 1e-20;\n  }\n"
+        << "  for (i = 0; i < " << Z << "; ++i) for (j = 0; j < " << Z << "; ++j) {\n    W[i][j] = 0.0;\n"
+        << "    for (q = 0; q < " << Z << "; ++q) W[i][j] += F[i][q] * s->P[q][j];\n  }\n"
+        << "  for (i = 0; i < " << Z << "; ++i) for (j = 0; j < " << Z << "; ++j) {\n    double e = " << N << "_Q[i][j];\n"
+        << "    for (q = 0; q < " << Z << "; ++q) e += W[i][q] * F[j][q];\n    s->P[i][j] = e;\n  }\n"
+        << "  for (i = 0; i < " << Z << "; ++i) s->z_hat[i] = next[i];\n";
+  } else if (linear) {
     out << "  for (i = 0; i < " << nz << "; ++i) dz[i] = s->z_hat[i] - " << N << "_z_op[i];\n"
         << "  for (i = 0; i < " << nz << "; ++i) {\n    next[i] = 0.0;\n"
         << "    for (j = 0; j < " << nz << "; ++j) next[i] += " << N << "_A[i][j] * dz[j];\n"
