@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <sstream>
 #include <string>
 #include <system_error>
 #include <vector>
@@ -48,6 +49,36 @@ inline Result ipend_cli(const std::string& args, const std::string& env = "") {
   std::filesystem::remove(out);
   std::filesystem::remove(err);
   return r;
+}
+
+/// A CSV file of numbers (a run, a plan): its header and rows.
+struct CsvTable {
+  std::vector<std::string> header;
+  std::vector<std::vector<double>> rows;
+  /// The index of the column `name` (a test failure if there is none).
+  std::size_t column(const std::string& name) const {
+    for (std::size_t i = 0; i < header.size(); ++i)
+      if (header[i] == name) return i;
+    FAIL("no column " << name);
+    return 0;
+  }
+};
+
+inline CsvTable read_csv_table(const std::string& text) {
+  CsvTable c;
+  std::istringstream in(text);
+  std::string line, cell;
+  std::getline(in, line);
+  std::istringstream h(line);
+  while (std::getline(h, cell, ',')) c.header.push_back(cell);
+  while (std::getline(in, line)) {
+    std::istringstream r(line);
+    std::vector<double> row;
+    while (std::getline(r, cell, ',')) row.push_back(std::stod(cell));
+    REQUIRE(row.size() == c.header.size());
+    c.rows.push_back(row);
+  }
+  return c;
 }
 
 /// Exit code 2, exactly one line on stderr that contains `part`, nothing on stdout.

@@ -21,7 +21,6 @@ TEST_CASE("cli rig: not built") { ipend::test::skip_test("IPEND_BUILD_CLI is off
 #include <ipend/io/csv.hpp>
 #include <ipend/control/equilibria.hpp>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -33,34 +32,6 @@ using namespace ipend::test;
 namespace {
 
 std::string model_path(const char* name) { return std::string(IPEND_SOURCE_DIR) + "/examples/models/" + name; }
-
-struct Table {
-  std::vector<std::string> header;
-  std::vector<std::vector<double>> rows;
-  std::size_t column(const std::string& name) const {
-    for (std::size_t i = 0; i < header.size(); ++i)
-      if (header[i] == name) return i;
-    FAIL("no column " << name);
-    return 0;
-  }
-};
-
-Table read_table(const std::string& text) {
-  Table c;
-  std::istringstream in(text);
-  std::string line, cell;
-  std::getline(in, line);
-  std::istringstream h(line);
-  while (std::getline(h, cell, ',')) c.header.push_back(cell);
-  while (std::getline(in, line)) {
-    std::istringstream r(line);
-    std::vector<double> row;
-    while (std::getline(r, cell, ',')) row.push_back(std::stod(cell));
-    REQUIRE(row.size() == c.header.size());
-    c.rows.push_back(row);
-  }
-  return c;
-}
 
 const char* kLqr = " --lqr --at upright --q-diag 10,100,1,1 --r 0.1 --sample-time 0.01 --q0 0,0.1 ";
 const char* kRig = " --measure x,theta1 --sensor-noise 2e-5,5e-4 --quantize 50000,4096 --seed 3 ";
@@ -74,7 +45,7 @@ TEST_CASE("cli rig: LQG balances from quantized noisy encoders with a sample of 
                              quote(run));
   INFO("stderr: " << r.err);
   REQUIRE(r.code == 0);
-  const Table c = read_table(slurp(run));
+  const CsvTable c = read_csv_table(slurp(run));
   CHECK(c.header == std::vector<std::string>{"t", "x", "theta1", "x_dot", "theta1_dot", "force", "kinetic",
                                              "potential", "y_x", "y_theta1", "x_hat", "theta1_hat",
                                              "x_dot_hat", "theta1_dot_hat"});
@@ -116,7 +87,7 @@ TEST_CASE("cli rig: every state measured exactly with no delay is the plain clos
   REQUIRE(ipend_cli("simulate " + quote(model) + kLqr + "--t-end 2 --measure theta1_dot,x,theta1,x_dot -q -o " +
                     quote(rig))
               .code == 0);
-  const Table a = read_table(slurp(plain)), b = read_table(slurp(rig));
+  const CsvTable a = read_csv_table(slurp(plain)), b = read_csv_table(slurp(rig));
   REQUIRE(a.rows.size() == b.rows.size());
   for (std::size_t k = 0; k < a.rows.size(); ++k)
     for (std::size_t i = 0; i < a.header.size(); ++i) CHECK(a.rows[k][i] == b.rows[k][i]);
@@ -136,7 +107,7 @@ TEST_CASE("cli rig: the EKF replays a swing-up plan from x and theta encoders wi
                              quote(run));
   INFO("stderr: " << r.err);
   REQUIRE(r.code == 0);
-  const Table c = read_table(slurp(run));
+  const CsvTable c = read_csv_table(slurp(run));
   const std::size_t th = c.column("theta1"), hat = c.column("theta1_hat"), rate = c.column("theta1_dot"),
                     rate_hat = c.column("theta1_dot_hat");
   double worst_angle = 0.0, worst_rate = 0.0;
@@ -159,7 +130,7 @@ namespace {
 /// Runs the exported controller `header` (compiled by gcc -std=c99 -Wall -Wextra -Werror
 /// -pedantic) on the y columns of every controller sample of `run` and returns the largest
 /// |u_C − force| / max(1, |force|) against the run's applied inputs.
-double exported_controller_error(const std::string& header, const Table& run, std::size_t samples) {
+double exported_controller_error(const std::string& header, const CsvTable& run, std::size_t samples) {
   std::vector<std::size_t> y;
   for (std::size_t i = 0; i < run.header.size(); ++i)
     if (run.header[i].rfind("y_", 0) == 0) y.push_back(i);
@@ -215,7 +186,7 @@ TEST_CASE("cli rig: the exported C controller gives simulate's inputs from the s
   const Result e = ipend_cli("export-controller " + model + exported + quote(header));
   INFO("stderr: " << e.err);
   REQUIRE(e.code == 0);
-  const Table t = read_table(slurp(run));
+  const CsvTable t = read_csv_table(slurp(run));
   double peak = 0.0;
   for (const std::vector<double>& row : t.rows) peak = std::max(peak, std::abs(row[t.column("force")]));
   CHECK(peak == 3.0);  // the bound acted
@@ -233,7 +204,7 @@ TEST_CASE("cli rig: the exported C controller gives simulate's inputs from the s
                           " --u-max 8.6 --measure x,theta1,x_dot,theta1_dot --quantize 50000,4096 --delay 1 ";
   REQUIRE(ipend_cli("simulate " + quanser + rig + "--q0 0,-3.141592653589793 -q -o " + quote(run)).code == 0);
   REQUIRE(ipend_cli("export-controller " + quanser + rig + "-o " + quote(header)).code == 0);
-  const Table p = read_table(slurp(run));
+  const CsvTable p = read_csv_table(slurp(run));
   const double swing = exported_controller_error(header, p, p.rows.size() - 1);
   MESSAGE("swing-up plan with delay 1: C against simulate " << swing);
   CHECK(swing <= 1e-12);
@@ -248,7 +219,7 @@ TEST_CASE("cli rig: the exported C controller gives simulate's inputs from the s
   const Result x = ipend_cli("export-controller " + quanser + ekf + "--name ipend_controller -o " + quote(header));
   INFO("stderr: " << x.err);
   REQUIRE(x.code == 0);
-  const Table q = read_table(slurp(run));
+  const CsvTable q = read_csv_table(slurp(run));
   const double through_ekf = exported_controller_error(header, q, q.rows.size() - 1);
   MESSAGE("swing-up plan through the EKF, delay 1: C against simulate " << through_ekf);
   CHECK(through_ekf <= 1e-12);
@@ -259,11 +230,7 @@ TEST_CASE("cli rig: the exported C controller gives simulate's inputs from the s
 TEST_CASE("cli rig: export-controller refuses what it cannot export with one line") {
   const std::string model = quote(model_path("single.json")), header = temp_path("refused.h");
   const auto refused = [&](const std::string& args, const std::string& expected) {
-    const Result r = ipend_cli("export-controller " + model + " " + args + " -o " + quote(header));
-    INFO("stderr: " << r.err);
-    CHECK(r.code == 2);
-    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
-    CHECK(r.err.find(expected) != std::string::npos);
+    check_one_line_error(ipend_cli("export-controller " + model + " " + args + " -o " + quote(header)), expected);
     CHECK_FALSE(std::filesystem::exists(header));
   };
   refused("--measure x,theta1", "give one controller to export");
@@ -275,12 +242,7 @@ TEST_CASE("cli rig: export-controller refuses what it cannot export with one lin
 
 TEST_CASE("cli rig: bad rig options are one line and exit code 2") {
   const std::string model = quote(model_path("single.json"));
-  const auto refused = [](const Result& r, const std::string& expected) {
-    INFO("stderr: " << r.err);
-    CHECK(r.code == 2);
-    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
-    CHECK(r.err.find(expected) != std::string::npos);
-  };
+  const auto refused = [](const Result& r, const std::string& expected) { check_one_line_error(r, expected); };
   const std::string lqr = "simulate " + model + kLqr + "--t-end 1 ";
   refused(ipend_cli(lqr + "--estimator kalman --process-noise 0,0,1,1"), "--estimator needs --measure");
   refused(ipend_cli(lqr + "--measure x,theta2"), "--measure: 'theta2' is not a state of this model");

@@ -36,35 +36,6 @@ std::string model_path(const char* name) {
   return std::string(IPEND_SOURCE_DIR) + "/examples/models/" + name;
 }
 
-/// A CSV file as its header and rows of numbers.
-struct Csv {
-  std::vector<std::string> header;
-  std::vector<std::vector<double> > rows;
-  int column(const std::string& name) const {
-    for (std::size_t i = 0; i < header.size(); ++i)
-      if (header[i] == name) return static_cast<int>(i);
-    FAIL("no column " << name);
-    return -1;
-  }
-};
-
-Csv read_csv(const std::string& text) {
-  Csv c;
-  std::istringstream in(text);
-  std::string line, cell;
-  std::getline(in, line);
-  std::istringstream h(line);
-  while (std::getline(h, cell, ',')) c.header.push_back(cell);
-  while (std::getline(in, line)) {
-    std::istringstream r(line);
-    std::vector<double> row;
-    while (std::getline(r, cell, ',')) row.push_back(std::stod(cell));
-    REQUIRE(row.size() == c.header.size());
-    c.rows.push_back(row);
-  }
-  return c;
-}
-
 int lines(const std::string& s) {
   int n = 0;
   for (char ch : s) n += ch == '\n';
@@ -82,7 +53,7 @@ TEST_CASE("cli: swingup writes a plan that simulate --controller replays to upri
   INFO("stderr: " << s.err);
   REQUIRE(s.code == 0);
   CHECK(s.err.find("converged in") != std::string::npos);
-  const Csv p = read_csv(slurp(plan));
+  const CsvTable p = read_csv_table(slurp(plan));
   CHECK(p.header == std::vector<std::string>{"t", "x", "theta1", "x_dot", "theta1_dot", "u", "k0",
                                              "k1", "k2", "k3"});
   REQUIRE(p.rows.size() == 150 + 250);
@@ -96,8 +67,8 @@ TEST_CASE("cli: swingup writes a plan that simulate --controller replays to upri
   INFO("simulate stderr: " << sim.err);
   REQUIRE(sim.code == 0);
   CHECK(sim.err.find("peak |u|") != std::string::npos);
-  const Csv r = read_csv(slurp(run));
-  const int x = r.column("x"), th = r.column("theta1"), xd = r.column("x_dot"),
+  const CsvTable r = read_csv_table(slurp(run));
+  const std::size_t x = r.column("x"), th = r.column("theta1"), xd = r.column("x_dot"),
             thd = r.column("theta1_dot"), f = r.column("force");
   CHECK(r.rows.back()[0] == doctest::Approx(8.0));
   for (const std::vector<double>& row : r.rows) {
@@ -114,7 +85,7 @@ TEST_CASE("cli: swingup writes a plan that simulate --controller replays to upri
                                " --u-max 8.6 --q0 0,3.1216 -q -o " + quote(run));
   REQUIRE(off.code == 0);
   CHECK(std::abs(wrap_angle(
-            read_csv(slurp(run)).rows.back()[static_cast<std::size_t>(th)])) < 0.01);
+            read_csv_table(slurp(run)).rows.back()[static_cast<std::size_t>(th)])) < 0.01);
 
   // The plan's u column replayed open loop (--u-table) follows the plan's states at first.
   const Result open =
@@ -122,7 +93,7 @@ TEST_CASE("cli: swingup writes a plan that simulate --controller replays to upri
                 " --q0 0,3.141592653589793 --t-end 0.5 --dt 0.02 --rtol 1e-11 --atol 1e-12 -q -o " +
                 quote(run));
   REQUIRE(open.code == 0);
-  const Csv o = read_csv(slurp(run));
+  const CsvTable o = read_csv_table(slurp(run));
   REQUIRE(o.rows.size() == 26);
   double worst = 0;
   for (std::size_t k = 0; k < o.rows.size(); ++k)
@@ -142,7 +113,7 @@ TEST_CASE("cli: simulate --lqr balances the single pendulum from 0.1 rad within 
                              quote(run));
   INFO("stderr: " << r.err);
   REQUIRE(r.code == 0);
-  const Csv c = read_csv(slurp(run));
+  const CsvTable c = read_csv_table(slurp(run));
   const std::vector<double>& end = c.rows.back();
   CHECK(std::abs(end[1]) < 0.01);
   CHECK(std::abs(end[2]) < 0.001);
@@ -231,8 +202,8 @@ TEST_CASE("cli: swingup and simulate closed loops refuse bad input with one line
         quote(std::string(IPEND_SOURCE_DIR) + "/tests/data/force_table.csv") + " -o " + quote(run));
     INFO("stderr: " << ok.err);
     REQUIRE(ok.code == 0);
-    const Csv c = read_csv(slurp(run));
-    const int f = c.column("force");
+    const CsvTable c = read_csv_table(slurp(run));
+    const std::size_t f = c.column("force");
     CHECK(c.rows[10][static_cast<std::size_t>(f)] == 1.0);   // t = 0.1
     CHECK(c.rows[60][static_cast<std::size_t>(f)] == -1.0);  // t = 0.6
     std::filesystem::remove(run);
