@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 // The ipend command-line tool: parses arguments, runs the chosen subcommand, reports errors.
 #include <algorithm>
+#include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <exception>
 #include <iostream>
@@ -106,7 +108,16 @@ int main(int argc, char** argv) {
   }
   try {
     for (auto& [sub, action] : actions)
-      if (sub->parsed()) action();
+      if (sub->parsed()) {
+        action();
+        // Whatever the command printed reached standard output: a failed write (a full disk,
+        // /dev/full) is an error, never a silent exit 0.
+        errno = 0;
+        std::cout.flush();
+        if (!std::cout || std::fflush(stdout) != 0 || std::ferror(stdout))
+          throw std::runtime_error(sub->get_name() + ": cannot write to standard output" +
+                                   (errno ? std::string(": ") + std::strerror(errno) : std::string()));
+      }
   } catch (const std::bad_alloc&) {
     std::cerr << "ipend: out of memory: the model or an option is too large for this machine "
                  "(docs/CLI.md, \"Model size\")\n";

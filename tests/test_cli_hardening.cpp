@@ -14,6 +14,8 @@ TEST_CASE("cli hardening: not built") {
 
 #else
 
+#include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -105,6 +107,28 @@ TEST_CASE("cli hardening: reads stop at a cap per kind of file and devices are r
       ipend_cli("plot " + quote(one_line) + " -o " + quote((dir / "p.png").string())),
       one_line + ": not a CSV: no line end in the first 1 MiB");
   CHECK(listing(dir.path()) == std::vector<std::string>{"big.csv", "x.bin", "y.bin"});
+}
+
+TEST_CASE("cli hardening: a command whose standard output cannot be written fails with one line") {
+  // /dev/full takes the open and fails every write (ENOSPC): the output is lost, so exit 2.
+  const std::string model = quote(std::string(IPEND_SOURCE_DIR) + "/examples/models/single.json");
+  const std::string err = temp_path("full-err");
+  if (!std::filesystem::exists("/dev/full")) skip_test("no /dev/full on this machine");
+  for (const std::string& args :
+       {"eval " + model + " --q 0,0.1", "linearize " + model + " --at upright", "lqr " + model + " --at upright",
+        "equilibria " + model, "equations " + model, "export-mjcf " + model,
+        "swingup " + model + " --t-final 2 --sample-time 0.05 --u-max 20 --x-max 1 -q",
+        "place " + model + " --at upright --poles -1,-2,-3,-4",
+        "kalman " + model + " --at upright --measure x,theta1 --process-noise 0,0,1,1 --measurement-noise 1,1"}) {
+    const int status = std::system((quote(IPEND_CLI) + " " + args + " >/dev/full 2>" + quote(err)).c_str());
+    const std::string text = slurp(err);
+    INFO("ipend " << args << ": " << text);
+    CHECK(WIFEXITED(status));
+    CHECK(WEXITSTATUS(status) == 2);
+    CHECK(std::count(text.begin(), text.end(), '\n') == 1);
+    CHECK(text.find("cannot write to standard output") != std::string::npos);
+  }
+  std::filesystem::remove(err);
 }
 
 TEST_CASE("cli hardening: standard input serves one input only") {
