@@ -161,7 +161,7 @@ std::vector<int> parse_indices(const std::string& name, const std::string& text)
 }
 
 /// A matrix as JSON rows, entry (i, j) from at(i, j) as the shortest text that reads back to it
-/// (no "-0"), written straight to out a row at a time (A of a 1000-link model has 4 million
+/// (no "-0"; always with a point or an exponent), written straight to out a row at a time (A of a 1000-link model has 4 million
 /// entries: no JSON tree of them is built).
 template <typename At>
 void write_rows(std::ostream& out, Eigen::Index rows, Eigen::Index cols, const At& at) {
@@ -176,6 +176,9 @@ void write_rows(std::ostream& out, Eigen::Index rows, Eigen::Index cols, const A
       const std::to_chars_result r =
           std::to_chars(number, number + sizeof number, x == 0.0 ? 0.0 : x);
       line.append(number, r.ptr);
+      // A real as a real, as the JSON library prints it ("0.0", not "0"): a reader gets floats
+      // from the one-line and the --pretty output alike.
+      if (std::find_if(number, r.ptr, [](char ch) { return ch == '.' || ch == 'e'; }) == r.ptr) line += ".0";
     }
     line += ']';
     out.write(line.data(), static_cast<std::streamsize>(line.size()));

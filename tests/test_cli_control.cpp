@@ -117,6 +117,30 @@ TEST_CASE("cli: linearize single.json matches the library and the cart-pole clos
   CHECK(l(1).real() < 1e-9);
 }
 
+TEST_CASE("cli: linearize prints every real as a real - one line and --pretty read back the same types") {
+  // The one-line output streams A and B (write_rows), --pretty goes through the JSON library:
+  // both must give a JSON reader floats (0.0, not 0), so that they load alike.
+  const std::string model = quote(std::string(IPEND_SOURCE_DIR) + "/examples/models/double.json");
+  for (const char* extra : {"", " --sample-time 0.01"}) {
+    const Result line = ipend_cli("linearize " + model + " --at upright" + std::string(extra));
+    const Result pretty = ipend_cli("linearize " + model + " --at upright --pretty" + std::string(extra));
+    REQUIRE(line.code == 0);
+    REQUIRE(pretty.code == 0);
+    const json a = json::parse(line.out), b = json::parse(pretty.out);
+    int zeros = 0;
+    for (const char* key : {"A", "B"})
+      for (std::size_t i = 0; i < a[key].size(); ++i)
+        for (std::size_t k = 0; k < a[key][i].size(); ++k) {
+          INFO(key << "(" << i << "," << k << ") one line " << a[key][i][k].dump() << ", pretty " << b[key][i][k].dump());
+          CHECK(a[key][i][k].is_number_float());
+          CHECK(b[key][i][k].is_number_float());
+          CHECK(a[key][i][k].get<double>() == b[key][i][k].get<double>());
+          zeros += a[key][i][k].get<double>() == 0.0;
+        }
+    CHECK(zeros > 0);  // the case the fix is about
+  }
+}
+
 TEST_CASE("cli: linearize --dt gives Ad whose eigenvalues are e^(λ Ts) and --measure C") {
   const json c =
       parse_output(ipend_cli("linearize " + model_path("double.json") + " --at up-down"));
