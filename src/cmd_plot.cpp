@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// `ipend plot RUN.csv -o run.png [--model MODEL.json]`: a PNG of a run CSV in two panels, x(t)
-// and the angles θ_i(t), drawn by gnuplot from the script ipend/io/plot.hpp writes.
+// `ipend plot RUN.csv -o run.png [--model MODEL.json]`: a PNG of a run CSV in panels, x(t)
+// the angles θ_i(t) and the input, drawn by gnuplot from the script ipend/io/plot.hpp writes.
 #include <unistd.h>
 
 #include <cerrno>
@@ -68,8 +68,9 @@ const ipend::cli::Registration reg{
        auto o = std::make_shared<Options>();
        app.footer(
            "Reads the columns t, x and theta1..thetaN of any CSV with that header (ipend "
-           "simulate's, a swing-up plan; other columns are ignored) and draws two panels over t: "
-           "the cart position x and every angle. With --model the CSV must have that model's "
+           "simulate's, a swing-up plan; other columns are ignored) and draws panels over t: "
+           "the cart position x, every angle and, when there is a force (or u) column, the "
+           "input; one sample is refused. With --model the CSV must have that model's "
            "number of angles, and the angle axis names its frame. Needs gnuplot (pngcairo, else "
            "png terminal; docs/SIMULATION.md).\n"
            "Example: ipend simulate examples/models/double.json --t-end 10 --pulse 0.2,0,0.1 -q "

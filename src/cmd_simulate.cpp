@@ -304,7 +304,10 @@ void check_rig_options(const Options& o, bool closed_loop) {
   if (o.estimator_opt->count() && !o.process_noise_opt->count())
     throw UsageError("--estimator needs --process-noise, the 2n + 2 variances per sample of the "
                      "filter's process noise");
-  if (o.delay < 0) throw UsageError("--delay: must be >= 0 samples, got " + std::to_string(o.delay));
+  if (o.delay < 0 || o.delay > 100000)
+    throw UsageError("--delay: must be in [0, 100000] samples, got " + std::to_string(o.delay));
+  if (o.seed_opt->count() && !o.sensor_noise_opt->count())
+    throw UsageError("--seed draws the sensor noise: give it with --sensor-noise");
   if (o.seed < 0) throw UsageError("--seed: must be >= 0, got " + std::to_string(o.seed));
 }
 
@@ -375,14 +378,28 @@ Rig make_rig(const Options& o, const ipend::Model<double>& model, const ipend::P
               ? "--measurement-noise: entry " + std::to_string(i) + " must be > 0 (a variance), got " +
                     ipend::format_number(r(i))
               : "--measurement-noise: needed, " + names[static_cast<std::size_t>(spec.measured[static_cast<std::size_t>(i)])] +
-                    " has neither --sensor-noise nor --quantize (its error variance would be 0)");
+                    (spec.measured[static_cast<std::size_t>(i)] <= model.links()
+                         ? " has neither --sensor-noise nor --quantize (its error variance would be 0)"
+                         : " has no --sensor-noise (rates are not quantized; its error variance would be 0)"));
   const Eigen::MatrixXd C = ipend::output_matrices(model, spec.measured).C;
   const Eigen::MatrixXd Q = q.asDiagonal(), R = r.asDiagonal();
   rig.Q = Q;
   rig.R = R;
+  // The filters' own checks (a variance too large to be finite, …) as the options they come from.
+  const auto filter_error = [](const ipend::InvalidArgument& e) {
+    const std::string what = e.what();
+    if (what.rfind("R", 0) == 0) return UsageError("--measurement-noise (or the sensor's own variance): " + what);
+    if (what.rfind("Q", 0) == 0 || what.rfind("P0", 0) == 0) return UsageError("--process-noise: " + what);
+    if (what.rfind("C:", 0) == 0) return UsageError("--measure: " + what.substr(3));
+    return UsageError(what);
+  };
   if (o.estimator == "ekf") {
     rig.P0 = Q + C.transpose() * R * C;
-    rig.estimator = std::make_unique<ipend::ExtendedKalmanFilter<>>(model, plan.dt, C, Q, R, start, rig.P0);
+    try {
+      rig.estimator = std::make_unique<ipend::ExtendedKalmanFilter<>>(model, plan.dt, C, Q, R, start, rig.P0);
+    } catch (const ipend::InvalidArgument& e) {
+      throw filter_error(e);
+    }
     return rig;
   }
   // kalman: the steady-state filter (dlqe) of the zero-order-hold linearization at --at.
@@ -399,9 +416,13 @@ Rig make_rig(const Options& o, const ipend::Model<double>& model, const ipend::P
   try {
     k = ipend::dlqe(d.A, C, Q, R);
   } catch (const ipend::InvalidArgument& e) {
-    throw ipend::cli::option_error(e, {{"C", "--measure"}, {"Q", "--process-noise"}, {"R", "--measurement-noise"}});
+    throw filter_error(e);
   }
-  rig.estimator = std::make_unique<ipend::KalmanFilter>(ipend::steady_state_filter(d, C, Q, R, k, target, 0.0, start));
+  try {
+    rig.estimator = std::make_unique<ipend::KalmanFilter>(ipend::steady_state_filter(d, C, Q, R, k, target, 0.0, start));
+  } catch (const ipend::InvalidArgument& e) {
+    throw filter_error(e);
+  }
   rig.A = d.A;
   rig.B = d.B;
   rig.M = k.gain;
@@ -757,9 +778,13 @@ void run_export(const ExportOptions& o) {
     throw UsageError("--controller needs --u-max, the plan's input bound (the plan file does not hold it)");
   for (const CLI::Option* lqr_only : {o.q_diag_opt, o.r_opt, o.sample_time_opt})
     if (lqr_only->count() && !o.lqr) throw UsageError(lqr_only->get_name() + " sets up the LQR: give it with --lqr");
-  check_rig_options(o, true);
   if (o.seed_opt->count())
     throw UsageError("--seed draws the simulated sensor noise: the exported controller has none");
+  check_rig_options(o, true);
+  for (const CLI::Option* sensor : {o.sensor_noise_opt, o.quantize_opt})
+    if (sensor->count() && !o.estimator_opt->count())
+      throw UsageError(sensor->get_name() +
+                       " only sets the filter's default measurement variances in the export: give it with --estimator");
   const ipend::Plan plan = o.lqr ? lqr_plan(model, o) : load_plan(o.controller, model, o.u_max);
   const Rig rig = make_rig(o, model, plan, plan.z.col(0));
   ipend::ControllerExport c;

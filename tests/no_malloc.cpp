@@ -256,7 +256,8 @@ TEST_CASE("no heap allocation per call: the simulation right-hand side") {
 }
 
 TEST_CASE("no heap allocation per call: the sensor and the Kalman filters") {
-  for (int n : {1, 3}) {
+  // 70 links: 142 states, above the size where Eigen's blocked products take a heap buffer.
+  for (int n : {1, 3, 70}) {
     const Model<double> model(test::chain(n));
     const int nz = 2 * model.nv();
     SensorSpec spec;

@@ -55,15 +55,18 @@ TEST_CASE("plot: read_run_series takes t x and theta1..thetaN by name from any c
   CHECK(s.angles[0] == std::vector<double>{0.5, 0.75});
   CHECK(s.angles[1] == std::vector<double>{-0.25, -150.0});
   // Columns in another order, blanks around fields; a plan's header (u and gains after q).
-  const RunSeries p = series_of(" theta1 , t, u ,x\n 1 , 0 ,a, 2\n3,1,b,4\n");
+  const RunSeries p = series_of(" theta1 , t, u ,x, k0\n 1 , 0 ,5, 2,a\n3,1,6,4,b\n");
+  CHECK(p.input == std::vector<double>{5.0, 6.0});
+  CHECK(p.input_name == "u");
+  CHECK(s.input_name == "force");
   CHECK(p.t == std::vector<double>{0.0, 1.0});
   CHECK(p.x == std::vector<double>{2.0, 4.0});
   REQUIRE(p.angles.size() == 1);
   CHECK(p.angles[0] == std::vector<double>{1.0, 3.0});
   // theta1..thetaN stop at the first missing number; with links the count must match.
-  CHECK(series_of("t,x,theta1,theta3\n0,0,0,0\n").angles.size() == 1);
-  CHECK(series_of("\xEF\xBB\xBFt,x,theta1\n7,0,0\n").t == std::vector<double>{7.0});  // BOM
-  CHECK(series_of("t,x,theta1,theta2\n0,0,0,0\n", 2).angles.size() == 2);
+  CHECK(series_of("t,x,theta1,theta3\n0,0,0,0\n1,0,0,0\n").angles.size() == 1);
+  CHECK(series_of("\xEF\xBB\xBFt,x,theta1\n7,0,0\n8,0,0\n").t == std::vector<double>{7.0, 8.0});  // BOM
+  CHECK(series_of("t,x,theta1,theta2\n0,0,0,0\n1,0,0,0\n", 2).angles.size() == 2);
 }
 
 TEST_CASE("plot: read_run_series names the file line and column of bad input") {
@@ -77,6 +80,8 @@ TEST_CASE("plot: read_run_series names the file line and column of bad input") {
   CHECK(error_of("t,x,theta1\n0,0,0\n", 2) ==
         "run.csv: expected 2 angle columns theta1..theta2 (the model's links), got 1");
   CHECK(error_of("t,x,theta1\n") == "run.csv: no samples after the header");
+  // One row draws no line: refused, not an empty plot.
+  CHECK(error_of("t,x,theta1\n0.5,0,0\n") == "run.csv: has one sample (t = 0.5): a plot needs two or more");
   CHECK(error_of("t,x,theta1\n0,0,0\n1,0\n") ==
         "run.csv:3: expected 3 fields as in the header, got 2");
   CHECK(error_of("t,x,theta1\n0,0,abc\n") == "run.csv:2: theta1: 'abc' is not a number");
@@ -106,6 +111,17 @@ TEST_CASE("plot: the gnuplot script holds the run's numbers and draws x and ever
   CHECK(g.find("set multiplot layout 2,1 title 'it''s a run'") != std::string::npos);
   CHECK(g.find("plot $run using 1:2 ") != std::string::npos);
   CHECK(g.find("plot for [i = 1:2] $run using 1:(column(i + 2))") != std::string::npos);
+  CHECK(g.find("force") == std::string::npos);  // no input column: no input panel
+  // A run with its input (a simulate CSV's force): a third panel, the force as steps.
+  const RunSeries f = series_of("t,x,theta1,force\n0,0.5,1,2\n0.25,-0.125,3,-4\n");
+  CHECK(f.input == std::vector<double>{2, -4});
+  CHECK(f.input_name == "force");
+  const std::string gf = gnuplot_run_plot(f, o, "/tmp/out.png");
+  CHECK(gf.find("$run << EOD\n0 0.5 1 2\n0.25 -0.125 3 -4\nEOD\n") != std::string::npos);
+  CHECK(gf.find("set multiplot layout 3,1") != std::string::npos);
+  CHECK(gf.find("set ylabel 'force [N]'") != std::string::npos);
+  CHECK(gf.find("plot $run using 1:4 with steps") != std::string::npos);
+  CHECK(series_of("t,x,theta1,u\n0,0,0,1.5\n1,0,0,2\n").input_name == "u");
   o.width = 63;
   CHECK_THROWS_WITH_AS(gnuplot_run_plot(s, o, "a.png"),
                        "width: must be in [64, 4096] pixels, got 63", InvalidArgument);

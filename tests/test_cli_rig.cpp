@@ -201,8 +201,10 @@ TEST_CASE("cli rig: the exported C controller gives simulate's inputs from the s
                     quote(plan))
               .code == 0);
   const std::string rig = " --controller " + quote(plan) +
-                          " --u-max 8.6 --measure x,theta1,x_dot,theta1_dot --quantize 50000,4096 --delay 1 ";
-  REQUIRE(ipend_cli("simulate " + quanser + rig + "--q0 0,-3.141592653589793 -q -o " + quote(run)).code == 0);
+                          " --u-max 8.6 --measure x,theta1,x_dot,theta1_dot --delay 1 ";
+  REQUIRE(ipend_cli("simulate " + quanser + rig + "--quantize 50000,4096 --q0 0,-3.141592653589793 -q -o " +
+                    quote(run))
+              .code == 0);
   REQUIRE(ipend_cli("export-controller " + quanser + rig + "-o " + quote(header)).code == 0);
   const CsvTable p = read_csv_table(slurp(run));
   const double swing = exported_controller_error(header, p, p.rows.size() - 1);
@@ -237,6 +239,7 @@ TEST_CASE("cli rig: export-controller refuses what it cannot export with one lin
   refused("--lqr --measure x,theta1 --seed 4", "--seed draws the simulated sensor noise");
   refused("--lqr --measure x,theta1", "--measure: x_dot is not measured");
   refused("--lqr --name 9lives", "--name: must be a C identifier");
+  refused("--lqr --measure x,theta1,x_dot,theta1_dot --quantize 5e4,4096", "--quantize only sets the filter's default measurement variances");
   refused("--lqr --u-table " + model, "--u-table is an open-loop input");
 }
 
@@ -262,10 +265,16 @@ TEST_CASE("cli rig: bad rig options are one line and exit code 2") {
   refused(ipend_cli(lqr + "--measure x,theta1 --estimator ekf --process-noise 0,0,1,1 --measurement-noise 1,0"),
           "--measurement-noise: entry 1 must be > 0");
   refused(ipend_cli(lqr + "--process-noise 0,0,1,1"), "--process-noise sets up the estimator");
-  refused(ipend_cli(lqr + "--delay -1"), "--delay: must be >= 0");
+  refused(ipend_cli(lqr + "--delay -1"), "--delay: must be in [0, 100000]");
   refused(ipend_cli(lqr + "--delay 1.5"), "--delay");
   refused(ipend_cli("simulate " + model + " --t-end 1 --measure x"), "--measure sets up the rig of a closed loop");
   refused(ipend_cli("simulate " + model + " --t-end 1 --seed 2"), "--seed sets up the rig of a closed loop");
+  refused(ipend_cli(lqr + "--measure x,theta1,x_dot,theta1_dot --seed 2"), "--seed draws the sensor noise");
+  refused(ipend_cli(lqr + "--delay 100001"), "--delay: must be in [0, 100000]");
+  refused(ipend_cli(lqr + "--measure x,theta1,x_dot --quantize 5e4,4096 --estimator ekf --process-noise 0,0,1,1"),
+          "--measurement-noise: needed, x_dot has no --sensor-noise (rates are not quantized");
+  refused(ipend_cli(lqr + "--measure x,theta1 --sensor-noise 1e200,1 --estimator ekf --process-noise 0,0,1,1"),
+          "--measurement-noise (or the sensor's own variance): R(0,0): must be finite");
 }
 
 }  // namespace ipend_test_cli_rig

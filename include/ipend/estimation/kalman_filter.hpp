@@ -12,7 +12,9 @@
 ///   update(y_k):  S = C P⁻ Cᵀ + R,  M = P⁻ Cᵀ S⁻¹,  ẑ_k = ẑ_k⁻ + M (y_k − C ẑ_k⁻),
 ///                 P = (I − M C) P⁻ (I − M C)ᵀ + M R Mᵀ  (Joseph form: symmetric, ≥ 0);
 ///   predict(u_k): ẑ_{k+1}⁻ = Φ(ẑ_k, u_k) (or the linear map),  P⁻ = F P Fᵀ + Q.
-/// Every buffer is sized at construction: update and predict allocate nothing.
+/// Every buffer is sized at construction and every matrix product is a lazy (coefficient-wise)
+/// one: update and predict allocate nothing at any size (Eigen's blocked products would take a
+/// heap buffer above EIGEN_STACK_ALLOCATION_LIMIT, from about 64 links).
 
 #include <string>
 
@@ -52,12 +54,14 @@ class KalmanUpdate {
   KalmanUpdate(const Eigen::MatrixXd& C, const Eigen::MatrixXd& R)
       : C_(C), R_(R), PCt_(C.cols(), C.rows()), gainT_(C.rows(), C.cols()), gain_(C.cols(), C.rows()),
         S_(C.rows(), C.rows()), IMC_(C.cols(), C.cols()), work_(C.cols(), C.cols()),
-        MR_(C.cols(), C.rows()), innovation_(C.rows()), correction_(C.cols()), llt_(C.rows()) {}
+        MR_(C.cols(), C.rows()), innovation_(C.rows()), correction_(C.cols()), llt_(C.rows()) {
+    gain_.setZero();
+  }
 
   /// ẑ += M (y − C ẑ) with the gain M of P (time-varying; P updated, Joseph form).
   void apply(Eigen::VectorXd& z, Eigen::MatrixXd& P, const Eigen::VectorXd& y) {
-    PCt_.noalias() = P * C_.transpose();
-    S_.noalias() = C_ * PCt_;
+    PCt_.noalias() = P.lazyProduct(C_.transpose());
+    S_.noalias() = C_.lazyProduct(PCt_);
     S_ += R_;
     llt_.compute(S_);
     if (llt_.info() != Eigen::Success)
@@ -66,12 +70,12 @@ class KalmanUpdate {
     llt_.solveInPlace(gainT_);
     gain_ = gainT_.transpose();
     correct(z, y, gain_);
-    IMC_.noalias() = -gain_ * C_;
+    IMC_.noalias() = -gain_.lazyProduct(C_);
     IMC_.diagonal().array() += 1.0;
-    work_.noalias() = IMC_ * P;
-    P.noalias() = work_ * IMC_.transpose();
-    MR_.noalias() = gain_ * R_;
-    P.noalias() += MR_ * gain_.transpose();
+    work_.noalias() = IMC_.lazyProduct(P);
+    P.noalias() = work_.lazyProduct(IMC_.transpose());
+    MR_.noalias() = gain_.lazyProduct(R_);
+    P.noalias() += MR_.lazyProduct(gain_.transpose());
   }
 
   /// ẑ += M (y − C ẑ) with a fixed gain M.
@@ -116,8 +120,9 @@ inline void check_start(Eigen::Index n, const Eigen::VectorXd& z0, const Eigen::
 /// (then P is not propagated).
 class KalmanFilter : public StateEstimator {
  public:
-  /// A (n × n), B (n × 1): the discrete model about z_op, u_op; C, Q, R as in the header. Throws
-  /// InvalidArgument naming the argument (shapes, finiteness, Q ≥ 0, R > 0).
+  /// A (n × n), B (n × 1): the discrete model about z_op, u_op; C, Q, R as in the header; the
+  /// start ẑ_0⁻ = z_op, P_0⁻ = Q until reset(). Throws InvalidArgument naming the argument
+  /// (shapes, finiteness, Q ≥ 0, R > 0).
   KalmanFilter(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& C,
                const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R, const Eigen::VectorXd& z_op,
                double u_op)
@@ -143,8 +148,9 @@ class KalmanFilter : public StateEstimator {
     P_ = detail::symmetric_part(P0);
   }
 
-  /// From now on the constant gain M (n × m), e.g. dlqe's steady-state gain, and the
-  /// covariance reported stays P (its steady-state value, if M is dlqe's).
+  /// From now on the constant gain M (n × m), e.g. dlqe's steady-state gain; P is no longer
+  /// propagated: covariance() is the P of the last reset() (dlqe's P for its M), after update()
+  /// and predict() alike.
   void fix_gain(const Eigen::MatrixXd& M) {
     detail::require_matrix("M", M, A_.rows(), update_.C().rows());
     M_ = M;
@@ -167,15 +173,16 @@ class KalmanFilter : public StateEstimator {
     next_ += (u - u_op_) * B_.col(0);
     z_ = z_op_ + next_;
     if (fixed_) return;
-    AP_.noalias() = A_ * P_;
-    P_.noalias() = AP_ * A_.transpose();
+    AP_.noalias() = A_.lazyProduct(P_);
+    P_.noalias() = AP_.lazyProduct(A_.transpose());
     P_ += Q_;
   }
 
   const Eigen::VectorXd& estimate() const override { return z_; }
   const Eigen::MatrixXd& covariance() const override { return P_; }
   Eigen::Index outputs() const override { return update_.C().rows(); }
-  /// The gain of the last update (the fixed gain once fix_gain() was called).
+  /// The gain of the last update (zero before the first; the fixed gain once fix_gain() was
+  /// called).
   const Eigen::MatrixXd& gain() const { return fixed_ ? M_ : update_.gain(); }
 
  private:
@@ -220,8 +227,8 @@ class ExtendedKalmanFilter : public StateEstimator {
   void predict(double u) override {
     rk4_step_derivatives(model_, step_, z_, u, T_);
     z_ = step_.next;
-    FP_.noalias() = step_.A * P_;
-    P_.noalias() = FP_ * step_.A.transpose();
+    FP_.noalias() = step_.A.lazyProduct(P_);
+    P_.noalias() = FP_.lazyProduct(step_.A.transpose());
     P_ += Q_;
   }
 

@@ -21,6 +21,7 @@ struct MeasuredRun {
   std::vector<double> t;
   Eigen::MatrixXd q, v;
   Eigen::VectorXd u;
+  std::string input_column;  ///< the file's column u came from (force or u), if read from a file
 };
 
 /// Undoes encoder wraps in the angle columns of q (all but the first): a jump of more than π

@@ -54,6 +54,9 @@ SimulationResult simulate_output_feedback(
   Sensor& sensor = *loop.sensor;
   const std::vector<int>& measured = sensor.spec().measured;
   const Eigen::Index m = static_cast<Eigen::Index>(measured.size());
+  if (loop.estimator && loop.estimator->estimate().size() != nz)
+    detail::fail("estimator", "estimates " + std::to_string(loop.estimator->estimate().size()) +
+                                  " states, the model has " + std::to_string(nz));
   if (loop.estimator && loop.estimator->outputs() != m)
     detail::fail("estimator", "expects " + std::to_string(loop.estimator->outputs()) +
                                   " measured outputs, the sensor gives " + std::to_string(m));

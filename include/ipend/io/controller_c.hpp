@@ -132,7 +132,7 @@ inline void export_controller_c(std::ostream& out, const ControllerExport& c) {
   out << "#define " << guard.substr(0, guard.size() - 2) << "_DELAY " << c.delay << "\n\n";
   out << "typedef struct {\n  double z_hat[" << nz << "]; /* the prediction of the next sample's state */\n"
       << "  double pending[" << std::max(1, c.delay) << "]; /* inputs computed, not yet applied */\n"
-      << "  int head;\n  long k; /* samples taken */\n"
+      << "  int head;\n  long k; /* samples taken, up to ROWS - 1 (the row in force) */\n"
       << (ekf ? "  double P[" + std::to_string(nz) + "][" + std::to_string(nz) + "]; /* the prediction's covariance */\n" : "")
       << "} " << N << "_state;\n\n";
   out << "static const int " << N << "_measured[" << m << "] = {";
@@ -188,7 +188,10 @@ inline void export_controller_c(std::ostream& out, const ControllerExport& c) {
                     std::to_string(nz) + "] = " + N + "_P0[i / " + std::to_string(nz) + "][i % " + std::to_string(nz) + "];\n"
               : "")
       << "  s->head = 0;\n  s->k = 0;\n}\n\n";
-  out << "static void " << N << "_step(" << N << "_state *s, const double y[" << m << "], double *u) {\n"
+  out << "/* One sample: 0, or 1 when the input is not finite or the filter's innovation covariance\n"
+         "   is not positive definite (a NaN measurement, a diverged filter): then *u = 0 (no force)\n"
+         "   and the controller must be re-initialized before it goes on. */\n";
+  out << "static int " << N << "_step(" << N << "_state *s, const double y[" << m << "], double *u) {\n"
       << "  int i;\n" << (c.filter ? "  int j;\n" : "") << "  long r = s->k < " << p.rows() << " ? s->k : " << p.rows() - 1 << ";\n"
       << "  double uk, applied;\n";
   if (ekf) {
@@ -204,7 +207,8 @@ inline void export_controller_c(std::ostream& out, const ControllerExport& c) {
         << "  for (a = 0; a < " << Y << "; ++a) for (b = 0; b < " << Y << "; ++b) S[a][b] = PCt[" << Mn << "[a]][b] + "
         << N << "_R[a][b];\n"
         << "  for (b = 0; b < " << Y << "; ++b) {\n    double d = S[b][b];\n"
-        << "    for (q = 0; q < b; ++q) d -= L[b][q] * L[b][q];\n    L[b][b] = sqrt(d);\n"
+        << "    for (q = 0; q < b; ++q) d -= L[b][q] * L[b][q];\n"
+        << "    if (!(d > 0.0)) {\n      *u = 0.0;\n      return 1;\n    }\n    L[b][b] = sqrt(d);\n"
         << "    for (a = b + 1; a < " << Y << "; ++a) {\n      double e = S[a][b];\n"
         << "      for (q = 0; q < b; ++q) e -= L[a][q] * L[b][q];\n      L[a][b] = e / L[b][b];\n    }\n  }\n"
         << "  for (i = 0; i < " << Z << "; ++i) {\n"
@@ -238,6 +242,7 @@ inline void export_controller_c(std::ostream& out, const ControllerExport& c) {
       << "  for (i = 0; i < " << nz << "; ++i) {\n    double e = s->z_hat[i] - " << N << "_z_ref[r][i];\n"
       << "    if (i >= 1 && i <= " << p.links << ") e = " << N << "_wrap(e);\n"
       << "    uk -= " << N << "_K[r][i] * e;\n  }\n";
+  out << "  if (!isfinite(uk)) {\n    *u = 0.0;\n    return 1;\n  }\n";
   if (std::isfinite(p.u_max))
     out << "  if (uk > " << detail::c_number(p.u_max) << ") uk = " << detail::c_number(p.u_max) << ";\n"
         << "  if (uk < " << detail::c_number(-p.u_max) << ") uk = " << detail::c_number(-p.u_max) << ";\n";
@@ -268,7 +273,8 @@ inline void export_controller_c(std::ostream& out, const ControllerExport& c) {
         << "    next[i] += (applied - " << detail::c_number(c.u_op) << ") * " << N << "_B[i];\n  }\n"
         << "  for (i = 0; i < " << nz << "; ++i) s->z_hat[i] = " << N << "_z_op[i] + next[i];\n";
   }
-  out << "  s->k += 1;\n  *u = applied;\n}\n\n#endif /* " << guard << " */\n";
+  out << "  if (s->k < " << p.rows() - 1 << ") s->k += 1;\n  *u = applied;\n  return 0;\n}\n\n#endif /* " << guard
+      << " */\n";
 }
 
 }  // namespace ipend

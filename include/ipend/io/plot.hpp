@@ -21,11 +21,14 @@
 
 namespace ipend {
 
-/// The plotted columns of a run: times t_k [s], cart positions x_k [m] and, per link i, the
-/// angles θ_i(t_k) [rad] (angles[i - 1]), one entry per sample.
+/// The plotted columns of a run: times t_k [s], cart positions x_k [m], per link i the angles
+/// θ_i(t_k) [rad] (angles[i - 1]), one entry per sample; and the input (column `input_name`,
+/// force or u) when the CSV has one, else both empty.
 struct RunSeries {
   std::vector<double> t, x;
   std::vector<std::vector<double>> angles;
+  std::vector<double> input;
+  std::string input_name;
 };
 
 /// How the plot looks: the PNG size in pixels (each 64 … 4096), the title over both panels and
@@ -50,14 +53,20 @@ inline void check_plot_options(const PlotOptions& o) {
 /// order, each name once; thetaN is the last of theta1, theta2, … present, and `links` ≥ 0 demands
 /// exactly that many), then one row per sample with as many fields as the header. Only the read
 /// columns must be numbers, finite, and t strictly increasing; blank lines and a UTF-8 byte order
-/// mark are skipped. Throws
+/// mark are skipped. The input column, `force` or else `u`, is read too when there is one. Throws
 /// InvalidArgument starting with `source` (and the line): a missing column ("run.csv: no column
 /// t in the header …"), a field that is not a number ("run.csv:4: theta1: 'a' is not a number"),
-/// no samples. The CSV dialect is csv.hpp's; the reader is io/run_csv.hpp's, angles as written.
+/// fewer than two samples (no line to draw). The CSV dialect is csv.hpp's; the reader is io/run_csv.hpp's, angles as written.
 inline RunSeries read_run_series(std::istream& in, const std::string& source, int links = -1) {
-  const MeasuredRun run = read_measured_run(in, source, links, RunInput::none, false);
+  const MeasuredRun run = read_measured_run(in, source, links, RunInput::any, false);
+  if (run.t.size() < 2)
+    detail::fail(source, "has one sample (t = " + format_number(run.t[0]) + "): a plot needs two or more");
   RunSeries r;
   r.t = run.t;
+  if (run.u.size() > 0) {
+    r.input.assign(run.u.data(), run.u.data() + run.u.size());
+    r.input_name = run.input_column;
+  }
   const auto samples = static_cast<std::size_t>(run.q.rows());
   r.x.resize(samples);
   r.angles.assign(static_cast<std::size_t>(run.q.cols() - 1), std::vector<double>(samples));
@@ -92,8 +101,9 @@ inline std::string gnuplot_png_terminal(const PlotOptions& o, const std::string&
 /// A gnuplot script that writes the run to `png_path` (empty: gnuplot's standard output, as `ipend
 /// plot` uses it; a name with a control byte is refused) as a PNG of o.width × o.height pixels:
 /// the pngcairo terminal when this gnuplot has it (GPVAL_TERMINALS), else the libgd png one;
-/// two panels over t [s], above x [m] and below θ_1 … θ_N (one curve each, keyed theta1 …);
-/// the data inline (a datablock), so the script is the only file gnuplot reads.
+/// panels over t [s]: x [m], θ_1 … θ_N (one curve each, keyed theta1 …) and, when the run has
+/// an input column, the input (force [N] or u) below them; the data inline (a datablock), so the
+/// script is the only file gnuplot reads.
 inline std::string gnuplot_run_plot(const RunSeries& r, const PlotOptions& o,
                                     const std::string& png_path) {
   check_plot_options(o);
@@ -101,6 +111,8 @@ inline std::string gnuplot_run_plot(const RunSeries& r, const PlotOptions& o,
     detail::fail("run", "expected samples of t, x and at least one angle");
   for (const std::vector<double>& a : r.angles)
     if (a.size() != r.t.size()) detail::fail("run", "expected one angle per time in every column");
+  const bool input = !r.input.empty();
+  if (input && r.input.size() != r.t.size()) detail::fail("run", "expected one input per time");
   using detail::gnuplot_quoted;
   std::string g;
   g += "# ipend plot: " + std::to_string(r.t.size()) + " samples, " +
@@ -110,16 +122,22 @@ inline std::string gnuplot_run_plot(const RunSeries& r, const PlotOptions& o,
   for (std::size_t k = 0; k < r.t.size(); ++k) {
     g += format_number(r.t[k]) + " " + format_number(r.x[k]);
     for (const std::vector<double>& a : r.angles) g += " " + format_number(a[k]);
+    if (input) g += " " + format_number(r.input[k]);
     g += "\n";
   }
   g += "EOD\n";
   g += "set grid\nset key outside right top\nset lmargin 12\nset rmargin 16\n";
-  g += "set multiplot layout 2,1 title " + gnuplot_quoted(o.title) + "\n";
+  g += std::string("set multiplot layout ") + (input ? "3" : "2") + ",1 title " + gnuplot_quoted(o.title) + "\n";
   g += "set ylabel 'x [m]'\nunset xlabel\n";
   g += "plot $run using 1:2 with lines lw 2 lc rgb '#1f77b4' title 'x'\n";
-  g += "set ylabel " + gnuplot_quoted(o.angle_label) + "\nset xlabel 't [s]'\n";
+  g += "set ylabel " + gnuplot_quoted(o.angle_label) + "\n" + (input ? "" : "set xlabel 't [s]'\n");
   g += "plot for [i = 1:" + std::to_string(r.angles.size()) +
        "] $run using 1:(column(i + 2)) with lines lw 1.5 title sprintf('theta%d', i)\n";
+  if (input) {
+    const std::string column = std::to_string(r.angles.size() + 3);
+    g += "set ylabel " + gnuplot_quoted(r.input_name == "force" ? "force [N]" : r.input_name) + "\nset xlabel 't [s]'\n";
+    g += "plot $run using 1:" + column + " with steps lw 1.5 lc rgb '#d62728' title " + gnuplot_quoted(r.input_name) + "\n";
+  }
   g += "unset multiplot\nset output\n";
   return g;
 }

@@ -25,6 +25,7 @@ enum class RunInput {
   none,          ///< no input column
   force,         ///< `force` (a simulate CSV's), or `u`; required
   acceleration,  ///< `u`, the cart acceleration [m/s²]; optional
+  any,           ///< `force`, else `u`, if either is there (for a plot; rates not read)
 };
 
 /// Reads a run CSV into a MeasuredRun named `source` (the start of every error message, with the
@@ -68,12 +69,13 @@ inline MeasuredRun read_measured_run(std::istream& in, const std::string& source
   for (int i = 1; i <= found; ++i) rate_names.push_back("theta" + std::to_string(i) + "_dot");
   int rates_present = 0;
   for (const std::string& n : rate_names) rates_present += index(n) >= 0 ? 1 : 0;
-  if (input != RunInput::none && rates_present > 0 && rates_present < nv)
+  const bool rate_columns = input != RunInput::none && input != RunInput::any;
+  if (rate_columns && rates_present > 0 && rates_present < nv)
     for (const std::string& n : rate_names)
       if (index(n) < 0)
         fail(source, "has " + std::to_string(rates_present) + " of the " + std::to_string(nv) +
                          " rate columns but no " + n + " (give x_dot, theta1_dot, ... all or none)");
-  const bool rates = input != RunInput::none && rates_present == nv;
+  const bool rates = rate_columns && rates_present == nv;
   if (rates)
     for (const std::string& n : rate_names) names.push_back(n);
   std::string input_name;
@@ -84,6 +86,8 @@ inline MeasuredRun read_measured_run(std::istream& in, const std::string& source
                    "force" + got);
   } else if (input == RunInput::acceleration && index("u") >= 0) {
     input_name = "u";
+  } else if (input == RunInput::any) {
+    input_name = index("force") >= 0 ? "force" : index("u") >= 0 ? "u" : "";
   }
   if (!input_name.empty()) names.push_back(input_name);
   std::vector<std::size_t> columns;
@@ -108,6 +112,7 @@ inline MeasuredRun read_measured_run(std::istream& in, const std::string& source
 
   MeasuredRun run;
   run.name = source;
+  run.input_column = input_name;
   run.t = values[0];
   const auto samples = static_cast<Eigen::Index>(run.t.size());
   run.q.resize(samples, nv);
