@@ -584,20 +584,11 @@ void run_kalman(const KalmanOptions& o) {
   } catch (const ipend::InvalidArgument& e) {
     throw UsageError(e.what());
   }
-  const Eigen::VectorXd q = ipend::cli::parse_number_list("--process-noise", o.process_noise);
-  ipend::cli::require_size("--process-noise", q, nz, "one variance per state entry x, theta.., xdot, ..");
-  for (Eigen::Index i = 0; i < nz; ++i)
-    if (q(i) < 0)
-      throw UsageError("--process-noise: entry " + std::to_string(i) +
-                       " must be >= 0 (a variance), got " + ipend::format_number(q(i)));
+  const Eigen::VectorXd q = ipend::cli::variances("--process-noise", o.process_noise, nz,
+                                                   "one variance per state entry x, theta.., xdot, ..", false);
   const Eigen::VectorXd r =
-      ipend::cli::parse_number_list("--measurement-noise", o.measurement_noise);
-  ipend::cli::require_size("--measurement-noise", r, static_cast<int>(measured.size()),
-                           "one variance per --measure name");
-  for (Eigen::Index i = 0; i < r.size(); ++i)
-    if (!(r(i) > 0))
-      throw UsageError("--measurement-noise: entry " + std::to_string(i) +
-                       " must be > 0 (a variance), got " + ipend::format_number(r(i)));
+      ipend::cli::variances("--measurement-noise", o.measurement_noise, static_cast<Eigen::Index>(measured.size()),
+                            "one variance per --measure name", true);
   const double dt = o.point.dt_opt->count() ? sample_time(o.point) : 0.0;
   require_equilibrium(model, op, "a steady-state filter about it does not describe the motion");
   const ipend::DiscreteSystem<double> sys = design_system(model, op, dt);

@@ -223,17 +223,23 @@ ipend::Plan load_plan(const std::string& path, const ipend::Model<double>& model
   }
 }
 
-/// --lqr: the discrete LQR about the equilibrium --at for the zero-order hold at --sample-time,
-/// as a one-row plan (u = clamp(u* − K (z − z*), ±u_max), angle errors wrapped).
-ipend::Plan lqr_plan(const ipend::Model<double>& model, const Options& o) {
-  const int nz = 2 * model.nv();
-  Eigen::VectorXd target = Eigen::VectorXd::Zero(nz);
+/// The state z* = (q*, 0) of --at's equilibrium: --lqr's target and the kalman filter's point.
+Eigen::VectorXd equilibrium_target(const ipend::Model<double>& model, const Options& o) {
+  Eigen::VectorXd target = Eigen::VectorXd::Zero(2 * model.nv());
   try {
     target.head(model.nv()) =
         ipend::equilibrium_state(model, ipend::parse_equilibrium_name(o.at, model.links(), "--at"));
   } catch (const ipend::InvalidArgument& e) {
     throw UsageError(e.what());
   }
+  return target;
+}
+
+/// --lqr: the discrete LQR about the equilibrium --at for the zero-order hold at --sample-time,
+/// as a one-row plan (u = clamp(u* − K (z − z*), ±u_max), angle errors wrapped).
+ipend::Plan lqr_plan(const ipend::Model<double>& model, const Options& o) {
+  const int nz = 2 * model.nv();
+  const Eigen::VectorXd target = equilibrium_target(model, o);
   Eigen::VectorXd w = Eigen::VectorXd::Ones(nz);
   if (o.q_diag_opt->count()) {
     w = ipend::cli::parse_number_list("--q-diag", o.q_diag);
@@ -270,6 +276,23 @@ ipend::Plan lqr_plan(const ipend::Model<double>& model, const Options& o) {
   plan.u = Eigen::VectorXd::Zero(1);
   plan.K = l.K;
   return plan;
+}
+
+/// The checks of the controller's options that simulate and export-controller share: --u-max
+/// > 0 and only with a controller, --controller with its --u-max, the LQR's options only with
+/// --lqr.
+void check_controller_options(const Options& o) {
+  if (!(o.u_max > 0))
+    throw UsageError("--u-max: must be > 0, got " + ipend::format_number(o.u_max));
+  if (o.u_max_opt->count() && o.controller.empty() && !o.lqr)
+    throw UsageError("--u-max bounds a controller's input: give it with --controller or --lqr");
+  if (!o.controller.empty() && !o.u_max_opt->count())
+    throw UsageError(
+        "--controller needs --u-max, the plan's input bound (U of `ipend swingup`; "
+        "the plan file does not hold it)");
+  for (const CLI::Option* lqr_only : {o.q_diag_opt, o.r_opt, o.sample_time_opt})
+    if (lqr_only->count() && !o.lqr)
+      throw UsageError(lqr_only->get_name() + " sets up the LQR: give it with --lqr");
 }
 
 /// The rig of the closed loop: the sensor, the estimator and the delay of the options (none of
@@ -359,28 +382,22 @@ Rig make_rig(const Options& o, const ipend::Model<double>& model, const ipend::P
     }
     return rig;
   }
-  const Eigen::VectorXd q = ipend::cli::parse_number_list("--process-noise", o.process_noise);
-  ipend::cli::require_size("--process-noise", q, nz, "one variance per state entry x, theta.., xdot, ..");
-  for (Eigen::Index i = 0; i < nz; ++i)
-    if (q(i) < 0)
-      throw UsageError("--process-noise: entry " + std::to_string(i) + " must be >= 0 (a variance), got " +
-                       ipend::format_number(q(i)));
-  Eigen::VectorXd r = rig.sensor->error_variance();
-  if (o.measurement_noise_opt->count()) {
-    r = ipend::cli::parse_number_list("--measurement-noise", o.measurement_noise);
-    ipend::cli::require_size("--measurement-noise", r, m, "one variance per --measure name");
-  }
+  const Eigen::VectorXd q = ipend::cli::variances("--process-noise", o.process_noise, nz,
+                                                   "one variance per state entry x, theta.., xdot, ..", false);
+  const Eigen::VectorXd r =
+      o.measurement_noise_opt->count()
+          ? ipend::cli::variances("--measurement-noise", o.measurement_noise, m, "one variance per --measure name", true)
+          : rig.sensor->error_variance();
+  // The sensor's own variance, when it is the default, is 0 for an exact output.
   const std::vector<std::string> names = ipend::state_names(model.links());
   for (Eigen::Index i = 0; i < m; ++i)
-    if (!(r(i) > 0))
-      throw UsageError(
-          o.measurement_noise_opt->count()
-              ? "--measurement-noise: entry " + std::to_string(i) + " must be > 0 (a variance), got " +
-                    ipend::format_number(r(i))
-              : "--measurement-noise: needed, " + names[static_cast<std::size_t>(spec.measured[static_cast<std::size_t>(i)])] +
-                    (spec.measured[static_cast<std::size_t>(i)] <= model.links()
-                         ? " has neither --sensor-noise nor --quantize (its error variance would be 0)"
-                         : " has no --sensor-noise (rates are not quantized; its error variance would be 0)"));
+    if (!(r(i) > 0)) {
+      const int state = spec.measured[static_cast<std::size_t>(i)];
+      throw UsageError("--measurement-noise: needed, " + names[static_cast<std::size_t>(state)] +
+                       (state <= model.links()
+                            ? " has neither --sensor-noise nor --quantize (its error variance would be 0)"
+                            : " has no --sensor-noise (rates are not quantized; its error variance would be 0)"));
+    }
   const Eigen::MatrixXd C = ipend::output_matrices(model, spec.measured).C;
   const Eigen::MatrixXd Q = q.asDiagonal(), R = r.asDiagonal();
   rig.Q = Q;
@@ -403,13 +420,7 @@ Rig make_rig(const Options& o, const ipend::Model<double>& model, const ipend::P
     return rig;
   }
   // kalman: the steady-state filter (dlqe) of the zero-order-hold linearization at --at.
-  Eigen::VectorXd target = Eigen::VectorXd::Zero(nz);
-  try {
-    target.head(model.nv()) =
-        ipend::equilibrium_state(model, ipend::parse_equilibrium_name(o.at, model.links(), "--at"));
-  } catch (const ipend::InvalidArgument& e) {
-    throw UsageError(e.what());
-  }
+  const Eigen::VectorXd target = equilibrium_target(model, o);
   const ipend::DiscreteSystem<double> d =
       ipend::c2d(ipend::linearize(model, target.head(model.nv())), plan.dt);
   ipend::Kalman<double> k;
@@ -444,17 +455,7 @@ void run(const Options& o) {
                                  : o.controller.empty() ? "--u-table"
                                                         : "--controller") +
                      " cannot be combined with --pulse, --step or --sine");
-  if (!(o.u_max > 0))
-    throw UsageError("--u-max: must be > 0, got " + ipend::format_number(o.u_max));
-  if (o.u_max_opt->count() && o.controller.empty() && !o.lqr)
-    throw UsageError("--u-max bounds a controller's input: give it with --controller or --lqr");
-  if (!o.controller.empty() && !o.u_max_opt->count())
-    throw UsageError(
-        "--controller needs --u-max, the plan's input bound (U of `ipend swingup`; "
-        "the plan file does not hold it)");
-  for (const CLI::Option* lqr_only : {o.q_diag_opt, o.r_opt, o.sample_time_opt})
-    if (lqr_only->count() && !o.lqr)
-      throw UsageError(lqr_only->get_name() + " sets up the LQR: give it with --lqr");
+  check_controller_options(o);
   // The initial state: --q0 (numbers or a name), else --at's equilibrium, else the plan's start
   // (--controller), else 0; --v0, else the plan's start, else 0.
   const int nv = model.nv();
@@ -773,11 +774,7 @@ void run_export(const ExportOptions& o) {
   ipend::cli::check_output("-o", o.out, {o.model, o.controller});
   if (!o.u_table.empty()) throw UsageError("--u-table is an open-loop input: export-controller exports --lqr or --controller");
   if (o.controller.empty() == !o.lqr) throw UsageError("give one controller to export: --lqr or --controller");
-  if (!(o.u_max > 0)) throw UsageError("--u-max: must be > 0, got " + ipend::format_number(o.u_max));
-  if (!o.controller.empty() && !o.u_max_opt->count())
-    throw UsageError("--controller needs --u-max, the plan's input bound (the plan file does not hold it)");
-  for (const CLI::Option* lqr_only : {o.q_diag_opt, o.r_opt, o.sample_time_opt})
-    if (lqr_only->count() && !o.lqr) throw UsageError(lqr_only->get_name() + " sets up the LQR: give it with --lqr");
+  check_controller_options(o);
   if (o.seed_opt->count())
     throw UsageError("--seed draws the simulated sensor noise: the exported controller has none");
   check_rig_options(o, true);

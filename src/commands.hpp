@@ -60,6 +60,25 @@ inline void require_size(const std::string& option, const Eigen::VectorXd& v, Ei
                      "), got " + std::to_string(v.size()));
 }
 
+/// Throws "<option>: entry i must be >= 0 (a variance), got x" (> 0 with `positive`) for the
+/// first entry of v that is not.
+inline void check_variances(const std::string& option, const Eigen::VectorXd& v, bool positive) {
+  for (Eigen::Index i = 0; i < v.size(); ++i)
+    if (positive ? !(v(i) > 0) : v(i) < 0)
+      throw UsageError(option + ": entry " + std::to_string(i) + (positive ? " must be > 0" : " must be >= 0") +
+                       " (a variance), got " + format_number(v(i)));
+}
+
+/// The variances of `option`: `count` numbers (`what` says which), each >= 0, or > 0 with
+/// `positive` ("--process-noise: entry 2 must be >= 0 (a variance), got -1").
+inline Eigen::VectorXd variances(const std::string& option, const std::string& text, Eigen::Index count,
+                                 const std::string& what, bool positive) {
+  const Eigen::VectorXd v = parse_number_list(option, text);
+  require_size(option, v, count, what);
+  check_variances(option, v, positive);
+  return v;
+}
+
 /// True when `text` is meant as an equilibrium name ("upright", "up-down", …), not numbers.
 inline bool is_equilibrium_name(const std::string& text) {
   if (text.empty() || text.find("pi") != std::string::npos) return false;

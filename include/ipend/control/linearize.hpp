@@ -100,19 +100,13 @@ template <typename Scalar, int N>
 OutputMatrices<Scalar> output_matrices(const Model<Scalar, N>& model,
                                        const std::vector<int>& measured) {
   const int nz = 2 * model.nv();
-  if (measured.empty()) detail::fail("measured", "must list at least one state index, got none");
+  detail::require_state_indices("measured", measured, nz);
   OutputMatrices<Scalar> out;
   const int p = static_cast<int>(measured.size());
   out.C = MatrixX<Scalar>::Zero(p, nz);
   out.D = MatrixX<Scalar>::Zero(p, 1);
   for (int k = 0; k < p; ++k) {
     const int i = measured[static_cast<std::size_t>(k)];
-    const std::string at = "measured[" + std::to_string(k) + "]";
-    if (i < 0 || i >= nz)
-      detail::fail(at, "must be in [0, " + std::to_string(nz - 1) + "], got " + std::to_string(i));
-    for (int j = 0; j < k; ++j)
-      if (measured[static_cast<std::size_t>(j)] == i)
-        detail::fail(at, "repeats state index " + std::to_string(i));
     out.C(k, i) = Scalar(1);
   }
   return out;

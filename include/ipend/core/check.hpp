@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <vector>
 #include <system_error>
 #include <type_traits>
 
@@ -163,6 +164,20 @@ IPEND_ALWAYS_INLINE void require_arguments(Eigen::Index nv, const Eigen::MatrixB
   require_finite("u", u);
   require_vector("q", q, nv);
   require_vector("v", v, nv);
+}
+
+/// Throws unless `indices` names states of z (2(n + 1) = nz entries), at least one, each once:
+/// "measured: must list at least one state index, got none", "measured[1]: must be in [0, 3],
+/// got 4", "measured[1]: repeats state index 2" (field `name`).
+inline void require_state_indices(const std::string& name, const std::vector<int>& indices, int nz) {
+  if (indices.empty()) fail(name, "must list at least one state index, got none");
+  for (std::size_t k = 0; k < indices.size(); ++k) {
+    const std::string at = name + "[" + std::to_string(k) + "]";
+    if (indices[k] < 0 || indices[k] >= nz)
+      fail(at, "must be in [0, " + std::to_string(nz - 1) + "], got " + std::to_string(indices[k]));
+    for (std::size_t j = 0; j < k; ++j)
+      if (indices[j] == indices[k]) fail(at, "repeats state index " + std::to_string(indices[k]));
+  }
 }
 
 }  // namespace detail

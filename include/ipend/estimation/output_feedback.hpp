@@ -116,14 +116,10 @@ class FeedbackCsvWriter {
  public:
   FeedbackCsvWriter(std::ostream& out, int links, const std::vector<int>& measured, bool estimated)
       : out_(&out), estimated_(estimated) {
-    const std::vector<std::string> c = feedback_csv_columns(links, measured, estimated);
-    for (std::size_t i = 0; i < c.size(); ++i) *out_ << (i ? "," : "") << c[i];
-    *out_ << '\n';
+    write_csv_header(out, feedback_csv_columns(links, measured, estimated));
   }
   void operator()(const Sample& s, const Eigen::VectorXd& y, const Eigen::VectorXd& z_hat) const {
-    std::string line = format_number(s.t);
-    for (Eigen::Index i = 0; i < s.z.size(); ++i) (line += ',') += format_number(s.z(i));
-    for (double x : {s.force, s.kinetic, s.potential}) (line += ',') += format_number(x);
+    std::string line = csv_fields(s);
     for (Eigen::Index i = 0; i < y.size(); ++i) (line += ',') += format_number(y(i));
     if (estimated_)
       for (Eigen::Index i = 0; i < z_hat.size(); ++i) (line += ',') += format_number(z_hat(i));

@@ -33,16 +33,7 @@ class Sensor {
   /// of the wrong size, negative or non-finite, a count that is negative or non-finite.
   Sensor(const SensorSpec& spec, int links) : spec_(spec), rng_(spec.seed), links_(links) {
     const int nz = 2 * links + 2;
-    if (spec.measured.empty()) detail::fail("measured", "must list at least one state, got none");
-    for (std::size_t k = 0; k < spec.measured.size(); ++k) {
-      const int i = spec.measured[k];
-      if (i < 0 || i >= nz)
-        detail::fail("measured[" + std::to_string(k) + "]",
-                     "must be in [0, " + std::to_string(nz - 1) + "], got " + std::to_string(i));
-      for (std::size_t j = 0; j < k; ++j)
-        if (spec.measured[j] == i)
-          detail::fail("measured[" + std::to_string(k) + "]", "repeats state index " + std::to_string(i));
-    }
+    detail::require_state_indices("measured", spec.measured, nz);
     const Eigen::Index m = static_cast<Eigen::Index>(spec.measured.size());
     if (spec.noise.size() != 0) {
       detail::require_vector("noise", spec.noise, m);

@@ -745,21 +745,25 @@ inline std::vector<std::string> csv_columns(int links) {
   return c;
 }
 
+/// The fields of csv_columns for one sample, comma-separated, without the line's end.
+inline std::string csv_fields(const Sample& s) {
+  std::string line = format_number(s.t);
+  for (Eigen::Index i = 0; i < s.z.size(); ++i) (line += ',') += format_number(s.z(i));
+  for (double x : {s.force, s.kinetic, s.potential}) (line += ',') += format_number(x);
+  return line;
+}
+
+/// The header row of `columns`.
+inline void write_csv_header(std::ostream& out, const std::vector<std::string>& columns) {
+  for (std::size_t i = 0; i < columns.size(); ++i) out << (i ? "," : "") << columns[i];
+  out << '\n';
+}
+
 /// Observer writing one CSV row per sample (shortest round-trip numbers), header row first.
 class CsvWriter {
  public:
-  CsvWriter(std::ostream& out, int links) : out_(&out) {
-    const std::vector<std::string> c = csv_columns(links);
-    for (std::size_t i = 0; i < c.size(); ++i) *out_ << (i ? "," : "") << c[i];
-    *out_ << '\n';
-  }
-  void operator()(const Sample& s) const {
-    std::string line = format_number(s.t);
-    for (Eigen::Index i = 0; i < s.z.size(); ++i) (line += ',') += format_number(s.z(i));
-    for (double x : {s.force, s.kinetic, s.potential}) (line += ',') += format_number(x);
-    line += '\n';
-    *out_ << line;
-  }
+  CsvWriter(std::ostream& out, int links) : out_(&out) { write_csv_header(out, csv_columns(links)); }
+  void operator()(const Sample& s) const { *out_ << csv_fields(s) + '\n'; }
 
  private:
   std::ostream* out_;

@@ -54,11 +54,8 @@ struct ControllerExport {
 
 namespace detail {
 
-inline std::string c_number(double x) {
-  std::string s = format_number(x);
-  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";  // a double literal
-  return s;
-}
+/// A double literal (2.0, not 2), as the equations' C format prints it.
+inline std::string c_number(double x) { return eq::CNotation().number(x); }
 
 inline void c_array(std::ostream& out, const std::string& declaration, const Eigen::MatrixXd& m, bool matrix) {
   out << "static const double " << declaration << " = {";
@@ -86,15 +83,9 @@ inline void export_controller_c(std::ostream& out, const ControllerExport& c) {
     detail::fail("plan", "must have rows of z* (" + std::to_string(nz) + " entries), u* and K");
   if (!(p.dt > 0)) detail::fail("plan.dt", "must be > 0, got " + format_number(p.dt));
   if (c.delay < 0) detail::fail("delay", "must be >= 0 samples, got " + std::to_string(c.delay));
-  if (m == 0) detail::fail("measured", "must list at least one state, got none");
+  detail::require_state_indices("measured", c.measured, nz);
   std::vector<bool> seen(static_cast<std::size_t>(nz), false);
-  for (std::size_t k = 0; k < c.measured.size(); ++k) {
-    const int i = c.measured[k];
-    if (i < 0 || i >= nz || seen[static_cast<std::size_t>(i)])
-      detail::fail("measured[" + std::to_string(k) + "]", "must be a new index in [0, " + std::to_string(nz - 1) +
-                                                               "], got " + std::to_string(i));
-    seen[static_cast<std::size_t>(i)] = true;
-  }
+  for (int i : c.measured) seen[static_cast<std::size_t>(i)] = true;
   if (c.filter && c.ekf) {
     if (c.model.links.size() != static_cast<std::size_t>(p.links))
       detail::fail("model", "has " + std::to_string(c.model.links.size()) + " links, the plan " + std::to_string(p.links));
