@@ -59,6 +59,7 @@ commands=(
   "plot|run.csv"
   "equations|MODEL --format c"
   "export-mjcf|MODEL"
+  "export-controller|MODEL --lqr --measure x,theta1 --quantize 50000,4096 --estimator ekf --process-noise 1e-10,1e-10,1e-6,1e-4"
 )
 
 passed=0
