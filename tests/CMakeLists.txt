@@ -217,6 +217,8 @@ if(TARGET ipend)
     add_test(NAME output_feedback_example
              COMMAND bash ${PROJECT_SOURCE_DIR}/examples/output_feedback/run.sh $<TARGET_FILE:ipend>
                      ${CMAKE_CURRENT_BINARY_DIR}/output_feedback_example)
+    set_tests_properties(output_feedback_example PROPERTIES
+                         ENVIRONMENT IPEND_CHECK_DOC=${PROJECT_SOURCE_DIR}/docs/ESTIMATION.md)
     foreach(tool latex octave)
       add_test(NAME equations_${tool}
                COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/equations_tools.sh $<TARGET_FILE:ipend>

@@ -5,7 +5,7 @@
 # measures only x and theta1 with encoders (0.02 mm: 50 000 counts per metre; 4096 counts per
 # revolution), applies each input one sample late, and feeds the plan's feedback the EKF's
 # estimate. Prints the final errors of both and fails unless both end upright (|theta1| < 0.02
-# rad, wrapped) and at rest; plots theta1 and its rate, true and estimated (gnuplot, if there).
+# rad, wrapped) and at rest (and, with IPEND_CHECK_DOC=FILE, unless FILE quotes both lines); plots theta1 and its rate, true and estimated (gnuplot, if there).
 #
 #   examples/output_feedback/run.sh [IPEND] [OUT]   IPEND: the CLI (default build/src/ipend),
 #                                                   OUT: the folder of the results (default results/output_feedback)
@@ -22,7 +22,7 @@ model="$root/examples/models/quanser_ip02.json"
 "$ipend" simulate "$model" --controller "$out/plan.csv" --u-max 8.6 --dt 0.02 --measure x,theta1 \
   --quantize 50000,4096 --delay 1 --estimator ekf --process-noise 1e-10,1e-10,1e-5,1e-3 -q \
   -o "$out/encoders.csv"
-python3 - "$out/exact.csv" "$out/encoders.csv" <<'PY'
+python3 - "$out/exact.csv" "$out/encoders.csv" "${IPEND_CHECK_DOC:-}" <<'PY'
 import csv, math, sys
 def final(path):
     rows = list(csv.DictReader(open(path)))
@@ -33,11 +33,17 @@ def final(path):
     worst = max(abs(float(r["theta1_hat"]) - float(r["theta1"])) for r in rows[10:]) if "theta1_hat" in end else None
     return errors, worst
 ok = True
+doc = open(sys.argv[3], encoding="utf-8").read() if len(sys.argv) > 3 and sys.argv[3] else None
 for label, path in (("exact state", sys.argv[1]), ("x, theta1 encoders + EKF, 1 sample late", sys.argv[2])):
     errors, worst = final(path)
     line = ", ".join(f"|{k}| {v:.2e}" for k, v in errors.items())
-    print(f"{label}: final {line}" + (f"; worst |theta1_hat - theta1| {worst:.2e} rad" if worst is not None else ""))
+    text = f"{label}: final {line}" + (f"; worst |theta1_hat - theta1| {worst:.2e} rad" if worst is not None else "")
+    print(text)
     ok = ok and errors["theta1"] < 0.02 and errors["x_dot"] < 0.1 and errors["theta1_dot"] < 0.1
+    # IPEND_CHECK_DOC=docs/ESTIMATION.md (the CTest): the docs quote this line as printed.
+    if doc is not None and text not in doc:
+        print(f"run.sh: {sys.argv[3]} does not quote this line as printed", file=sys.stderr)
+        ok = False
 sys.exit(0 if ok else 1)
 PY
 if command -v gnuplot >/dev/null; then
