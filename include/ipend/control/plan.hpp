@@ -52,7 +52,10 @@ struct Plan {
   }
   /// u = clamp(u*_k − K_k (z − z*_k), ±u_max) with k = row_at(t).
   double control(double t, const Eigen::Ref<const Eigen::VectorXd>& z) const {
-    const Eigen::Index k = row_at(t);
+    return control_row(row_at(t), z);
+  }
+  /// u = clamp(u*_k − K_k (z − z*_k), ±u_max) for row k (0 ≤ k < rows()), angle errors wrapped.
+  double control_row(Eigen::Index k, const Eigen::Ref<const Eigen::VectorXd>& z) const {
     double u_k = u(k);
     for (Eigen::Index i = 0; i < z.size(); ++i) {
       double e = z(i) - this->z(i, k);

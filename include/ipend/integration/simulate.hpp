@@ -30,6 +30,7 @@
 #include "ipend/model/coordinates.hpp"
 #include "ipend/model/kinematics.hpp"
 #include "ipend/model/model.hpp"
+#include "ipend/integration/time_grid.hpp"
 
 namespace ipend {
 
@@ -305,22 +306,7 @@ class OdeSystem {
 
 namespace detail {
 
-/// t0 + k·dt on the decimal grid: when t0 and dt are short decimals m0/10^e and m/10^e as read
-/// (e ≤ 15, integers below 2^53), the double nearest (m0 + k·m)/10^e, so sample 3 of dt = 0.1
-/// is 0.3 and not 0.30000000000000004; otherwise t0 + k·dt.
-inline double grid_time(double t0, std::size_t k, double dt) {
-  constexpr double exact = 9007199254740992.0;  // 2^53
-  double scale = 1.0;
-  for (int e = 0; e <= 15; ++e, scale *= 10.0) {
-    const double m = std::round(dt * scale), m0 = std::round(t0 * scale);
-    if (m / scale == dt && m0 / scale == t0 && std::abs(m) < exact && std::abs(m0) < exact) {
-      const double km = static_cast<double>(k) * m;
-      if (km < exact && std::abs(m0 + km) < exact) return (m0 + km) / scale;
-      break;
-    }
-  }
-  return t0 + static_cast<double>(k) * dt;
-}
+using ipend::grid_time;
 
 inline void check_options(const SimulationOptions& o) {
   require_finite("t0", o.t0);
@@ -552,7 +538,7 @@ void run_rk4(Driver<N>& drv, OdeState<N> z, const SimulationOptions& o) {
     sys.set_segment_end(s + 1 < ends.size() ? b : std::numeric_limits<double>::infinity());
     while (!drv.done() && a < b) {
       const double stop = std::min(b, drv.next_sample());
-      const long m = std::max(1L, std::lround(std::ceil((stop - a) / o.step * (1.0 - 1e-12))));
+      const long m = grid_pieces(stop - a, o.step);
       const double h = (stop - a) / static_cast<double>(m);
       for (long k = 0; k < m; ++k) {
         const double t = a + static_cast<double>(k) * h;
@@ -649,7 +635,7 @@ SimulationResult simulate_sampled(
   const double span = options.t_end - options.t0;
   if (!(span / period <= 1e9))
     detail::fail("period", "gives more than 1e9 samples, got " + format_number(period));
-  const long intervals = std::max(1L, std::lround(std::ceil(span / period * (1.0 - 1e-12))));
+  const long intervals = grid_pieces(span, period);
   SimulationResult total;
   total.z_final = z0;
   double u = 0.0;
