@@ -77,8 +77,9 @@ Replay replay(const Model<double>& model, const Plan& plan, const Eigen::VectorX
   return r;
 }
 
-/// The example's swing-up: plan, then replays from the exact and from perturbed initial states.
-void check_swingup_example(const examples::SwingupExample& ex) {
+/// The example's swing-up: plan (the multi-start), its effort J at most `cost_bound`, then
+/// replays from the exact and from perturbed initial states.
+Plan check_swingup_example(const examples::SwingupExample& ex, double cost_bound) {
   const Model<double> model(example_model(ex));
   const int n = model.links();
   const TrajectoryProblem p = swingup_problem(model, ex);
@@ -86,8 +87,22 @@ void check_swingup_example(const examples::SwingupExample& ex) {
   // A 3 s hold (the examples use 5 s) keeps the sanitizer build's replays short.
   const Plan plan = plan_trajectory(model, p, o, 3.0);
   INFO("example " << std::string(ex.name) << ": " << plan.optimization.iterations
-                  << " iterations, final-state error " << plan.optimization.final_state_error);
+                  << " iterations, final-state error " << plan.optimization.final_state_error
+                  << ", J " << plan.optimization.cost);
   REQUIRE(plan.optimization.converged);
+  CHECK(plan.optimization.cost <= cost_bound);
+  // The plan is the least-effort converged start, and the report says so.
+  REQUIRE(plan.starts.size() >= 4);
+  int converged = 0;
+  for (const StartReport& s : plan.starts) {
+    INFO("start " << s.name << ": J " << s.cost << ", " << s.iterations << " iterations");
+    if (s.converged) {
+      ++converged;
+      CHECK(s.cost >= plan.optimization.cost);
+      CHECK(s.final_state_error <= o.tolerance);
+    }
+  }
+  CHECK(converged >= 1);
   CHECK(plan.maneuver_rows == static_cast<int>(std::lround(ex.t_final / ex.dt)));
   CHECK(plan.rows() == plan.maneuver_rows + std::lround(3.0 / ex.dt));
   // The nominal keeps the planning limits (1 − margin of the true ones) exactly.
@@ -133,16 +148,20 @@ void check_swingup_example(const examples::SwingupExample& ex) {
       CHECK(std::abs(wrap_angle(r.z_final(i) - p.z_target(i))) < 0.01);
     CHECK(r.z_final.tail(n + 1).cwiseAbs().maxCoeff() < 0.05);
   }
+  return plan;
 }
 
 }  // namespace
 
+// The effort bounds: 1 % above the least J an independent direct collocation with Ipopt found
+// for the same problems (the same RK4 discretization, cost, limits and margin; docs/SWINGUP.md,
+// "Local optima"): single 0.51413, double 0.07667, triple 0.0679 to 0.0689 (the upper one).
 TEST_CASE("swingup: the single pendulum example swings up and holds on the nonlinear model") {
-  check_swingup_example(examples::swingup_examples()[0]);
+  check_swingup_example(examples::swingup_examples()[0], 0.51413 * 1.01);
 }
 
 TEST_CASE("swingup: the double pendulum example swings up and holds on the nonlinear model") {
-  check_swingup_example(examples::swingup_examples()[1]);
+  check_swingup_example(examples::swingup_examples()[1], 0.07667 * 1.01);
 }
 
 TEST_CASE("swingup: the triple pendulum example swings up and holds on the nonlinear model") {
@@ -153,8 +172,61 @@ TEST_CASE("swingup: the triple pendulum example swings up and holds on the nonli
   // sanitizers see in test_aba.cpp and test_derivatives.cpp.
   skip_test("the sanitizers see this code in the double pendulum case; the optimized build runs it");
 #else
-  check_swingup_example(examples::swingup_examples()[2]);
+  check_swingup_example(examples::swingup_examples()[2], 0.0689 * 1.01);
 #endif
+}
+
+TEST_CASE("swingup: the triple pendulum on a 0.6 m track is solved by a start other than the zero input") {
+#if IPEND_UNDER_ASAN
+  skip_test("the sanitizers see this code in the double pendulum case; the optimized build runs it");
+#else
+  // From u = 0 iLQR does not converge in 2000 iterations here (the single-start release failed
+  // with this problem); the collocation check found J = 0.478. Plan, bound, replay.
+  examples::SwingupExample ex = examples::swingup_examples()[2];
+  ex.x_max = 0.6;
+  const Plan plan = check_swingup_example(ex, 0.478);
+  CHECK(plan.starts[0].name == "zero input");
+  CHECK_FALSE(plan.starts[0].converged);
+  CHECK(plan.starts[0].iterations == TrajectoryOptions().max_iterations);
+#endif
+}
+
+TEST_CASE("swingup: the multi-start gives the same plan and report on 1 and 4 threads") {
+  // The double: one of its starts runs out of its budget, which must not depend on timing.
+  const examples::SwingupExample& ex = examples::swingup_examples()[1];
+  const Model<double> model(example_model(ex));
+  const TrajectoryProblem p = swingup_problem(model, ex);
+  TrajectoryOptions one, four;
+  one.threads = 1;
+  four.threads = 4;
+  const Plan a = plan_trajectory(model, p, one, 0.0), b = plan_trajectory(model, p, four, 0.0);
+  CHECK(a.u == b.u);
+  CHECK(a.K == b.K);
+  REQUIRE(a.starts.size() == b.starts.size());
+  for (std::size_t i = 0; i < a.starts.size(); ++i) {
+    INFO("start " << a.starts[i].name);
+    CHECK(a.starts[i].converged == b.starts[i].converged);
+    CHECK(a.starts[i].over_budget == b.starts[i].over_budget);
+    CHECK(a.starts[i].iterations == b.starts[i].iterations);
+  }
+  // Without the multi-start the plan is the one run from u = 0 of optimize_trajectory.
+  TrajectoryOptions single;
+  single.multi_start = false;
+  const Plan c = plan_trajectory(model, p, single, 0.0);
+  Rk4Discretization<> step(model, p.dt);
+  const TrajectoryResult r = optimize_trajectory(step, model.links(), p, single);
+  CHECK(c.starts.empty());
+  CHECK(c.optimization.u == r.u);
+  CHECK(c.optimization.cost == r.cost);
+}
+
+TEST_CASE("swingup: a bad thread count is refused") {
+  const examples::SwingupExample& ex = examples::swingup_examples()[0];
+  const Model<double> model(example_model(ex));
+  TrajectoryOptions o;
+  o.threads = -1;
+  CHECK_THROWS_WITH_AS(plan_trajectory(model, swingup_problem(model, ex), o),
+                       "threads: must be >= 0 (0: every hardware thread), got -1", InvalidArgument);
 }
 
 TEST_CASE("swingup: the same problem gives the same plan bit for bit") {

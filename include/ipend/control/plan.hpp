@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
+#include <vector>
 
 #include <Eigen/Dense>
 
@@ -27,6 +29,17 @@ struct TrajectoryResult {
   double constraint_violation = 0.0;  ///< max(0, max_k |x_k| − (1 − margin) x_max)
 };
 
+/// One start of the swing-up's multi-start (plan_trajectory) and what it gave.
+struct StartReport {
+  std::string name;               ///< e.g. "zero input", "path, angle weight 10", "pump +"
+  bool converged = false;         ///< met the conditions within the iteration budget
+  bool over_budget = false;       ///< stopped (or converged too late) past the budget
+  int iterations = 0;             ///< iLQR iterations, its tracking stage included
+  double cost = 0.0;              ///< J of its last iterate
+  double final_state_error = 0.0;
+  double constraint_violation = 0.0;
+};
+
 /// A plan: the controller u(t, z) = clamp(u*_k − K_k (z − z*_k), ±u_max) for t in
 /// [t_k, t_k + dt) (zero-order hold; angle errors wrapped into (−π, π]), rows k = 0 … N−1 the
 /// maneuver (TVLQR gains along the optimized trajectory) and then the hold rows at the target
@@ -41,6 +54,7 @@ struct Plan {
   Eigen::VectorXd u;              ///< u*_k
   Eigen::MatrixXd K;              ///< rows × 2n+2
   TrajectoryResult optimization;  ///< how the maneuver was found (empty for a read plan)
+  std::vector<StartReport> starts;  ///< every start of the multi-start, in order (empty: one start)
 
   Eigen::Index rows() const { return u.size(); }
   double time(Eigen::Index k) const { return t0 + static_cast<double>(k) * dt; }

@@ -13,13 +13,18 @@
 
 #include <algorithm>
 #include <cctype>
+#include <complex>
 #include <cmath>
+#include <atomic>
 #include <cstdlib>
+#include <exception>
+#include <functional>
 #include <istream>
 #include <limits>
 #include <ostream>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -65,10 +70,21 @@ struct TrajectoryOptions {
   double penalty_factor = 10.0;   ///< μ ← min(φ μ, penalty_max) while not feasible
   double penalty_max = 1e10;
   Eigen::VectorXd initial_inputs;  ///< warm start u_0..u_{N−1}; empty: all u_target
+  /// The running cost's reference: e_k = z_k − ref_k instead of z_k − z_target (2n+2 × N+1,
+  /// angle entries unwrapped); empty: z_target. The final condition stays z_N = z_target. A
+  /// guess of the multi-start tracks an interpolated state path this way for its first stage.
+  Eigen::MatrixXd state_reference;
   /// Feedback along the plan (TVLQR) and at the hold: per-second weights, diag Q_fb
   /// (empty: 10 on x, 100 on every angle, 1 on the rates) and r_fb.
   Eigen::VectorXd feedback_state_weights;
   double feedback_input_weight = 0.1;
+  /// plan_trajectory's search: true (the default) runs the multi-start (plan_trajectory's brief)
+  /// and keeps the least-effort converged motion; false: one run from initial_inputs.
+  bool multi_start = true;
+  int threads = 0;  ///< threads of the multi-start's starts; 0: every hardware thread
+  /// Called before every iLQR iteration with the iterations so far; false stops the run
+  /// (unconverged). The multi-start's iteration budget.
+  std::function<bool(int iterations)> keep_going;
 };
 
 /// The RK4 step Φ(z, u; dt) and its analytic Jacobians, as the optimizer uses them. Any type
@@ -180,6 +196,15 @@ inline void check_problem(const TrajectoryProblem& p, int nz, const TrajectoryOp
                         format_number(o.penalty_max));
   if (o.initial_inputs.size() != 0)
     require_vector("initial_inputs", o.initial_inputs, sample_count(p.t_final, p.dt));
+  if (o.state_reference.size() != 0) {
+    const int n = sample_count(p.t_final, p.dt);
+    if (o.state_reference.rows() != nz || o.state_reference.cols() != n + 1)
+      fail("state_reference", "expected " + std::to_string(nz) + " x " + std::to_string(n + 1) +
+                                  " (states by samples 0..N), got " +
+                                  std::to_string(o.state_reference.rows()) + " x " +
+                                  std::to_string(o.state_reference.cols()));
+    if (!o.state_reference.allFinite()) fail("state_reference", "every entry must be finite");
+  }
 }
 
 /// The augmented Lagrangian problem that one iLQR run minimizes: J plus, per sample k ≥ 1, the
@@ -197,14 +222,19 @@ struct AugmentedLagrangian {
   double mu = 0.0;
   Eigen::VectorXd lambda_upper, lambda_lower;  ///< per sample, x ≤ x_lim and −x ≤ x_lim
   VectorZ nu;                                  ///< final state
+  const Eigen::MatrixXd* reference = nullptr;  ///< the running cost's ref_k; null: target
 
+  /// The running cost's reference entry i at sample k.
+  double ref(Eigen::Index i, Eigen::Index k) const {
+    return reference ? (*reference)(i, k) : target(i);
+  }
   /// The objective J alone (no constraint terms).
   double objective(const StateSequence& z, const Eigen::VectorXd& u, double dt) const {
     double J = 0.0;
     for (Eigen::Index k = 0; k < u.size(); ++k) {
       double running = r * (u(k) - u_target) * (u(k) - u_target);
       for (Eigen::Index i = 0; i < z.rows(); ++i)
-        running += Q(i) * (z(i, k) - target(i)) * (z(i, k) - target(i));
+        running += Q(i) * (z(i, k) - ref(i, k)) * (z(i, k) - ref(i, k));
       J += 0.5 * dt * running;
     }
     return J;
@@ -286,6 +316,7 @@ TrajectoryResult optimize_trajectory(Discretization& step, int links, const Traj
   al.mu = o.penalty;
   al.lambda_upper = al.lambda_lower = Eigen::VectorXd::Zero(n + 1);
   al.nu = VectorZ::Zero(nz);
+  if (o.state_reference.size()) al.reference = &o.state_reference;
 
   StateSequence z(nz, n + 1), z_new(nz, n + 1);
   Eigen::VectorXd u =
@@ -318,10 +349,12 @@ TrajectoryResult optimize_trajectory(Discretization& step, int links, const Traj
   double rho = 0.0;
   double L = al.total(z, u, dt);
   bool derivatives_current = false;  // A, B at the current (z, u)
-  for (int outer = 0; outer < o.max_outer_iterations && res.iterations < o.max_iterations;
+  for (int outer = 0; outer < o.max_outer_iterations && res.iterations < o.max_iterations &&
+                     !(o.keep_going && !o.keep_going(res.iterations));
        ++outer) {
     res.outer_iterations = outer + 1;
     while (res.iterations < o.max_iterations) {
+      if (o.keep_going && !o.keep_going(res.iterations)) break;
       ++res.iterations;
       if (!derivatives_current)
         for (int k = 0; k < n; ++k)
@@ -339,7 +372,10 @@ TrajectoryResult optimize_trajectory(Discretization& step, int links, const Traj
         const MatrixZ& Ak = A[static_cast<std::size_t>(k)];
         const VectorZ& Bk = B[static_cast<std::size_t>(k)];
         RowZ& Kk = K[static_cast<std::size_t>(k)];
-        e = z.col(k) - al.target;
+        if (al.reference)
+          e = z.col(k) - al.reference->col(k);
+        else
+          e = z.col(k) - al.target;
         Qz = dt * al.Q.cwiseProduct(e);
         Qzz.setZero();
         Qzz.diagonal() = dt * al.Q;
@@ -516,11 +552,129 @@ Plan make_plan(Discretization& step, int links, const TrajectoryProblem& p,
   return plan;
 }
 
+namespace detail {
+
+/// One guess of the multi-start.
+struct StartSpec {
+  enum Kind { given, path, pump, relaxed_track } kind = given;
+  std::string name;
+  double angle_weight = 0.0;  ///< path: the tracking stage's weight on the angles
+  int tracking_iterations = 0;
+  double sign = 0.0;  ///< pump: the first swing's direction
+};
+
+/// The smooth state path from z_initial to z_target: positions q_0 + s(τ)(q_T − q_0) with
+/// s = 3τ² − 2τ³ (τ = t/T, at rest at both ends), rates its derivative (angles unwrapped).
+inline Eigen::MatrixXd smooth_path(const TrajectoryProblem& p, int n) {
+  const Eigen::Index nz = p.z_initial.size(), nv = nz / 2;
+  Eigen::MatrixXd ref(nz, n + 1);
+  for (int k = 0; k <= n; ++k) {
+    const double tau = static_cast<double>(k) / n;
+    const double s = tau * tau * (3.0 - 2.0 * tau), ds = 6.0 * tau * (1.0 - tau) / p.t_final;
+    ref.col(k).head(nv) = p.z_initial.head(nv) + s * (p.z_target.head(nv) - p.z_initial.head(nv));
+    ref.col(k).tail(nv) = ds * (p.z_target.head(nv) - p.z_initial.head(nv));
+  }
+  return ref;
+}
+
+/// The slowest oscillation frequency ω [rad/s] of the RK4 step linearized at (z_initial,
+/// u_target): arg μ / dt of its eigenvalues μ; 0 when no mode oscillates (e.g. from upright).
+template <int N>
+double slowest_oscillation(Rk4Discretization<N>& step, const TrajectoryProblem& p) {
+  typename Rk4Discretization<N>::VectorZ next(p.z_initial.size()), B(p.z_initial.size());
+  typename Rk4Discretization<N>::MatrixZ A(p.z_initial.size(), p.z_initial.size());
+  step.step_derivatives(p.z_initial, p.u_target, next, A, B);
+  const Eigen::EigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd(A), false);
+  double omega = 0.0;
+  for (Eigen::Index i = 0; i < es.eigenvalues().size(); ++i) {
+    const double w = std::abs(std::arg(es.eigenvalues()(i))) / p.dt;
+    if (std::abs(es.eigenvalues()(i).imag()) > 1e-9 && (omega == 0.0 || w < omega)) omega = w;
+  }
+  return omega;
+}
+
+/// One start: its guess, then optimize_trajectory with the problem's options (and `keep_going`,
+/// counted from the start's first iteration). A guess whose rollout diverges is an unconverged
+/// start with an infinite final-state error.
+template <int N>
+TrajectoryResult run_start(Rk4Discretization<N>& step, int links, const TrajectoryProblem& p,
+                           const TrajectoryOptions& o, const StartSpec& s, double omega,
+                           const std::function<bool(int)>& keep_going) {
+  const int n = sample_count(p.t_final, p.dt), nz = static_cast<int>(p.z_initial.size());
+  const double u_lim = (1 - o.margin) * p.u_max;
+  TrajectoryOptions run = o;
+  run.keep_going = keep_going;
+  int before = 0;
+  TrajectoryProblem q = p;
+  if (s.kind == StartSpec::path || s.kind == StartSpec::relaxed_track) {
+    // Stage 1: track the smooth path (weights x 1, angles w, rates 0.1), the final condition a
+    // weak penalty, a few iterations: inputs that follow it roughly.
+    if (s.kind == StartSpec::relaxed_track) q.x_max = p.x_max * 4.0 / 3.0;
+    TrajectoryOptions track = o;
+    track.state_reference = smooth_path(p, n);
+    track.state_weights = Eigen::VectorXd::Constant(nz, 0.1);
+    track.state_weights(0) = 1.0;
+    track.state_weights.segment(1, links).setConstant(s.angle_weight);
+    track.max_outer_iterations = 1;
+    track.max_iterations = s.tracking_iterations;
+    track.penalty = 1e-3;
+    track.penalty_max = std::max(track.penalty_max, track.penalty);
+    track.initial_inputs.resize(0);
+    track.keep_going = nullptr;
+    const TrajectoryResult r1 = optimize_trajectory(step, links, q, track);
+    before = r1.iterations;
+    run.initial_inputs = r1.u;
+  } else if (s.kind == StartSpec::pump) {
+    // One period of u_target ± 0.3 u_lim sin(ω t), then u_target.
+    run.initial_inputs = Eigen::VectorXd::Constant(n, p.u_target);
+    const double amplitude = 0.3 * (std::isfinite(u_lim) ? u_lim : 1.0);
+    for (int k = 0; k < n; ++k) {
+      const double t = k * p.dt;
+      if (omega * t < 2.0 * EIGEN_PI)
+        run.initial_inputs(k) = std::clamp(p.u_target + s.sign * amplitude * std::sin(omega * t), -u_lim, u_lim);
+    }
+  }
+  if (keep_going) run.keep_going = [&keep_going, before](int it) { return keep_going(before + it); };
+  if (s.kind == StartSpec::given) return optimize_trajectory(step, links, p, run);
+  TrajectoryResult r;
+  try {
+    if (s.kind == StartSpec::relaxed_track) {
+      r = optimize_trajectory(step, links, q, run);  // the roomier track, then the true one
+      before += r.iterations;
+      run.initial_inputs = r.u;
+    }
+    r = optimize_trajectory(step, links, p, run);
+  } catch (const TrajectoryError&) {
+    r = TrajectoryResult{};
+    r.final_state_error = std::numeric_limits<double>::infinity();
+  }
+  r.iterations += before;
+  return r;
+}
+
+}  // namespace detail
+
 /// The swing-up (or any rest-to-rest move) of a model: optimize_trajectory with the analytic RK4
 /// step, then make_plan. A one-link model with a run-time link count is solved as
-/// Model<double, 1> (fixed-size steps: a third faster). Throws TrajectoryError when no
-/// trajectory is found (what() gives the best final-state error and the track violation
-/// reached), InvalidArgument on bad input.
+/// Model<double, 1> (fixed-size steps: a third faster).
+///
+/// With o.multi_start (the default) iLQR runs from several guesses, each a local search, on
+/// o.threads threads, and the least-effort converged motion wins (ties: the earlier start):
+///   1. the given guess (initial_inputs, else u_target: "zero input");
+///   2. a first stage of 60 iterations that tracks the smooth state path from z_initial to
+///      z_target (smooth_path; weights 1 on x, 1 on the angles, 0.1 on the rates), whose
+///      inputs start iLQR;
+///   3.–4. one period of energy pumping, u_target ± 0.3 u_lim sin(ω t) at the slowest
+///      oscillation of the linearized step at z_initial (both first-swing directions; none
+///      when nothing oscillates there);
+///   5. only when none of these converged and the track is finite: a path start (angle weight
+///      10, 20 iterations) solved on a track 4/3 as long, then warm-started on the true one
+///      (continuation in x_max).
+/// Starts 2–4 get a budget of max(300, 3·(start 1's iterations)) iterations when start 1
+/// converged, else max_iterations; a start that has not converged within it counts as
+/// unconverged, whenever it ran, so the result depends on the problem alone, not on the threads.
+/// plan.starts reports every start. Throws TrajectoryError when no start converged (what() gives
+/// the best final-state error and the track violation reached), InvalidArgument on bad input.
 template <int N>
 Plan plan_trajectory(const Model<double, N>& model, const TrajectoryProblem& p,
                      const TrajectoryOptions& o = {}, double hold = 5.0) {
@@ -530,17 +684,97 @@ Plan plan_trajectory(const Model<double, N>& model, const TrajectoryProblem& p,
       return plan_trajectory(Model<double, 1>(model.description()), p, o, hold);
   }
   detail::sample_count(p.t_final, p.dt);
+  if (o.threads < 0) detail::fail("threads", "must be >= 0 (0: every hardware thread), got " + std::to_string(o.threads));
   Rk4Discretization<N> step(model, p.dt);
-  const TrajectoryResult r = optimize_trajectory(step, model.links(), p, o);
-  if (!r.converged)
-    throw TrajectoryError("no trajectory found in " + std::to_string(r.iterations) +
-                          " iterations: best final-state "
+  detail::check_problem(p, step.state_size(), o);
+  using Spec = detail::StartSpec;
+  std::vector<Spec> specs{{Spec::given, o.initial_inputs.size() ? "given inputs" : "zero input"}};
+  double omega = 0.0;
+  if (o.multi_start) {
+    specs.push_back({Spec::path, "smooth path", 1.0, 60});
+    omega = detail::slowest_oscillation(step, p);
+    if (omega > 0) {
+      specs.push_back({Spec::pump, "pump +", 0, 0, 1.0});
+      specs.push_back({Spec::pump, "pump -", 0, 0, -1.0});
+    }
+  }
+  std::vector<TrajectoryResult> results(specs.size());
+  std::vector<std::exception_ptr> errors(specs.size());
+  std::atomic<int> budget{o.max_iterations};
+  const auto run_specs = [&](std::size_t first, std::size_t last) {
+    std::atomic<std::size_t> next{first};
+    const auto worker = [&] {
+      Rk4Discretization<N> own(model, p.dt);
+      for (std::size_t i = next++; i < last; i = next++) {
+        const std::function<bool(int)> keep =
+            i == 0 ? std::function<bool(int)>() : [&budget](int it) { return it < budget.load(); };
+        try {
+          results[i] = detail::run_start(own, model.links(), p, o, specs[i], omega, keep);
+        } catch (...) {
+          errors[i] = std::current_exception();
+          if (i == 0) budget = 0;  // the others stop: the given start's error is the result
+        }
+        if (i == 0 && results[0].converged)
+          budget = std::min(o.max_iterations, std::max(300, 3 * results[0].iterations));
+      }
+    };
+    const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+    const std::size_t threads =
+        std::min<std::size_t>(last - first, o.threads > 0 ? static_cast<std::size_t>(o.threads) : hw);
+    std::vector<std::thread> pool;
+    for (std::size_t t = 1; t < threads; ++t) pool.emplace_back(worker);
+    worker();
+    for (std::thread& t : pool) t.join();
+  };
+  run_specs(0, specs.size());
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
+  const auto accepted = [&](std::size_t i) {
+    return results[i].converged && (i == 0 || results[i].iterations <= budget.load());
+  };
+  bool any = false;
+  for (std::size_t i = 0; i < specs.size(); ++i) any = any || accepted(i);
+  if (o.multi_start && !any && std::isfinite(p.x_max)) {
+    specs.push_back({Spec::relaxed_track, "path on a 4/3 track, then the track", 10.0, 20});
+    results.emplace_back();
+    errors.emplace_back();
+    run_specs(specs.size() - 1, specs.size());
+    if (errors.back()) std::rethrow_exception(errors.back());
+  }
+  Plan best;
+  std::size_t winner = specs.size();
+  for (std::size_t i = 0; i < specs.size(); ++i)
+    if (accepted(i) && (winner == specs.size() || results[i].cost < results[winner].cost)) winner = i;
+  std::vector<StartReport> reports;
+  std::size_t closest = 0;
+  for (std::size_t i = 0; i < specs.size(); ++i) {
+    StartReport r;
+    r.name = specs[i].name;
+    r.converged = accepted(i);
+    r.over_budget = i > 0 && results[i].iterations >= budget.load() && !accepted(i);
+    r.iterations = r.over_budget ? budget.load() : results[i].iterations;
+    r.cost = results[i].cost;
+    r.final_state_error = results[i].final_state_error;
+    r.constraint_violation = results[i].constraint_violation;
+    reports.push_back(r);
+    if (results[i].final_state_error < results[closest].final_state_error) closest = i;
+  }
+  if (winner == specs.size()) {
+    const TrajectoryResult& r = results[closest];
+    int iterations = 0;
+    for (const StartReport& s : reports) iterations += s.iterations;
+    throw TrajectoryError("no trajectory found in " + std::to_string(iterations) +
+                          " iterations" + (specs.size() > 1 ? " over " + std::to_string(specs.size()) + " starts" : std::string()) +
+                          ": best final-state "
                           "error " +
                           format_number(r.final_state_error) + " (tolerance " +
                           format_number(o.tolerance) + "), track violation " +
                           format_number(r.constraint_violation) +
                           " m; try a longer t_final, a larger u_max or x_max");
-  return make_plan(step, model.links(), p, r, o, hold);
+  }
+  best = make_plan(step, model.links(), p, results[winner], o, hold);
+  if (o.multi_start) best.starts = reports;
+  return best;
 }
 
 }  // namespace ipend
