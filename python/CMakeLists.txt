@@ -53,7 +53,7 @@ set_target_properties(ipend_control_instances PROPERTIES POSITION_INDEPENDENT_CO
 # Two translation units, compiled in parallel (NO_EXTRAS: no LTO, whose link step costs more
 # than it gains here): the model's bindings (JSON, simulation, control, identification:
 # identify.hpp) and the batched kernels and environment cores (fixed-size models).
-pybind11_add_module(ipend_python MODULE NO_EXTRAS module.cpp batch.cpp)
+pybind11_add_module(ipend_python MODULE NO_EXTRAS module.cpp batch.cpp sweep.cpp)
 set_target_properties(ipend_python PROPERTIES OUTPUT_NAME _ipend LIBRARY_OUTPUT_DIRECTORY
                                               ${CMAKE_CURRENT_BINARY_DIR}/ipend)
 target_link_libraries(ipend_python PRIVATE ipend::ipend Boost::headers nlohmann_json::nlohmann_json
@@ -82,6 +82,12 @@ if(IPEND_BUILD_TESTS)
     endif()
     message(STATUS "ipend: no pytest for ${Python3_EXECUTABLE}: the Python tests are not registered")
   else()
+    # Dask (python3-distributed) runs the sweeps' LocalCluster and scheduler tests; without it
+    # they are skipped, which the test command does not accept.
+    execute_process(COMMAND ${Python3_EXECUTABLE} -c "import distributed" RESULT_VARIABLE rc OUTPUT_QUIET ERROR_QUIET)
+    if(NOT rc EQUAL 0 AND IPEND_REQUIRE_ALL_TESTS)
+      message(FATAL_ERROR "IPEND_REQUIRE_ALL_TESTS: ${Python3_EXECUTABLE} has no Dask (python3-distributed)")
+    endif()
     file(GLOB IPEND_PY_TESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/python/test_*.py)
     foreach(t ${IPEND_PY_TESTS})
       get_filename_component(name ${t} NAME_WE)
@@ -91,5 +97,9 @@ if(IPEND_BUILD_TESTS)
       set_tests_properties(python_${name} PROPERTIES
         ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1;PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};IPEND_PY_REFERENCE=$<TARGET_FILE:ipend_py_reference>;IPEND_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
     endforeach()
+    # The sweeps' tests start a scheduler, workers and a LocalCluster (~14 s): CTest starts them early.
+    if(TEST python_test_sweep)
+      set_tests_properties(python_test_sweep PROPERTIES COST 300)
+    endif()
   endif()
 endif()

@@ -297,5 +297,7 @@ inline bool method_is_rk4(py::handle method) {
 }
 
 void bind_batch(py::module_& m, py::class_<PyModel>& model);
+/// The sweep kernel (closed loops of many initial states and models) and the plan reader: sweep.cpp.
+void bind_sweep(py::module_& m);
 
 }  // namespace ipend::python

@@ -449,5 +449,6 @@ PYBIND11_MODULE(_ipend, m) {
   m.def("_simulate", &simulate_py, py::arg("model"), py::arg("t_end"), py::arg("q0") = py::none(),
         py::arg("v0") = py::none());
   bind_batch(m, model);
+  bind_sweep(m);
   bind_identify(model);
 }

@@ -219,6 +219,15 @@ if(TARGET ipend)
                      ${CMAKE_CURRENT_BINARY_DIR}/output_feedback_example)
     set_tests_properties(output_feedback_example PROPERTIES
                          ENVIRONMENT IPEND_CHECK_DOC=${PROJECT_SOURCE_DIR}/docs/ESTIMATION.md)
+    # docs/SWEEPS.md's examples (a region of attraction, two Monte Carlo runs of a swing-up plan):
+    # the CLI makes the plan, the Python package sweeps; the docs must quote each summary line.
+    if(TARGET ipend_python)
+      add_test(NAME sweeps_example
+               COMMAND bash ${PROJECT_SOURCE_DIR}/examples/sweeps/run.sh $<TARGET_FILE:ipend>
+                       ${PROJECT_BINARY_DIR}/python ${CMAKE_CURRENT_BINARY_DIR}/sweeps_example)
+      set_tests_properties(sweeps_example PROPERTIES
+                           ENVIRONMENT "IPEND_CHECK_DOC=${PROJECT_SOURCE_DIR}/docs/SWEEPS.md;IPEND_PYTHON=${Python3_EXECUTABLE};PYTHONDONTWRITEBYTECODE=1")
+    endif()
     foreach(tool latex octave)
       add_test(NAME equations_${tool}
                COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/equations_tools.sh $<TARGET_FILE:ipend>
