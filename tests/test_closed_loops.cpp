@@ -215,6 +215,13 @@ TEST_CASE("closed loops: open loop (K = 0) matches simulate with no input") {
   CHECK(close(o.final_error, wrapped_error_norm(r.z_final, c.target, 2), 1e-10, 1e-10));
   CHECK(o.peak_u == 0.0);
   CHECK_FALSE(o.success);  // it swings on: 0.3 rad is far from rest after 1.5 s
+  // Hanging at rest, the cart at 0.3 m moving back at 0.1 m/s (damped, it never gets further
+  // out): the peak |x| is the initial one.
+  Eigen::VectorXd back = c.target;
+  back(0) = 0.3;
+  back(3) = -0.1;
+  loops.run(plan, c, back.data(), 1, &o);
+  CHECK(o.peak_x == 0.3);
 }
 
 TEST_CASE("closed loops: bad plans and criteria are refused naming the field") {
