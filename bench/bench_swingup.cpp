@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: MIT
 // Swing-up benchmark (docs/SWINGUP.md): solve time, iterations and final cost of the three
-// examples, the optimizer on the analytic RK4-step Jacobians (run-time and compile-time link
-// count) against the same optimizer on automatic-differentiation Jacobians, and the model's own
-// forward dynamics as the baseline of the same run. bench/run.sh runs it and prints the ratios.
+// examples, the optimizer from u = 0 on the analytic RK4-step Jacobians (run-time and
+// compile-time link count) against the same optimizer on automatic-differentiation Jacobians,
+// the default swing-up (plan_trajectory's multi-start and the plan) on one thread and on every
+// core (wall time), and the model's own forward dynamics as the baseline of the same run.
+// bench/run.sh runs it and prints the ratios.
 #include <benchmark/benchmark.h>
 
 #include <ipend/io/json.hpp>
@@ -95,6 +97,25 @@ void solve_autodiff(benchmark::State& state, const ipend::examples::SwingupExamp
   report(state, r);
 }
 
+/// The default swing-up (plan_trajectory: the multi-start, then the plan's gains) on `threads`
+/// threads (0: every core), wall time; the counters give the winning start's J and the starts.
+void plan_default(benchmark::State& state, const ipend::examples::SwingupExample& ex, int threads) {
+  const ipend::Model<double> model(load(ex));
+  const ipend::TrajectoryProblem p = ipend::examples::swingup_problem(model, ex);
+  ipend::TrajectoryOptions o;
+  o.threads = threads;
+  ipend::Plan plan;
+  for (auto _ : state) {
+    plan = ipend::plan_trajectory(model, p, o, 5.0);
+    benchmark::DoNotOptimize(plan.u.data());
+  }
+  report(state, plan.optimization);
+  int converged = 0;
+  for (const ipend::StartReport& s : plan.starts) converged += s.converged;
+  state.counters["starts"] = static_cast<double>(plan.starts.size());
+  state.counters["converged_starts"] = converged;
+}
+
 void forward_dynamics(benchmark::State& state, const ipend::examples::SwingupExample& ex) {
   const ipend::Model<double> model(load(ex));
   ipend::Data<double> data(model);
@@ -121,6 +142,12 @@ const int registered = [] {
     benchmark::RegisterBenchmark(("swingup/" + name + "/autodiff").c_str(),
                                  [&ex](benchmark::State& s) { solve_autodiff(s, ex); })
         ->Unit(benchmark::kMillisecond);
+    for (int threads : {1, 0})
+      benchmark::RegisterBenchmark(
+          ("swingup/" + name + "/multi_start_" + (threads == 1 ? "1_thread" : "all_cores")).c_str(),
+          [&ex, threads](benchmark::State& s) { plan_default(s, ex, threads); })
+          ->Unit(benchmark::kMillisecond)
+          ->UseRealTime();
     benchmark::RegisterBenchmark(("swingup/" + name + "/forward_dynamics").c_str(),
                                  [&ex](benchmark::State& s) { forward_dynamics(s, ex); });
   }

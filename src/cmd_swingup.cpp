@@ -22,8 +22,8 @@ using ipend::cli::UsageError;
 struct Options {
   std::string model, from = "downward", to = "upright", out;
   double t_final = 0.0, dt = 0.01, u_max = 0.0, x_max = 0.0, hold = 5.0, margin = 0.1;
-  int max_iterations = 2000;
-  bool quiet = false;
+  int max_iterations = 2000, threads = 0;
+  bool quiet = false, single_start = false;
 };
 
 Eigen::VectorXd rest_state(const ipend::Model<double>& model, const std::string& name,
@@ -50,6 +50,8 @@ void run(const Options& o) {
   ipend::TrajectoryOptions opt;
   opt.margin = o.margin;
   opt.max_iterations = o.max_iterations;
+  opt.multi_start = !o.single_start;
+  opt.threads = o.threads;
   if (!o.out.empty()) ipend::cli::check_output("-o", o.out, {o.model});
   const auto start = std::chrono::steady_clock::now();
   ipend::Plan plan;
@@ -67,6 +69,7 @@ void run(const Options& o) {
                          : field == "margin"         ? "--margin"
                          : field == "z_target[0]"    ? "--to"
                          : field == "max_iterations" ? "--max-iterations"
+                         : field == "threads"        ? "--threads"
                                                      : nullptr;
     if (option) what = option + what.substr(field.size());
     throw UsageError(what);
@@ -92,6 +95,17 @@ void run(const Options& o) {
                  r.z.row(0).cwiseAbs().maxCoeff(), static_cast<long>(plan.rows()),
                  plan.maneuver_rows, static_cast<long>(plan.rows() - plan.maneuver_rows),
                  o.out.empty() ? "" : " in ", o.out.c_str());
+    // Every start of the multi-start; the plan is the least-effort converged one.
+    for (std::size_t i = 0; i < plan.starts.size(); ++i) {
+      const ipend::StartReport& st = plan.starts[i];
+      const bool chosen = static_cast<int>(i) == plan.winning_start;
+      std::fprintf(stderr,
+                   "ipend swingup: start %zu (%s): %s, J %.6g, %d iterations, final-state error "
+                   "%.3g%s\n",
+                   i + 1, st.name.c_str(),
+                   st.converged ? "converged" : st.over_budget ? "over its budget" : "not converged",
+                   st.cost, st.iterations, st.final_state_error, chosen ? " (the plan)" : "");
+    }
   }
 }
 
@@ -104,7 +118,9 @@ const ipend::cli::Registration registration{
            "Optimizes the inputs u_0..u_{N-1} (N = T/dt, held over each dt) on the RK4 step of the "
            "model so that the motion goes from --from to --to at rest in T seconds with |u| <= "
            "(1 - margin) U and |x| <= (1 - margin) X, minimizing the input effort "
-           "(control-limited iLQR in an augmented Lagrangian), then adds time-varying LQR gains "
+           "(control-limited iLQR in an augmented Lagrangian, from several starting guesses on "
+           "every core; the least-effort converged motion wins, the same whatever --threads), "
+           "then adds time-varying LQR gains "
            "and --hold seconds of LQR at the target. The CSV has the columns "
            "t,x,theta1..thetaN,x_dot,theta1_dot..thetaN_dot,u,k0..k{2N+1}: the controller is u = "
            "clamp(u* - sum_j k_j (z_j - z*_j), +-U) on [t, t + dt), angle errors wrapped into "
@@ -140,8 +156,12 @@ const ipend::cli::Registration registration{
                           "fraction of U and X kept for the feedback, in [0, 1) (default 0.1)"));
        ipend::cli::whole(
            app.add_option("--max-iterations", o->max_iterations, "iLQR iterations (default 2000)"));
+       app.add_flag("--single-start", o->single_start,
+                    "one iLQR run from u = 0 instead of the multi-start (docs/SWINGUP.md)");
+       ipend::cli::whole(app.add_option(
+           "--threads", o->threads, "threads of the multi-start's starts (default 0: every core)"));
        app.add_option("-o,--output", o->out, "CSV file (default: standard output)");
-       app.add_flag("-q,--quiet", o->quiet, "no report on stderr");
+       app.add_flag("-q,--quiet", o->quiet, "no report on stderr (the summary and one line per start)");
        return [o]() { run(*o); };
      }}};
 

@@ -124,6 +124,33 @@ TEST_CASE("cli: simulate --lqr balances the single pendulum from 0.1 rad within 
   std::filesystem::remove(run);
 }
 
+TEST_CASE("cli: swingup reports every start and gives the same plan on 1 thread and on all") {
+  const std::string model = model_path("bogdanov.json");
+  const std::string args = " --t-final 3 --sample-time 0.02 --u-max 60 --x-max 1 --hold 0";
+  const std::string a = temp_path("plan_a.csv"), b = temp_path("plan_b.csv"), c = temp_path("plan_c.csv");
+  const Result one = ipend_cli("swingup " + quote(model) + args + " --threads 1 -o " + quote(a));
+  const Result all = ipend_cli("swingup " + quote(model) + args + " -o " + quote(b));
+  REQUIRE(one.code == 0);
+  REQUIRE(all.code == 0);
+  CHECK(slurp(a) == slurp(b));
+  INFO("stderr: " << all.err);
+  // The summary line, then one line per start (zero input, smooth path, pump +, pump -), one of
+  // them the plan's.
+  CHECK(lines(all.err) == 5);
+  CHECK(all.err.find("start 1 (zero input): converged") != std::string::npos);
+  CHECK(all.err.find("start 2 (smooth path)") != std::string::npos);
+  std::size_t chosen = 0;
+  for (std::size_t at = all.err.find("(the plan)"); at != std::string::npos;
+       at = all.err.find("(the plan)", at + 1))
+    ++chosen;
+  CHECK(chosen == 1);
+  // --single-start: the run from u = 0 alone, a costlier plan (the zero-input start's).
+  const Result single = ipend_cli("swingup " + quote(model) + args + " --single-start -o " + quote(c));
+  REQUIRE(single.code == 0);
+  CHECK(lines(single.err) == 1);
+  CHECK(slurp(c) != slurp(b));
+}
+
 TEST_CASE("cli: swingup and simulate closed loops refuse bad input with one line and no file") {
   const std::string model = model_path("quanser_ip02.json"), plan = temp_path("plan.csv");
   auto refused = [](const Result& r, const std::string& expected) {
@@ -153,6 +180,8 @@ TEST_CASE("cli: swingup and simulate closed loops refuse bad input with one line
   refused(ipend_cli("swingup " + quote(model) + " --t-final 3 --dt 0.02 --u-max 8.6 --x-max nan"),
           "--x-max");
   refused(ipend_cli("swingup " + quote(model) + " " + kSingle + " --to up-up"), "--to");
+  refused(ipend_cli("swingup " + quote(model) + " " + kSingle + " --threads -1"),
+          "--threads: must be >= 0 (0: every hardware thread), got -1");
   refused(ipend_cli("swingup " + quote(model) + " " + kSingle + " -o " + quote(model)),
           "refusing to overwrite");
 

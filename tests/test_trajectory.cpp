@@ -103,6 +103,8 @@ Plan check_swingup_example(const examples::SwingupExample& ex, double cost_bound
     }
   }
   CHECK(converged >= 1);
+  REQUIRE(plan.winning_start >= 0);
+  CHECK(plan.starts[static_cast<std::size_t>(plan.winning_start)].cost == plan.optimization.cost);
   CHECK(plan.maneuver_rows == static_cast<int>(std::lround(ex.t_final / ex.dt)));
   CHECK(plan.rows() == plan.maneuver_rows + std::lround(3.0 / ex.dt));
   // The nominal keeps the planning limits (1 − margin of the true ones) exactly.

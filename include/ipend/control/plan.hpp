@@ -55,6 +55,7 @@ struct Plan {
   Eigen::MatrixXd K;              ///< rows × 2n+2
   TrajectoryResult optimization;  ///< how the maneuver was found (empty for a read plan)
   std::vector<StartReport> starts;  ///< every start of the multi-start, in order (empty: one start)
+  int winning_start = -1;           ///< the index in `starts` of the start the plan is from
 
   Eigen::Index rows() const { return u.size(); }
   double time(Eigen::Index k) const { return t0 + static_cast<double>(k) * dt; }

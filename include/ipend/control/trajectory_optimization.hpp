@@ -773,7 +773,10 @@ Plan plan_trajectory(const Model<double, N>& model, const TrajectoryProblem& p,
                           " m; try a longer t_final, a larger u_max or x_max");
   }
   best = make_plan(step, model.links(), p, results[winner], o, hold);
-  if (o.multi_start) best.starts = reports;
+  if (o.multi_start) {
+    best.starts = reports;
+    best.winning_start = static_cast<int>(winner);
+  }
   return best;
 }
 
