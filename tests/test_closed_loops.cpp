@@ -222,6 +222,15 @@ TEST_CASE("closed loops: open loop (K = 0) matches simulate with no input") {
   back(3) = -0.1;
   loops.run(plan, c, back.data(), 1, &o);
   CHECK(o.peak_x == 0.3);
+  // At rest one turn (and one the other way) from the downward rest: the same state, a success.
+  for (double turn : {2.0, -2.0}) {
+    Eigen::VectorXd around = c.target;
+    around(1) += turn * 3.141592653589793;
+    around(2) -= turn * 3.141592653589793;
+    loops.run(plan, c, around.data(), 1, &o);
+    CHECK(o.success);
+    CHECK(o.final_error < 1e-12);
+  }
 }
 
 TEST_CASE("closed loops: bad plans and criteria are refused naming the field") {
