@@ -38,6 +38,7 @@ void run(const Options& o) {
     throw ipend::cli::UsageError(std::string("--") + e.what());  // "fps: …" → "--fps: …"
   }
   ipend::cli::check_output("-o", o.output, {o.model, o.run});
+  check_image_name("-o", o.output, "animate", "GIF");
   const ipend::Model<double> model(ipend::cli::read_model(o.model));
   ipend::cli::TextStream in(ipend::cli::read_text(o.run, ipend::cli::FileKind::csv));
   const ipend::Motion motion = ipend::read_motion(in, model.links(), o.run);
@@ -62,7 +63,8 @@ const ipend::cli::Registration reg{
            "-o run.csv && ipend animate run.csv --model examples/models/double.json -o run.gif");
        app.add_option("run", o->run, "run CSV (header t,x,theta1..thetaN,...)")->required();
        app.add_option("--model", o->model, "model file (JSON) the run is of")->required();
-       app.add_option("-o,--output", o->output, "GIF file to write")->required();
+       app.add_option("-o,--output", o->output,
+                      "GIF file to write (a .png, .jpg, ... name is refused)")->required();
        ipend::cli::real(
            app.add_option("--fps", o->animation.fps, "frames per second, 0.01 to 50 (default 25)"));
        ipend::cli::whole(

@@ -50,10 +50,12 @@ Json complex_list(const ipend::VectorXc<double>& l) {
   return j;
 }
 
-void require_finite(const Eigen::MatrixXd& m, const char* name) {
-  if (!m.allFinite())
-    throw UsageError(std::string("the result ") + name +
-                     " is not finite: the operating point is too large for double precision");
+/// Throws naming the result (A or B) if m is not finite at the operating point q: the operating
+/// point, or the model's own numbers, too large for double precision.
+void require_finite(const ipend::Model<double>& model, const Eigen::VectorXd& q,
+                    const Eigen::MatrixXd& m, const char* name) {
+  ipend::cli::require_finite_result(model, q, m, name,
+                                    "the operating point is too large for double precision");
 }
 
 /// The operating point from --at (an equilibrium name, or n + 1 comma-separated positions),
@@ -206,9 +208,9 @@ void run_linearize(const LinearizeOptions& o) {
   stage(o.point, n, 200, "linearize: derivatives of a " + std::to_string(n) + "-link model");
   ipend::Data<double> data(model);
   ipend::forward_dynamics_derivatives(model, data, op.q, op.v, op.u);
-  require_finite(data.dqdd_dq, "A");
-  require_finite(data.dqdd_dv, "A");
-  require_finite(data.dqdd_du, "B");
+  require_finite(model, op.q, data.dqdd_dq, "A");
+  require_finite(model, op.q, data.dqdd_dv, "A");
+  require_finite(model, op.q, data.dqdd_du, "B");
   const bool analysis =
       o.analysis_opt->count() ? true : (!o.no_analysis && model.links() <= analysis_max_links);
   if (!analysis && !o.no_analysis)
@@ -423,7 +425,7 @@ void require_equilibrium(const ipend::Model<double>& model, const OperatingPoint
 ipend::DiscreteSystem<double> design_system(const ipend::Model<double>& model,
                                             const OperatingPoint& op, double dt) {
   const ipend::Linearization<double> lin = ipend::linearize(model, op.q, op.v, op.u);
-  require_finite(lin.A, "A");
+  require_finite(model, op.q, lin.A, "A");
   if (!(dt > 0)) {
     ipend::DiscreteSystem<double> d;
     d.A = lin.A;

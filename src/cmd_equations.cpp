@@ -56,7 +56,7 @@ const ipend::cli::Registration reg{
          try {
            text = ipend::equations(model, opt);
          } catch (const ipend::InvalidArgument& e) {
-           throw ipend::cli::option_error(e, {{"name", "--name"}});
+           throw ipend::cli::option_error(e, {{"name", "--name"}, {"standalone", "--standalone"}});
          }
          if (o->output.empty())
            std::cout << text;

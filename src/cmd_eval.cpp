@@ -91,12 +91,6 @@ Json to_json(const Eigen::VectorXd& v) {
   return j;
 }
 
-/// Throws naming the quantity if x is not finite (an overflow from huge inputs).
-void require_finite(const Eigen::MatrixXd& x, const char* name) {
-  if (!x.allFinite())
-    throw UsageError(std::string("the result ") + name +
-                     " is not finite: the state or force is too large for double precision");
-}
 
 /// The rows of a derivative matrix as JSON.
 template <typename Matrix>
@@ -153,6 +147,11 @@ Json evaluate(const ipend::Model<double>& model, ipend::Data<double>& data, cons
   const double T = ipend::kinetic_energy(model, data, s.q, s.v);
   const double V = ipend::potential_energy(model, data, s.q);
   condition = ipend::mass_matrix_condition_estimate(model, s.q);
+  // Throws naming the quantity if x is not finite (an overflow from huge inputs or model).
+  const auto require_finite = [&](const auto& x, const char* name) {
+    ipend::cli::require_finite_result(model, s.q, x, name,
+                                      "the state or force is too large for double precision");
+  };
   require_finite(M, "M");
   require_finite(h, "h");
   if (!qdd.allFinite() && condition > ipend::mass_matrix_condition_threshold)

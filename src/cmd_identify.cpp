@@ -60,7 +60,10 @@ void run(const Options& o) {
   for (const auto& r : o.validate) inputs.push_back(r);
   ipend::cli::check_output("-o", o.output, inputs);
   if (!o.report.empty()) ipend::cli::check_output("--report", o.report, inputs);
-  if (!o.plot.empty()) ipend::cli::check_output("--plot", o.plot, inputs);
+  if (!o.plot.empty()) {
+    ipend::cli::check_output("--plot", o.plot, inputs);
+    ipend::cli::gnuplot::check_image_name("--plot", o.plot, "identify --plot", "PNG");
+  }
   for (const std::string* other : {&o.report, &o.plot})
     if (!other->empty() && ipend::cli::same_file(*other, o.output))
       throw UsageError((other == &o.report ? "--report: " : "--plot: ") + *other + " is also the -o file");

@@ -39,6 +39,7 @@ void run(Options o) {
     throw UsageError(std::string("--") + e.what());  // "width: …" → "--width: …"
   }
   ipend::cli::check_output("-o", o.output, {o.model, o.run});
+  check_image_name("-o", o.output, "plot", "PNG");
   int links = -1;
   std::string frame;
   if (!o.model.empty()) {
@@ -76,7 +77,8 @@ const ipend::cli::Registration reg{
            "Example: ipend simulate examples/models/double.json --t-end 10 --pulse 0.2,0,0.1 -q "
            "-o run.csv && ipend plot run.csv -o run.png\n");
        app.add_option("run", o->run, "run CSV (header with t, x, theta1..thetaN)")->required();
-       app.add_option("-o,--output", o->output, "PNG file to write")->required();
+       app.add_option("-o,--output", o->output,
+                      "PNG file to write (a .gif, .jpg, ... name is refused)")->required();
        app.add_option("--model", o->model, "model file (JSON) the run is of (optional)");
        ipend::cli::whole(app.add_option("--width", o->plot.width, "width [pixels] (default 1000)"));
        ipend::cli::whole(

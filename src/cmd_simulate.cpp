@@ -513,6 +513,14 @@ void run(const Options& o) {
     const double rail = o.rail;
     so.stop = [rail](double, const ipend::StateRef& z) { return std::abs(z(0)) > rail; };
   }
+  // Too many samples: the run's length over --dt, so both are named (a --t-end far too long is
+  // the usual cause, and --dt has a default); the library names its field dt alone.
+  if (std::isfinite(so.dt) && so.dt > 0.0 && so.t_end > so.t0 &&
+      !((so.t_end - so.t0) / so.dt <= 1e12))
+    throw UsageError("--t-end: " + ipend::format_number(so.t_end - so.t0) + " s at --dt " +
+                     ipend::format_number(so.dt) + " gives " +
+                     ipend::format_number(std::round((so.t_end - so.t0) / so.dt)) +
+                     " samples, more than the 1e12 of a run: shorten the run or raise --dt");
   try {
     ipend::check_simulation_options(so);
   } catch (const ipend::InvalidArgument& e) {

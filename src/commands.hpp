@@ -155,6 +155,25 @@ inline void warn_ill_conditioned(const std::string& command, double estimate,
                ill_conditioned_message(estimate, " " + where).c_str());
 }
 
+/// Throws "the result <name> is not finite: <why>" unless x is finite. Finite arguments can
+/// still overflow; `why` is `otherwise` ("the state or force is too large for double
+/// precision"), unless the model's own terms overflow at q: M(q) and the gravity forces depend
+/// on the state only through sin and cos of the angles, so when they are not finite the model's
+/// numbers are to blame (masses and lengths of 1e300), not the state.
+template <typename Matrix>
+void require_finite_result(const Model<double>& model, const Eigen::VectorXd& q, const Matrix& x,
+                           const std::string& name, const std::string& otherwise) {
+  if (x.allFinite()) return;
+  Data<double> data(model);
+  const bool model_overflows = !mass_matrix(model, data, q).allFinite() ||
+                               !gravity_forces(model, data, q).allFinite();
+  throw UsageError("the result " + name + " is not finite: " +
+                   (model_overflows ? std::string("the model's masses, lengths or inertias are too "
+                                                  "large for double precision (M(q) or the "
+                                                  "gravity forces overflow)")
+                                    : otherwise));
+}
+
 /// A subcommand: `setup` adds its options to the subcommand App and returns the action run
 /// when that subcommand was chosen.
 struct Command {

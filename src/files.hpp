@@ -178,6 +178,15 @@ inline void check_output(const std::string& option, const std::string& path,
       throw UsageError(option + ": " + path + " is an input file; refusing to overwrite it");
 }
 
+/// Whether `path` names an existing file that is neither a regular file nor a directory: a
+/// device (/dev/null, /dev/full), a FIFO or a socket. Output to it is written into it: a scratch
+/// file renamed over it would replace the device itself (run as root, `-o /dev/null` once made
+/// /dev/null a regular file).
+inline bool is_special_output(const std::string& path) {
+  struct stat st;
+  return ::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode) && !S_ISDIR(st.st_mode);
+}
+
 /// A file created with mkstemp from `folder/prefixXXXXXX` (a new, unique name: it never replaces
 /// an existing file), removed on destruction unless published.
 class TempFile {
@@ -192,8 +201,12 @@ class TempFile {
     ::close(fd);
     path_ = buf.data();
   }
-  /// A scratch file beside `target` (same folder, so that publish is a rename): ".name.XXXXXX".
+  /// A scratch file beside `target` (same folder, so that publish is a rename): ".name.XXXXXX";
+  /// for a device or FIFO target (is_special_output) one in the temporary folder, which
+  /// publish copies into the target.
   static TempFile beside(const std::string& target, const std::string& what) {
+    if (is_special_output(target))
+      return TempFile(std::filesystem::temp_directory_path(), "ipend_output_", what);
     const std::filesystem::path p(target);
     const std::filesystem::path folder = p.has_parent_path() ? p.parent_path() : ".";
     return TempFile(folder, "." + p.filename().string() + ".", what);
@@ -209,6 +222,10 @@ class TempFile {
   /// Moves the file to `target` (mode 0666 & ~umask, as a plain open gives; mkstemp made it
   /// 0600); it is then no longer removed. Throws naming `option` and `target` if that fails.
   void publish(const std::string& option, const std::string& target) {
+    if (is_special_output(target)) {  // a device or FIFO: written into, never replaced
+      copy_into(option, target);
+      return;
+    }
     const mode_t mask = umask(0);
     umask(mask);
     chmod(path_.c_str(), 0666 & ~mask);
@@ -218,6 +235,39 @@ class TempFile {
   }
 
  private:
+  /// Copies the scratch file's bytes into `target` (opened for writing, not created).
+  void copy_into(const std::string& option, const std::string& target) const {
+    const auto fail = [&](int err) {
+      return UsageError(option + ": " + target + ": cannot write: " + std::strerror(err));
+    };
+    const int in = ::open(path_.c_str(), O_RDONLY);
+    if (in < 0) throw fail(errno);
+    const int out = ::open(target.c_str(), O_WRONLY);
+    if (out < 0) {
+      const int err = errno;
+      ::close(in);
+      throw fail(err);
+    }
+    std::vector<char> buf(1 << 16);
+    int err = 0;
+    for (ssize_t n = 0; err == 0 && (n = ::read(in, buf.data(), buf.size())) != 0;) {
+      if (n < 0) {
+        if (errno != EINTR) err = errno;
+        continue;
+      }
+      for (ssize_t done = 0; err == 0 && done < n;) {
+        const ssize_t w = ::write(out, buf.data() + done, static_cast<std::size_t>(n - done));
+        if (w >= 0)
+          done += w;
+        else if (errno != EINTR)
+          err = errno;
+      }
+    }
+    ::close(in);
+    if (::close(out) != 0 && err == 0) err = errno;
+    if (err != 0) throw fail(err);
+  }
+
   std::string path_;
 };
 
@@ -233,9 +283,12 @@ void write_file_atomically(const std::string& option, const std::string& path,
   {
     std::ofstream out(scratch.path(), std::ios::binary | std::ios::trunc);
     if (!out) throw UsageError(option + ": " + path + ": cannot write: " + std::strerror(errno));
+    errno = 0;
     write(out);
     out.flush();
-    if (!out) throw UsageError(option + ": " + path + ": writing failed");
+    if (!out)
+      throw UsageError(option + ": " + path + ": cannot write: " +
+                       (errno ? std::strerror(errno) : "the stream failed"));
   }
   scratch.publish(option, path);
 }

@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -17,6 +18,7 @@
 #include <iterator>
 #include <string>
 #include <system_error>
+#include <utility>
 #include <vector>
 
 #include "files.hpp"
@@ -28,6 +30,30 @@ namespace ipend::cli::gnuplot {
 inline std::string slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+/// Refuses an output name whose extension names another image format than the one the command
+/// writes (`format`: "GIF" or "PNG"): `animate -o x.png` would put GIF data under a .png name.
+/// The extension is compared without case; a name without one, or with an extension that is no
+/// image format (`.out`, `.partial`), is taken as it is: "-o: x.png: the name says a PNG image,
+/// but animate writes a GIF; give a .gif name".
+inline void check_image_name(const std::string& option, const std::string& path,
+                             const std::string& command, const std::string& format) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  static const std::pair<const char*, const char*> known[] = {
+      {".gif", "GIF"},  {".png", "PNG"},  {".jpg", "JPEG"}, {".jpeg", "JPEG"}, {".svg", "SVG"},
+      {".pdf", "PDF"},  {".eps", "EPS"},  {".ps", "PostScript"}, {".bmp", "BMP"},
+      {".tif", "TIFF"}, {".tiff", "TIFF"}, {".webp", "WebP"}};
+  for (const auto& [suffix, name] : known)
+    if (ext == suffix && format != name) {
+      std::string wanted = format;
+      for (char& c : wanted) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      throw UsageError(option + ": " + path + ": the name says a" +
+                       (std::string("AEIOSaeio").find(name[0]) != std::string::npos ? "n " : " ") +
+                       name + " image, but " + command + " writes a " + format + "; give a ." +
+                       wanted + " name");
+    }
 }
 
 /// Whether the file at `path` starts with the bytes `magic`.
@@ -66,11 +92,11 @@ inline void run_gnuplot(const std::string& script, const std::string& image, con
   const int err = posix_spawnp(&pid, "gnuplot", &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   if (err == ENOENT) throw UsageError(missing);
-  if (err != 0) throw UsageError(output + ": cannot run gnuplot (" + std::strerror(err) + ")");
+  if (err != 0) throw UsageError(output + ": cannot run gnuplot: " + std::strerror(err));
   int status = 0;
   while (waitpid(pid, &status, 0) < 0)
     if (errno != EINTR)
-      throw UsageError(output + ": waiting for gnuplot failed (" + std::strerror(errno) + ")");
+      throw UsageError(output + ": waiting for gnuplot failed: " + std::strerror(errno));
   if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return;
   const std::string said = last_line(slurp(log));
   if (WIFEXITED(status) && WEXITSTATUS(status) == 127 && said.empty()) throw UsageError(missing);
@@ -95,8 +121,11 @@ inline void render(const std::string& script_text, const std::string& output,
   {
     std::ofstream s(script.path(), std::ios::binary);
     s << script_text;
+    errno = 0;
     s.flush();
-    if (!s) throw UsageError(script.path() + ": cannot write the gnuplot script");
+    if (!s)
+      throw UsageError(script.path() + ": cannot write: " +
+                       (errno ? std::strerror(errno) : "the gnuplot script was not written"));
   }
   run_gnuplot(script.path(), image.path(), log.path(), output);
   if (!starts_with(image.path(), magic)) throw UsageError(output + ": " + no_image);

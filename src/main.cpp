@@ -35,6 +35,16 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
   return row[b.size()];
 }
 
+/// CLI11's message in the CLI's words: an option given more than once ("--q: At Most 1
+/// required but received 2") is "--q: given 2 times; give it once"; others as they are.
+std::string parse_error_message(const std::string& what) {
+  const std::string at_most = ": At Most 1 required but received ";
+  const std::size_t at = what.find(at_most);
+  if (at == std::string::npos) return what;
+  const std::string count = what.substr(at + at_most.size());
+  return what.substr(0, at) + ": given " + count + " times; give it once";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -103,7 +113,7 @@ int main(int argc, char** argv) {
     std::cout << "ipend " << IPEND_VERSION << "\n";
     return 0;
   } catch (const CLI::ParseError& e) {
-    std::cerr << "ipend: " << e.what() << "\n";
+    std::cerr << "ipend: " << parse_error_message(e.what()) << "\n";
     return 2;
   }
   try {

@@ -70,6 +70,34 @@ OCT
         (cd "$dir" && octave-cli --no-window-system --quiet check.m) || { echo "FAIL: $m $mode"; exit 1; }
       done
     done
+    # --symbolic's defaults from outside the file: p = eqf() is the model file's values, and a
+    # partial struct is completed from them: p.m0 = 2.5 alone gives ipend eval's numbers of the
+    # same file with the cart's mass 2.5 (and the gravity 9.81 the file has: p.g = 9.81).
+    "$ipend" equations "$src/examples/models/double.json" --format octave --symbolic --name eqf \
+      -o "$dir/eqf.m"
+    sed 's/"cart": {"mass": 1.5,/"cart": {"mass": 2.5,/' "$src/examples/models/double.json" \
+      >"$dir/double_m0.json"
+    grep -q '"mass": 2.5' "$dir/double_m0.json" || { echo "FAIL: double.json's cart mass not found"; exit 1; }
+    "$ipend" eval "$dir/double_m0.json" --q 0.3,-0.7,0.4 --v 0.7,0.8,0.3 --force 0.9 >"$dir/expected.json"
+    cat >"$dir/check.m" <<'OCT'
+p = eqf();
+if !(isstruct(p) && p.m0 == 1.5 && p.m1 == 0.5 && p.L2 == 0.75 && p.g == 9.81), exit(1); end
+e = jsondecode(fileread('expected.json'));
+[M, h, qdd] = eqf([0.3, -0.7, 0.4]', [0.7, 0.8, 0.3]', 0.9, struct('m0', 2.5));
+rel = @(a, b) max(abs(a(:) - b(:))) / max(abs(b(:)));
+err = max([rel(M, e.M), rel(h, e.h(:)), rel(qdd, e.qdd(:))]);
+printf('partial struct p.m0 = 2.5: worst relative error %g\n', err);
+if !(err <= 1e-12), exit(1); end
+msg = 'no error';
+try
+  eqf([0.3, -0.7, 0.4]', [0.7, 0.8, 0.3]', 0.9, struct('mass', 2.5));
+catch failure
+  msg = failure.message;
+end
+if isempty(strfind(msg, 'eqf: p.mass is not a parameter of this model')), disp(msg); exit(1); end
+disp('ok: p = eqf() and a partial struct');
+OCT
+    (cd "$dir" && octave-cli --no-window-system --quiet check.m) || { echo "FAIL: --symbolic defaults"; exit 1; }
     ;;
   *) echo "unknown check $what"; exit 2 ;;
 esac

@@ -90,11 +90,17 @@ inline bool identifier(const std::string& s) {
 /// The equations of motion of `model` as text in `options.format` (docs/EQUATIONS.md): one
 /// Euler–Lagrange equation per coordinate, Σ_k M_ik q̈_k + h_i = Q_i, and the matrix form's entries
 /// (text, latex), or code computing (M, h, q̈) at (q, q̇, u) (octave, c, python). Throws
-/// InvalidArgument("name: ...") for a name that is not an identifier.
+/// InvalidArgument("name: ...") for a name that is not an identifier and
+/// InvalidArgument("standalone: ...") for `standalone` with another format than latex (an option
+/// that does not apply is an error, not ignored).
 inline std::string equations(const Model<double>& model, const EquationOptions& options = {}) {
   if (!detail::eq::identifier(options.name))
     detail::fail("name", "must be an identifier (letters, digits, _), got '" +
                              detail::shown(options.name) + "'");
+  if (options.standalone && options.format != EquationFormat::latex)
+    detail::fail("standalone", std::string("applies to the latex format only (a complete "
+                                           "document), got format ") +
+                                   to_string(options.format));
   const bool factored =
       !model.uses_absolute_angles() && model.links() > equations_relative_expanded_max_links;
   const bool written_out = model.links() <= equations_written_out_max_links;
