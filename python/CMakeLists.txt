@@ -67,6 +67,12 @@ foreach(src ${IPEND_PY_SOURCES})
   get_filename_component(name ${src} NAME)
   configure_file(${src} ${CMAKE_CURRENT_BINARY_DIR}/ipend/${name} COPYONLY)
 endforeach()
+# The example model files as package data (ipend.models; setup.py ships them too).
+file(GLOB IPEND_MODEL_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/models/*.json)
+foreach(src ${IPEND_MODEL_FILES})
+  get_filename_component(name ${src} NAME)
+  configure_file(${src} ${CMAKE_CURRENT_BINARY_DIR}/ipend/model_files/${name} COPYONLY)
+endforeach()
 
 # pytest (tests/python) with PYTHONPATH=<build>/python (and no __pycache__ in the sources); the
 # C++ reference values come from ipend_py_reference, which calls the library directly.

@@ -4,11 +4,15 @@
 // (ipend.simulate's result is one; python/ipend/__init__.py turns 2-D arrays into such dicts),
 // the library's identify and report, the fitted model and the report (JSON text, which the
 // Python side turns into a dict). Included by module.cpp.
+#include <cerrno>
 #include <chrono>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <ipend/io/identify_report.hpp>
 #include <ipend/io/run_csv.hpp>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include "common.hpp"
@@ -83,8 +87,15 @@ std::vector<MeasuredRun> runs_arg(const char* what, py::handle list, const Descr
     const std::string name = std::string(what) + "[" + std::to_string(k++) + "]";
     if (py::isinstance<py::str>(item)) {
       const std::string path = item.cast<std::string>();
+      errno = 0;
       std::ifstream in(path, std::ios::binary);
-      if (!in) fail(name, "cannot open '" + detail::shown(path) + "'");
+      // The OS's reason, as the CLI gives it: "runs[0]: cannot open 'x.csv': No such file or directory".
+      if (!in)
+        fail(name, "cannot open '" + detail::shown(path) + "': " +
+                       (errno ? std::strerror(errno) : "unreadable"));
+      std::error_code ec;
+      if (std::filesystem::is_directory(path, ec))
+        fail(name, "cannot open '" + detail::shown(path) + "': Is a directory");
       runs.push_back(read_measured_run(in, path, links, force ? RunInput::force : RunInput::acceleration));
     } else if (py::isinstance<py::dict>(item)) {
       runs.push_back(run_from_dict(item.cast<py::dict>(), links, force, name));
@@ -128,7 +139,9 @@ py::tuple identify_py(const PyModel& model, py::handle runs_obj, py::handle fit_
 inline void bind_identify(py::class_<PyModel>& model) {
   model.def("_identify", &identify_detail::identify_py, py::arg("runs"), py::arg("fit"), py::arg("validate") = py::none(),
             py::arg("rate_window") = 0.02, py::arg("segment") = 0.5, py::arg("output_error") = true,
-            py::arg("input_held") = false);
+            py::arg("input_held") = false,
+            "The kernel of Model.identify (its docstring): runs as CSV paths, dicts of columns or "
+            "2-D arrays; returns (fitted Model, the --report JSON text).");
 }
 
 }  // namespace ipend::python

@@ -4,8 +4,11 @@
 numpy in, numpy out (float64). See docs/PYTHON.md for the whole API.
 
 >>> import ipend, numpy as np
->>> model = ipend.Model.from_file("examples/models/double.json")
+>>> model = ipend.models.load("double")   # or ipend.Model.from_file("examples/models/double.json")
 >>> model.forward_dynamics(np.array([0.0, 0.1, -0.05]), np.zeros(3), 1.0)  # q̈ for F = 1 N
+
+help(ipend.Model.<name>) and help(ipend.<name>) say what each function takes and returns, in
+which units and shapes, with an example.
 """
 
 import json as _json
@@ -17,9 +20,12 @@ from ._ipend import (  # noqa: F401  (the package's public names)
     InvalidArgument,
     Model,
     SimulationError,
+    TrajectoryError,
     c2d,
+    controllability,
     dlqr,
     lqr,
+    observability,
 )
 from ._ipend import _simulate
 
@@ -27,13 +33,25 @@ __all__ = [
     "InvalidArgument",
     "Model",
     "SimulationError",
+    "TrajectoryError",
     "c2d",
+    "controllability",
     "dlqr",
     "lqr",
+    "observability",
     "simulate",
+    "read_plan",
     "envs",
+    "models",
 ]
 __version__ = "0.1.0"
+
+InvalidArgument.__doc__ = """A bad argument or model field (a ValueError): the message names it and
+the value, e.g. "q: expected shape (3,), got (1, 3)", "links[1].mass: must be > 0, got -0.2"."""
+SimulationError.__doc__ = """A run that cannot go on (a RuntimeError): the state became non-finite
+or the stepper stalled; the message gives the time and the state entry."""
+TrajectoryError.__doc__ = """No motion found by Model.plan_trajectory (a RuntimeError): the message
+gives the best final-state error and the track violation reached, and what to relax."""
 
 
 _END = object()
@@ -76,7 +94,9 @@ def _dumps_deep(root):
 
 
 def _from_dict(d):
-    """The model a dict in the model-file schema says (docs/MODEL_FILES.md), validated."""
+    """The model a dict in the model-file schema says (docs/MODEL_FILES.md), validated.
+
+    Example: ipend.Model.from_dict({"cart": {"mass": 1.0}, "links": [{"mass": 0.1, "length": 1.0}]})"""
     if not isinstance(d, dict):
         raise InvalidArgument(f"model: expected a dict, got {type(d).__name__}")
     try:
@@ -94,7 +114,12 @@ def _from_dict(d):
 
 
 def _from_file(path):
-    """The model a model file says (docs/MODEL_FILES.md), validated; path: a str or os.PathLike."""
+    """The model a model file says (docs/MODEL_FILES.md), validated; path: a str, bytes or
+    os.PathLike. Errors name the file: "x.json: cannot open: No such file or directory",
+    "x.json: links[1].mass: must be > 0, got -0.2". The example models ship with the package:
+    ipend.models.load("double") or Model.from_file(ipend.models.path("double")).
+
+    Example: ipend.Model.from_file("examples/models/double.json")"""
     try:
         p = _os.fspath(path)
     except TypeError:
@@ -103,11 +128,23 @@ def _from_file(path):
         p = _os.fsdecode(p)
     if "\0" in p:
         raise InvalidArgument(f"path: contains a NUL character: {p!r}")
-    return Model._from_file(p)
+    # Read here, so that a file that cannot be read says why, as the CLI does ("x.json: cannot
+    # open: No such file or directory"); the C++ reader then names the file in its own errors.
+    try:
+        with open(p, "rb") as f:
+            text = f.read()
+    except OSError as e:
+        raise InvalidArgument(f"{p}: cannot open: {e.strerror or e}") from None
+    try:
+        return Model._from_json(text)
+    except InvalidArgument as e:
+        raise InvalidArgument(f"{p}: {e}") from None
 
 
 def _to_dict(self):
-    """Every field of the model as a dict in the model-file schema (from_dict reads it back)."""
+    """Every field of the model as a dict in the model-file schema (from_dict reads it back).
+
+    Example: ipend.Model.from_dict(model.to_dict())  # the same model"""
     return _json.loads(self._to_json())
 
 
@@ -142,7 +179,9 @@ def _identify(self, runs, fit, validate=None, rate_window=0.02, segment=0.5, out
     x_dot, theta1_dot..thetaN_dot, u (u the force, or the cart acceleration). Returns (fitted model, report dict); the report is ipend identify --report's
     (docs/IDENTIFY.md). validate: runs to report the fitted model's error on; output_error=False
     skips the output-error refinement; input_held=True holds the recorded input between samples
-    (a digital controller's zero-order hold) instead of interpolating it."""
+    (a digital controller's zero-order hold) instead of interpolating it.
+
+    Example: fitted, report = model.identify(["run.csv"], fit=["cart.damping"])"""
 
     def paths(items, what):
         if items is None or isinstance(items, (str, bytes, dict, _np.ndarray)):
@@ -172,8 +211,26 @@ def simulate(model, t_end, q0=None, v0=None, **options):
     held=(times, values) (zero-order hold), controller=f(t, z) -> u (state feedback, called
     with the GIL). Returns a dict of numpy columns t, x, theta1..., x_dot, theta1_dot...,
     force, kinetic, potential, the states z (samples × 2(n+1)), and stopped/steps/evaluations.
+    Units: t [s], x [m], angles [rad], force [N] (the input u), energies [J]. Options that do
+    not apply are errors: rtol, atol or initial_step with stepper="rk4", step_size with the
+    adaptive steppers.
+
+    Example: ipend.simulate(ipend.models.load("double"), 5.0, pulse=(0.2, 0.0, 0.1))["theta1"]
     """
     return _simulate(model, t_end, q0, v0, **options)
 
 
 from . import envs  # noqa: E402,F401  (after Model is complete)
+from . import models  # noqa: E402,F401
+
+
+def read_plan(path, model, u_max):
+    """The plan file `ipend swingup` writes, for `model` with the input bound u_max [N or
+    m/s^2], as the dict Model.plan_trajectory gives (without the optimizer's report): t0, dt,
+    u_max, maneuver_rows, z (rows, 2n+2), u (rows,), K (rows, 2n+2). It is ipend.sweep.read_plan
+    (imported when called: `python3 -m ipend.sweep` must find ipend.sweep not yet imported).
+
+    Example: plan = ipend.read_plan("plan.csv", ipend.models.load("quanser_ip02"), 8.6)"""
+    from .sweep import read_plan as read
+
+    return read(path, model, u_max)

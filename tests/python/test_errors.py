@@ -87,7 +87,8 @@ def test_every_argument_is_named(model):
         (lambda: ipend.Model.from_dict({"cart": {"mass": 1}, "links": [{"mass": float("nan"), "length": 1}]}),
          r"^model: every number must be finite"),
         (lambda: ipend.Model.from_dict([1, 2]), r"^model: expected a dict, got list$"),
-        (lambda: ipend.Model.from_file("/nonexistent.json"), r"^/nonexistent.json: cannot open$"),
+        (lambda: ipend.Model.from_file("/nonexistent.json"),
+         r"^/nonexistent.json: cannot open: No such file or directory$"),
     ]
     for call, message in cases:
         with pytest.raises(ipend.InvalidArgument, match=message):

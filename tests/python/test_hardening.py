@@ -10,6 +10,7 @@ import math
 import os
 import pathlib
 import threading
+import warnings
 
 import numpy as np
 import pytest
@@ -300,12 +301,33 @@ STATE = "the state or force is too large for double precision"
 POINT = "the operating point is too large for double precision"
 
 
+MODEL = ("the model's masses, lengths or inertias are too large for double precision (M(q) or "
+         "the gravity forces overflow)")
+
+
 def test_the_messages_are_the_clis():
-    """The CLI's own text (ipend eval, linearize/lqr), read from its sources."""
+    """The CLI's own text (ipend eval, linearize/lqr; the model's overflow: src/commands.hpp),
+    read from its sources."""
     with open(os.path.join(SOURCE_DIR, "src", "cmd_eval.cpp")) as f:
-        assert '" is not finite: the state or force is too large for double precision"' in f.read()
+        assert '"the state or force is too large for double precision"' in f.read()
     with open(os.path.join(SOURCE_DIR, "src", "cmd_control.cpp")) as f:
-        assert '" is not finite: the operating point is too large for double precision"' in f.read()
+        assert '"the operating point is too large for double precision"' in f.read()
+    with open(os.path.join(SOURCE_DIR, "src", "commands.hpp")) as f:
+        assert MODEL in " ".join(f.read().replace('"', "").split())
+
+
+def test_a_model_whose_numbers_overflow_is_blamed_not_the_state():
+    """Masses and lengths of 1e300: m L² = 1e900 overflows at every state, whatever q and v."""
+    big = ipend.Model.from_dict({"cart": {"mass": 1e300}, "links": [{"mass": 1e300, "length": 1e300}]})
+    q, v = np.array([0.0, 0.1]), np.zeros(2)
+    refused(lambda: big.mass_matrix(q), f"the result M is not finite: {MODEL}")
+    refused(lambda: big.gravity_forces(q), f"the result g is not finite: {MODEL}")
+    refused(lambda: big.bias_forces(q, v), f"the result h is not finite: {MODEL}")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # M(q) is singular in double precision
+        refused(lambda: big.forward_dynamics(q, v, 0.0), f"the result qdd is not finite: {MODEL}")
+        refused(lambda: big.linearize(q), f"the result A is not finite: {MODEL}")
+    refused(lambda: big.energies(q, v), f"the result energy is not finite: {MODEL}")
 
 
 @pytest.mark.parametrize("name", ["double.json", "triple_ilmenau.json", "single.json"])
