@@ -21,6 +21,9 @@ rewrites it). Blocks are marked by an HTML comment on the line before them:
     given, then the steps, right-hand-side evaluations and largest relative energy change that
     `ipend simulate ARGS more-ARGS --report` prints (energy to 2 significant digits).
 
+Every fenced block that shows a transcript (a `$ ipend …` line) must be marked
+`<!-- ipend-session -->`: an unmarked one is an error, so no transcript can go stale.
+
 Commands run in a scratch folder holding links to the repository's examples/, tests/ and docs/,
 with LC_ALL=C and standard input from /dev/null. Without --update a difference is printed as a
 unified diff and the exit code is 1.
@@ -136,6 +139,17 @@ def check(path, cli, update, root):
         while i < len(lines):
             m = MARKER.match(lines[i])
             if not m:
+                if lines[i].lstrip().startswith("```"):  # an unmarked block: no transcript in it
+                    end = i + 1
+                    while end < len(lines) and not lines[end].lstrip().startswith("```"):
+                        end += 1
+                    for k in range(i + 1, end):
+                        if PROMPT.match(lines[k].strip()):
+                            raise DocError(
+                                f"{shown}:{k + 1}: a transcript (`$ ipend …`) without a marker: put "
+                                f"<!-- ipend-session --> on the line before its block, so that "
+                                f"this check keeps it what ipend prints")
+                    i = end
                 i += 1
                 continue
             kind, arg, closed = m.group(1), m.group(2) or "", m.group(3)
