@@ -2,9 +2,10 @@
 """Speed of the Python package (docs/PERFORMANCE.md, "Python"): the per-call overhead of
 Model.forward_dynamics against an empty pybind11 function, env steps per second for one env and
 for CartPendulumVector with 4096 double pendulums, against a numpy-vectorized RK4 step of the same
-double pendulum written here, all in the same run. Wall and CPU time (the machine is shared).
+double pendulum written here, and the randomized-model vector env against the fixed-model one, all
+in the same run. Wall and CPU time (the machine is shared).
 
-    PYTHONPATH=build/python /usr/bin/python3 bench/bench_python.py [--quick]
+    PYTHONPATH=build/python /usr/bin/python3 bench/bench_python.py [--quick] [--randomized]
 """
 
 import argparse
@@ -87,13 +88,56 @@ def timed(fn, repeat):
     return best
 
 
+# The randomization of the randomized vector env (docs/PYTHON.md, "Randomized models").
+RANDOMIZE = {"cart.mass": (0.8, 1.2), "cart.damping": (0.5, 1.5), "links.*.mass": (0.8, 1.2),
+             "links.*.length": (0.9, 1.1), "links.*.inertia": (0.8, 1.2), "links.*.damping": (0.5, 1.5)}
+
+
+def randomized_vs_fixed(model, steps, rep):
+    """env-steps/s of CartPendulumVector(4096 double pendulums, RK4, dt = 0.01 s) with randomized
+    models (RANDOMIZE) against the fixed model, same options, the two timed alternately in one
+    run, in two settings: no limits (copies reset only at truncation, all at step 201: the cost of per-lane models in the step and
+    of info["parameters"]) and CartPole's limits with truncation at 200 steps (copies end and
+    reset, and the randomized ones build a new model at each reset)."""
+    N = 4096
+    print("\n== randomized models vs the fixed model: 4096 double pendulums, RK4, dt = 0.01 s ==")
+    acts = np.random.default_rng(1).integers(0, 2, N)
+    for setting, limits in (("truncation only", dict(x_threshold=None, theta_threshold=None)),
+                            ("CartPole limits", {})):
+        for threads in (1, 0):
+            opts = dict(model=model, dt=0.01, max_episode_steps=200, threads=threads, **limits)
+            fixed = envs.CartPendulumVector(N, **opts)
+            rand = envs.CartPendulumVector(N, randomize=RANDOMIZE, **opts)
+            best, resets = {}, {}
+            for _ in range(rep):
+                for name, vec in (("fixed", fixed), ("randomized", rand)):
+                    vec.reset(seed=0)
+                    ended = 0
+                    w = time.perf_counter()
+                    for _ in range(steps):
+                        out = vec.step(acts)
+                        ended += int(np.count_nonzero(out[2] | out[3]))
+                    w = time.perf_counter() - w
+                    best[name] = min(best.get(name, float("inf")), w)
+                    resets[name] = ended
+            label = "every core" if threads == 0 else f"{threads} thread"
+            f, r = steps * N / best["fixed"], steps * N / best["randomized"]
+            print(f"{setting:15s} {label:10s} fixed {f:12,.0f} env-steps/s, randomized {r:12,.0f}: "
+                  f"{100 * r / f:5.1f} % ({resets['randomized'] / steps:.0f} resets per step)")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true", help="fewer repetitions")
+    ap.add_argument("--randomized", action="store_true", help="only the randomized-vs-fixed vector env")
     args = ap.parse_args()
     n_calls = 20000 if args.quick else 200000
     rep = 3 if args.quick else 7
     print(f"load average before: {os.getloadavg()}")
+    if args.randomized:
+        randomized_vs_fixed(ipend.Model.from_file(DOUBLE), 50 if args.quick else 300, rep)
+        print(f"\nload average after: {os.getloadavg()}")
+        return
 
     model = ipend.Model.from_file(DOUBLE)
     q, v = np.array([0.0, 0.1, -0.05]), np.zeros(3)
@@ -174,6 +218,7 @@ def main():
 
     w, c = timed(batch_run, rep)
     print(f"model.step_batch, every core         {steps * N / w:14,.0f} steps/s, {steps * N / w / rate_np:5.1f}x numpy")
+    randomized_vs_fixed(model, 50 if args.quick else 300, rep)
     print(f"\nload average after: {os.getloadavg()}")
 
 

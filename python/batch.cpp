@@ -5,12 +5,17 @@
 // process's ThreadPool with one workspace each; every row is computed by the same code whatever
 // the split, so any thread count gives the same bits. One- and two-link models run as
 // Model<double, 1> and Model<double, 2>, and their steps by ipend::step_rows in SIMD lanes.
+#include <pybind11/stl.h>
+
+#include <algorithm>
 #include <cmath>
 #include <exception>
 #include <ipend/integration/batch.hpp>
 #include <limits>
 #include <new>
+#include <optional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "common.hpp"
@@ -126,13 +131,23 @@ IPEND_ALWAYS_INLINE bool ended(const EnvParams& ep, const double* z, int nz) {
   return out;
 }
 
+/// The model's nv, or the row models' (they share it).
+template <int N>
+int nv_of(const Model<double, N>& m) {
+  return m.nv();
+}
+template <int N>
+int nv_of(const RowModels<N>& m) {
+  return m.base().nv();
+}
+
 /// One environment step of rows [b, e) of Z (in place) under inputs U (dt in `substeps` steps
 /// of step_rows); terminated[i] = ended(row i).
-template <int N>
-void env_rows(const Model<double, N>& m, StepData<double, N>& sd, const EnvParams& ep, double* Z,
+template <int N, typename Models>
+void env_rows(const Models& m, StepData<double, N>& sd, const EnvParams& ep, double* Z,
               const double* U, bool* terminated, py::ssize_t b, py::ssize_t e) {
   constexpr int NZ = StepData<double, N>::NZ;
-  const int nz = 2 * m.nv();
+  const int nz = 2 * nv_of(m);
   step_rows(m, sd, Z, U, b, e, ep.dt / ep.substeps, ep.substeps, ep.method);
   for (py::ssize_t i = b; i < e; ++i) terminated[i] = ended<NZ>(ep, Z + i * nz, nz);
 }
@@ -169,6 +184,145 @@ std::vector<double> env_inputs(py::handle actions, bool discrete, double force_m
     u[static_cast<std::size_t>(i)] = std::min(std::max(p[i], -force_mag), force_mag);
   }
   return u;
+}
+
+/// The number at a model-file field path of d (CartPendulumVector's `randomize`: "gravity",
+/// "coulomb_velocity", "cart.mass|damping|coulomb", "links.K.mass|length|com|inertia|damping|
+/// coulomb|weight.mass|weight.position", K counted from 1), com, inertia and weight.position
+/// made explicit from their defaults; null for any other path. Only numbers that leave every
+/// flag of the model as it is (envs.py checks the paths first, with its own messages).
+double* randomized_field(Description& d, const std::string& path) {
+  if (path == "gravity") return &d.gravity;
+  if (path == "coulomb_velocity") return &d.coulomb_velocity;
+  if (path == "cart.mass") return &d.cart.mass;
+  if (path == "cart.damping") return &d.cart.damping;
+  if (path == "cart.coulomb") return &d.cart.coulomb;
+  if (path.rfind("links.", 0) != 0) return nullptr;
+  const std::size_t dot = path.find('.', 6);
+  if (dot == std::string::npos || dot == 6 || dot > 12) return nullptr;
+  const std::string index = path.substr(6, dot - 6), name = path.substr(dot + 1);
+  if (index.find_first_not_of("0123456789") != std::string::npos) return nullptr;
+  const std::size_t i = static_cast<std::size_t>(std::stoul(index));
+  if (i < 1 || i > d.links.size()) return nullptr;
+  LinkSpec& l = d.links[i - 1];
+  if (name == "mass") return &l.mass;
+  if (name == "length") return &l.length;
+  if (name == "damping") return &l.damping;
+  if (name == "coulomb") return &l.coulomb;
+  if (name == "com") {
+    l.com = l.com_or_default();
+    return &*l.com;
+  }
+  if (name == "inertia") {
+    l.inertia = l.inertia_or_default();
+    return &*l.inertia;
+  }
+  if (l.weight.shape == Shape::none) return nullptr;
+  if (name == "weight.mass") return &l.weight.mass;
+  if (name == "weight.position") {
+    if (!l.weight.position) l.weight.position = l.length;
+    return &*l.weight.position;
+  }
+  return nullptr;
+}
+
+/// A randomized_field path resolved once: which number, of which link (0 for the others).
+struct FieldRef {
+  enum Kind {
+    gravity,
+    coulomb_velocity,
+    cart_mass,
+    cart_damping,
+    cart_coulomb,
+    mass,
+    length,
+    com,
+    inertia,
+    damping,
+    coulomb,
+    weight_mass,
+    weight_position
+  } kind;
+  std::size_t link = 0;
+};
+
+/// The FieldRef of a path randomized_field accepts.
+FieldRef resolve_field(const Description& d, const std::string& path) {
+  Description probe = d;
+  const double* p = randomized_field(probe, path);
+  if (!p) fail("randomize", "'" + path + "' is not a field that can be randomized");
+  static const std::pair<const char*, FieldRef::Kind> top[] = {
+      {"gravity", FieldRef::gravity},
+      {"coulomb_velocity", FieldRef::coulomb_velocity},
+      {"cart.mass", FieldRef::cart_mass},
+      {"cart.damping", FieldRef::cart_damping},
+      {"cart.coulomb", FieldRef::cart_coulomb}};
+  for (const auto& t : top)
+    if (path == t.first) return {t.second, 0};
+  static const std::pair<const char*, FieldRef::Kind> link[] = {
+      {"mass", FieldRef::mass},
+      {"length", FieldRef::length},
+      {"com", FieldRef::com},
+      {"inertia", FieldRef::inertia},
+      {"damping", FieldRef::damping},
+      {"coulomb", FieldRef::coulomb},
+      {"weight.mass", FieldRef::weight_mass},
+      {"weight.position", FieldRef::weight_position}};
+  const std::size_t dot = path.find('.', 6);
+  const std::size_t i = static_cast<std::size_t>(std::stoul(path.substr(6, dot - 6))) - 1;
+  for (const auto& t : link)
+    if (path.compare(dot + 1, std::string::npos, t.first) == 0) return {t.second, i};
+  fail("randomize", "'" + path + "' is not a field that can be randomized");
+}
+
+/// Sets the number f of d to x.
+void set_field(Description& d, const FieldRef& f, double x) {
+  switch (f.kind) {
+    case FieldRef::gravity:
+      d.gravity = x;
+      return;
+    case FieldRef::coulomb_velocity:
+      d.coulomb_velocity = x;
+      return;
+    case FieldRef::cart_mass:
+      d.cart.mass = x;
+      return;
+    case FieldRef::cart_damping:
+      d.cart.damping = x;
+      return;
+    case FieldRef::cart_coulomb:
+      d.cart.coulomb = x;
+      return;
+    default:
+      break;
+  }
+  LinkSpec& l = d.links[f.link];
+  switch (f.kind) {
+    case FieldRef::mass:
+      l.mass = x;
+      return;
+    case FieldRef::length:
+      l.length = x;
+      return;
+    case FieldRef::com:
+      l.com = x;
+      return;
+    case FieldRef::inertia:
+      l.inertia = x;
+      return;
+    case FieldRef::damping:
+      l.damping = x;
+      return;
+    case FieldRef::coulomb:
+      l.coulomb = x;
+      return;
+    case FieldRef::weight_mass:
+      l.weight.mass = x;
+      return;
+    default:
+      l.weight.position = x;
+      return;
+  }
 }
 
 /// Per-part workspaces of the model's size.
@@ -227,16 +381,100 @@ class VectorEnvCore {
     return observations();
   }
 
+  /// Copies rows (k,) start at states (k, 2n+2), their step counts at 0 and no autoreset
+  /// pending; the other copies are left as they are (reset's reset_mask). Returns the
+  /// observations of every copy.
+  py::array_t<double> reset_rows(py::handle rows, py::handle states) {
+    const ArrayArg s("states", states, {-1, nz_});
+    const std::vector<std::int64_t> r = copy_rows(rows, s.rows());
+    for (std::size_t k = 0; k < r.size(); ++k) {
+      const std::size_t i = static_cast<std::size_t>(r[k]);
+      std::memcpy(&z_[i * static_cast<std::size_t>(nz_)],
+                  s.data() + k * static_cast<std::size_t>(nz_),
+                  static_cast<std::size_t>(nz_) * sizeof(double));
+      steps_[i] = 0;
+      autoreset_[i] = false;
+    }
+    pending_ = 0;
+    for (char a : autoreset_) pending_ += a;
+    return observations();
+  }
+
   /// The copies that reset at the next step.
   py::ssize_t pending() const { return pending_; }
+
+  /// Which copies those are, in row order (the order of step's fresh rows).
+  py::array_t<std::int64_t> pending_rows() const {
+    py::array_t<std::int64_t> out(pending_);
+    std::int64_t* o = out.mutable_data();
+    for (py::ssize_t i = 0; i < num_envs_; ++i)
+      if (autoreset_[static_cast<std::size_t>(i)]) *o++ = i;
+    return out;
+  }
+
+  /// Each copy gets a model of its own, the base model with the numbers at `fields` (paths of
+  /// randomized_field) replaced by set_parameters. Returns the base model's values of the
+  /// fields (the factors multiply these). Every copy starts with the base model.
+  py::array_t<double> randomize(const std::vector<std::string>& fields) {
+    const Description& base = model_.model.description();
+    std::vector<double> values;
+    for (const std::string& f : fields) {
+      Description d = base;
+      const double* p = randomized_field(d, f);
+      if (!p) fail("randomize", "'" + f + "' is not a field that can be randomized");
+      values.push_back(*p);
+    }
+    fields_ = fields;
+    refs_.clear();
+    for (const std::string& f : fields) refs_.push_back(resolve_field(base, f));
+    const std::size_t nf = fields.size();
+    values_.assign(nf * static_cast<std::size_t>(num_envs_), 0.0);
+    for (std::size_t f = 0; f < nf; ++f)
+      std::fill_n(
+          values_.begin() + static_cast<std::ptrdiff_t>(f * static_cast<std::size_t>(num_envs_)),
+          num_envs_, values[f]);
+    if (model_.fixed1)
+      rows1_.emplace(*model_.fixed1, num_envs_);
+    else if (model_.fixed2)
+      rows2_.emplace(*model_.fixed2, num_envs_);
+    else
+      rows_any_.emplace(model_.model, num_envs_);
+    return vector_out(values.data(), static_cast<int>(values.size()));
+  }
+
+  /// Copies `rows` (k,) take the models whose randomized fields have `values` (k, fields):
+  /// all of them, or, when one is not a valid model, none (InvalidArgument naming the copy, the
+  /// fields and their values).
+  void set_parameters(py::handle rows, py::handle values) {
+    const ArrayArg v("values", values, {-1, static_cast<py::ssize_t>(fields_.size())});
+    std::vector<std::int64_t> r = copy_rows(rows, v.rows());
+    set_rows(r.data(), v.rows(), v.data());
+  }
+
+  /// The randomized fields' values of every copy, (fields, num_envs).
+  py::array_t<double> parameters() const {
+    py::array_t<double> out({static_cast<py::ssize_t>(fields_.size()), num_envs_});
+    std::memcpy(out.mutable_data(), values_.data(), values_.size() * sizeof(double));
+    return out;
+  }
 
   /// One step of every copy: (observations, rewards, terminated, truncated). The copies that
   /// ended at the last step start from fresh (pending() rows, in row order) instead, with
   /// reward 0 and terminated = truncated = False.
-  py::tuple step(py::handle actions, py::handle fresh) {
+  py::tuple step(py::handle actions, py::handle fresh, py::handle fresh_values) {
     std::vector<double> u = env_inputs(actions, discrete_, force_mag_, num_envs_);
     if (pending_ > 0) {
       const ArrayArg f("fresh", fresh, {pending_, nz_});
+      if (!fields_.empty()) {
+        // The resetting copies' new models, before anything else changes (a bad draw leaves
+        // the environment as it was).
+        const ArrayArg fv("fresh_values", fresh_values,
+                          {pending_, static_cast<py::ssize_t>(fields_.size())});
+        std::vector<std::int64_t> rows;
+        for (py::ssize_t i = 0; i < num_envs_; ++i)
+          if (autoreset_[static_cast<std::size_t>(i)]) rows.push_back(i);
+        set_rows(rows.data(), pending_, fv.data());
+      }
       place_fresh(f.data());
     }
     py::array_t<double> obs({num_envs_, static_cast<py::ssize_t>(nz_)});
@@ -247,13 +485,23 @@ class VectorEnvCore {
     bool *te = terminated.mutable_data(), *tr = truncated.mutable_data();
     {
       py::gil_scoped_release release;
-      dispatch(model_, [&](const auto& mod) {
-        using M = std::decay_t<decltype(mod)>;
+      const auto body = [&](const auto& models, auto links) {
+        constexpr int N = decltype(links)::value;
         run_rows(num_envs_, parts_, [&](int part, py::ssize_t b, py::ssize_t e) {
-          env_rows(mod, ws_.get<M::Links>(part), ep_, z_.data(), u.data(), te, b, e);
+          env_rows(models, ws_.get<N>(part), ep_, z_.data(), u.data(), te, b, e);
           finish_rows(o, r, te, tr, b, e);
         });
-      });
+      };
+      if (rows1_)
+        body(*rows1_, std::integral_constant<int, 1>());
+      else if (rows2_)
+        body(*rows2_, std::integral_constant<int, 2>());
+      else if (rows_any_)
+        body(*rows_any_, std::integral_constant<int, Eigen::Dynamic>());
+      else
+        dispatch(model_, [&](const auto& mod) {
+          body(mod, std::integral_constant<int, std::decay_t<decltype(mod)>::Links>());
+        });
     }
     pending_ = 0;
     for (py::ssize_t i = 0; i < num_envs_; ++i) pending_ += autoreset_[static_cast<std::size_t>(i)];
@@ -277,6 +525,65 @@ class VectorEnvCore {
     for (py::ssize_t i = 0; i < num_envs_; ++i) {
       const std::size_t s = static_cast<std::size_t>(i);
       fresh_row_[s] = autoreset_[s] ? k++ : -1;
+      // A resetting copy whose ended state is not finite (it diverged) is stepped (the step
+      // that finish_rows discards) from zeros: step_rows would refuse the non-finite state.
+      double* ended = &z_[s * static_cast<std::size_t>(nz_)];
+      if (fresh_row_[s] >= 0 && !finite_row(ended, nz_)) std::fill_n(ended, nz_, 0.0);
+    }
+  }
+
+  /// rows[k] ∈ [0, num_envs) for k < count, as int64, from a Python array.
+  std::vector<std::int64_t> copy_rows(py::handle rows, py::ssize_t count) const {
+    const ArrayArg ra("rows", rows, {count});
+    std::vector<std::int64_t> r(static_cast<std::size_t>(count));
+    for (py::ssize_t k = 0; k < count; ++k) {
+      const double x = ra.data()[k];
+      if (!(x >= 0 && x < static_cast<double>(num_envs_) && x == std::floor(x)))
+        fail("rows", "must be copy indices in [0, " + std::to_string(num_envs_) + "), got " +
+                         format_number(x));
+      r[static_cast<std::size_t>(k)] = static_cast<std::int64_t>(x);
+    }
+    return r;
+  }
+
+  /// The models of copies rows[k] from values (count, fields), all built before any is set.
+  void set_rows(const std::int64_t* rows, py::ssize_t count, const double* values) {
+    if (rows1_)
+      set_rows_of(*rows1_, rows, count, values);
+    else if (rows2_)
+      set_rows_of(*rows2_, rows, count, values);
+    else
+      set_rows_of(*rows_any_, rows, count, values);
+  }
+
+  template <int N>
+  void set_rows_of(RowModels<N>& models, const std::int64_t* rows, py::ssize_t count,
+                   const double* values) {
+    const std::size_t nf = fields_.size();
+    const Description& base = model_.model.description();
+    // All the models are built (validated) before any is set: a bad draw changes nothing.
+    // Building one costs ~0.45 us, most of it validate()'s field names (docs/PYTHON.md).
+    std::vector<Model<double, N>> built;
+    built.reserve(static_cast<std::size_t>(count));
+    Description d = base;
+    for (py::ssize_t k = 0; k < count; ++k) {
+      const double* v = values + static_cast<std::size_t>(k) * nf;
+      for (std::size_t f = 0; f < nf; ++f) set_field(d, refs_[f], v[f]);
+      try {
+        built.emplace_back(d);
+      } catch (const InvalidArgument& err) {
+        std::string drawn;
+        for (std::size_t f = 0; f < nf; ++f)
+          drawn += (f ? ", " : "") + fields_[f] + " = " + format_number(v[f]);
+        fail("randomize", "copy " + std::to_string(rows[k]) + " drew " + drawn +
+                              ", which is not a valid model: " + err.what());
+      }
+    }
+    for (py::ssize_t k = 0; k < count; ++k) {
+      models.set(rows[k], std::move(built[static_cast<std::size_t>(k)]));
+      for (std::size_t f = 0; f < nf; ++f)
+        values_[f * static_cast<std::size_t>(num_envs_) + static_cast<std::size_t>(rows[k])] =
+            values[static_cast<std::size_t>(k) * nf + f];
     }
   }
 
@@ -318,6 +625,14 @@ class VectorEnvCore {
   std::vector<std::int64_t> steps_, fresh_row_;
   std::vector<char> autoreset_;  ///< not vector<bool>: parts write neighbouring entries
   py::ssize_t pending_ = 0;
+  // Randomized models (randomize()): the field paths, their values (field-major, fields ×
+  // num_envs) and each copy's model, in the model's size.
+  std::vector<std::string> fields_;
+  std::vector<FieldRef> refs_;
+  std::vector<double> values_;
+  std::optional<RowModels<1>> rows1_;
+  std::optional<RowModels<2>> rows2_;
+  std::optional<RowModels<Eigen::Dynamic>> rows_any_;
 };
 
 /// A writable float64 C-contiguous array of the given shape (the environments' own state).
@@ -458,8 +773,14 @@ void bind_batch(py::module_& m, py::class_<PyModel>& model) {
            py::arg("theta_threshold"), py::arg("q_up"), py::arg("max_episode_steps"),
            py::arg("threads"))
       .def("reset", &VectorEnvCore::reset, py::arg("states"))
-      .def("step", &VectorEnvCore::step, py::arg("actions"), py::arg("fresh"))
+      .def("step", &VectorEnvCore::step, py::arg("actions"), py::arg("fresh"),
+           py::arg("fresh_values") = py::none())
+      .def("randomize", &VectorEnvCore::randomize, py::arg("fields"))
+      .def("set_parameters", &VectorEnvCore::set_parameters, py::arg("rows"), py::arg("values"))
+      .def("parameters", &VectorEnvCore::parameters)
       .def_property_readonly("pending", &VectorEnvCore::pending)
+      .def("pending_rows", &VectorEnvCore::pending_rows)
+      .def("reset_rows", &VectorEnvCore::reset_rows, py::arg("rows"), py::arg("states"))
       .def("observations", &VectorEnvCore::observations);
 
   m.def(

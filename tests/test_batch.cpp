@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
-// step_rows (ipend/integration/batch.hpp) against rk4_step and semi_implicit_euler_step row by row: the same
-// bits for every model option (Coulomb friction included), lane width (SSE2 and AVX2 kernels called directly), row count,
-// substep count and model size, including rows that leave the SIMD path; its errors.
+// step_rows (ipend/integration/batch.hpp) against rk4_step and semi_implicit_euler_step row by row:
+// the same bits for every model option (Coulomb friction included), lane width (SSE2 and AVX2
+// kernels called directly), row count, substep count and model size, including rows that leave the
+// SIMD path; its errors.
 #include <cstring>
 #include <ipend/core/trig.hpp>
 #include <ipend/integration/batch.hpp>
@@ -206,4 +207,190 @@ TEST_CASE(
                        "substeps: must be >= 1, got 0", InvalidArgument);
   CHECK_THROWS_WITH_AS(step_rows(model, sd, out.data(), r.u.data(), 4, 2, 0.01),
                        "rows: expected 0 <= begin <= end, got [4, 2)", InvalidArgument);
+}
+
+namespace {
+
+/// d with its masses, lengths, CoGs, inertias, g and friction coefficients scaled by factors in
+/// [0.7, 1.3] (a randomized copy of a vector environment): the flags stay, the numbers change.
+Description scaled(Description d, std::mt19937& rng) {
+  std::uniform_real_distribution<double> f(0.7, 1.3);
+  d.gravity *= f(rng);
+  d.coulomb_velocity *= f(rng);
+  d.cart.mass *= f(rng);
+  d.cart.damping *= f(rng);
+  d.cart.coulomb *= f(rng);
+  for (LinkSpec& l : d.links) {
+    const double com = l.com_or_default(), inertia = l.inertia_or_default();
+    l.mass *= f(rng);
+    l.length *= f(rng);
+    l.com = std::min(com * f(rng), l.length);
+    l.inertia = inertia * f(rng);
+    l.damping *= f(rng);
+    l.coulomb *= f(rng);
+    if (l.weight.shape != Shape::none) l.weight.mass *= f(rng);
+  }
+  return d;
+}
+
+/// Each row of r stepped by rk4_step / semi_implicit_euler_step on its own model models[i].
+std::vector<double> reference_per_row(const std::vector<Model<double>>& models, const Rows& r,
+                                      double dt, int substeps, StepMethod method) {
+  std::vector<double> out = r.z;
+  for (std::size_t i = 0; i < r.u.size(); ++i) {
+    const Model<double>& model = models[i];
+    const int nz = 2 * model.nv();
+    StepData<double> sd(model);
+    Eigen::Map<Eigen::VectorXd> row(out.data() + i * static_cast<std::size_t>(nz), nz);
+    for (int s = 0; s < substeps; ++s)
+      row = method == StepMethod::rk4 ? rk4_step(model, sd, row, r.u[i], dt)
+                                      : semi_implicit_euler_step(model, sd, row, r.u[i], dt);
+  }
+  return out;
+}
+
+/// step_rows on RowModels (models[i] for row i) through `kernel`, as `batched`.
+template <int L, int N>
+std::vector<double> batched_per_row(const std::vector<Model<double>>& models, const Rows& r,
+                                    double dt, int substeps, StepMethod method,
+                                    const std::string& kernel) {
+  const auto rows = static_cast<std::ptrdiff_t>(r.u.size());
+  RowModels<N> per_row(Model<double, N>(models[0].description()), rows);
+  for (std::ptrdiff_t i = 0; i < rows; ++i)
+    per_row.set(i, Model<double, N>(models[static_cast<std::size_t>(i)].description()));
+  StepData<double, N> sd(per_row.base());
+  std::vector<double> out = r.z;
+  if (kernel == "public") {
+    step_rows(per_row, sd, out.data(), r.u.data(), 0, rows, dt, substeps, method);
+#ifdef IPEND_HAVE_VECTOR_EXTENSIONS
+  } else if (kernel == "sse2") {
+    detail::step_rows_lanes<L, 2>(per_row, sd, out.data(), r.u.data(), 0, rows, dt, substeps,
+                                  method);
+#endif
+  } else {
+#ifdef IPEND_HAVE_AVX2_DISPATCH
+    REQUIRE(detail::have_avx2());
+    detail::step_rows_avx2<L>(per_row, sd, out.data(), r.u.data(), 0, rows, dt, substeps, method);
+#endif
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("step_rows with a model per row: each row has the bits of rk4_step on its own model") {
+  std::mt19937 rng(75);
+  int compared = 0;
+  for (int n = 1; n <= 2; ++n)
+    for (int combo = 0; combo < kOptionCombos; combo += 3) {
+      Description d =
+          option_combination(n, combo, 600u + static_cast<unsigned>(combo), WeightPlacement{});
+      if (combo % 4 == 3) {  // Coulomb friction: per-lane c_j and v_c inside tanh
+        d.coulomb_velocity = 0.5;
+        d.cart.coulomb = 0.7;
+        d.links.back().coulomb = 0.02;
+      }
+      // 1 to 11 rows: every remainder of 4 and 2, a single row, more than two groups.
+      const int rows = 1 + combo % 11;
+      std::vector<Model<double>> models;
+      for (int i = 0; i < rows; ++i) models.emplace_back(scaled(d, rng));
+      Rows r = random_rows(n + 1, rows, rng);
+      if (rows > 5) r.z[static_cast<std::size_t>(5 * 2 * (n + 1) + 1)] = 1.0e6;  // row 5 falls back
+      const StepMethod method = combo % 3 == 2 ? StepMethod::semi_implicit_euler : StepMethod::rk4;
+      const int substeps = 1 + combo % 2;
+      const double dt = 0.004 + 0.001 * (combo % 5);
+      const std::vector<double> expected = reference_per_row(models, r, dt, substeps, method);
+      // The same rows on the base model for every row differ: the test sees the per-row models.
+      const std::vector<double> on_base = reference(Model<double>(d), r, dt, substeps, method);
+      CHECK(differing(on_base, expected) > 0);
+      INFO(describe_options(d) << ", " << rows << " rows, substeps " << substeps);
+      for (const std::string& kernel : kernels()) {
+        INFO("kernel " << kernel);
+        if (n == 1) {
+          CHECK(
+              differing(batched_per_row<1, Eigen::Dynamic>(models, r, dt, substeps, method, kernel),
+                        expected) == 0);
+          CHECK(differing(batched_per_row<1, 1>(models, r, dt, substeps, method, kernel),
+                          expected) == 0);
+        } else {
+          CHECK(
+              differing(batched_per_row<2, Eigen::Dynamic>(models, r, dt, substeps, method, kernel),
+                        expected) == 0);
+          CHECK(differing(batched_per_row<2, 2>(models, r, dt, substeps, method, kernel),
+                          expected) == 0);
+        }
+        compared += 2 * rows;
+      }
+    }
+  INFO(compared << " rows compared");
+  CHECK(compared > 500);
+  // A row range that starts inside a block of four rows' constants (as a thread's part may):
+  // rows 3 to 9 on their models, the others untouched.
+  {
+    const Description d2 = option_combination(2, 21, 8, WeightPlacement{});
+    std::vector<Model<double>> models;
+    for (int i = 0; i < 11; ++i) models.emplace_back(scaled(d2, rng));
+    const Rows r = random_rows(3, 11, rng);
+    RowModels<2> per_row(Model<double, 2>(d2), 11);
+    for (int i = 0; i < 11; ++i)
+      per_row.set(i, Model<double, 2>(models[static_cast<std::size_t>(i)].description()));
+    StepData<double, 2> sd2(per_row.base());
+    const std::vector<double> all = reference_per_row(models, r, 0.01, 1, StepMethod::rk4);
+    for (const std::string& kernel : kernels()) {
+      INFO("kernel " << kernel);
+      std::vector<double> out = r.z;
+      if (kernel == "public") step_rows(per_row, sd2, out.data(), r.u.data(), 3, 10, 0.01);
+#ifdef IPEND_HAVE_VECTOR_EXTENSIONS
+      if (kernel == "sse2")
+        detail::step_rows_lanes<2, 2>(per_row, sd2, out.data(), r.u.data(), 3, 10, 0.01, 1,
+                                      StepMethod::rk4);
+#endif
+#ifdef IPEND_HAVE_AVX2_DISPATCH
+      if (kernel == "avx2")
+        detail::step_rows_avx2<2>(per_row, sd2, out.data(), r.u.data(), 3, 10, 0.01, 1,
+                                  StepMethod::rk4);
+#endif
+      std::vector<double> expected = r.z;
+      std::copy(all.begin() + 3 * 6, all.begin() + 10 * 6, expected.begin() + 3 * 6);
+      CHECK(differing(out, expected) == 0);
+    }
+  }
+  // Three links: one row at a time, each on its own model.
+  std::vector<Model<double>> three;
+  const Description d3 = option_combination(3, 13, 4, WeightPlacement{});
+  for (int i = 0; i < 5; ++i) three.emplace_back(scaled(d3, rng));
+  const Rows r3 = random_rows(4, 5, rng);
+  RowModels<Eigen::Dynamic> per_row(three[0], 5);
+  for (int i = 0; i < 5; ++i) per_row.set(i, three[static_cast<std::size_t>(i)]);
+  StepData<double> sd(three[0]);
+  std::vector<double> out = r3.z;
+  step_rows(per_row, sd, out.data(), r3.u.data(), 0, 5, 0.01);
+  CHECK(differing(out, reference_per_row(three, r3, 0.01, 1, StepMethod::rk4)) == 0);
+}
+
+TEST_CASE("RowModels: a row model with other flags and rows past the models are refused") {
+  Description d = option_combination(2, 0, 7, WeightPlacement{});
+  RowModels<2> models(Model<double, 2>(d), 3);
+  Description other = d;
+  other.angles = d.angles == Angles::absolute ? Angles::relative : Angles::absolute;
+  CHECK_THROWS_WITH_AS(models.set(1, Model<double, 2>(other)),
+                       "model: row 1: its angle convention differs from the base model's (rows "
+                       "share the code path)",
+                       InvalidArgument);
+  other = d;
+  other.cart.coulomb = 0.5;  // Coulomb friction switched on
+  CHECK_THROWS_WITH_AS(models.set(2, Model<double, 2>(other)),
+                       "model: row 2: its Coulomb friction (on or off) differs from the base "
+                       "model's (rows share the code path)",
+                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(models.set(3, Model<double, 2>(d)), "row: must be in [0, 3), got 3",
+                       InvalidArgument);
+  StepData<double, 2> sd(models.base());
+  std::vector<double> z(4 * 6, 0.0), u(4, 0.0);
+  CHECK_THROWS_WITH_AS(step_rows(models, sd, z.data(), u.data(), 0, 4, 0.01),
+                       "rows: end 4 is past the 3 rows of the models", InvalidArgument);
+  // A non-finite row is named as step_rows on one model names it.
+  z[6 * 2 + 3] = std::nan("");
+  CHECK_THROWS_WITH_AS(step_rows(models, sd, z.data(), u.data(), 0, 3, 0.01),
+                       "row 2: z[3]: must be finite, got nan", InvalidArgument);
 }

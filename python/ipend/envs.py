@@ -13,6 +13,7 @@ With Gymnasium installed the environments derive from gymnasium.Env and use its 
 wrappers apply; without it, the minimal Box, Discrete and MultiDiscrete below stand in.
 """
 
+import enum
 import math
 import os
 import threading
@@ -25,8 +26,10 @@ from ._ipend import InvalidArgument, Model
 try:  # pragma: no cover - depends on the machine
     import gymnasium as _gym
     from gymnasium import spaces as _spaces
+    from gymnasium import vector as _gym_vector
 
     Env = _gym.Env
+    VectorEnv = _gym_vector.VectorEnv
     Box, Discrete, MultiDiscrete = _spaces.Box, _spaces.Discrete, _spaces.MultiDiscrete
     HAVE_GYMNASIUM = True
 except ImportError:
@@ -141,6 +144,9 @@ except ImportError:
 
         __contains__ = contains
 
+        def __repr__(self):
+            return f"MultiDiscrete({self.nvec})"
+
     class Env:
         """The parts of gymnasium.Env the environments use: np_random, seeding by reset."""
 
@@ -166,6 +172,35 @@ except ImportError:
 
         def close(self):
             pass
+
+    class VectorEnv:
+        """The parts of gymnasium.vector.VectorEnv the vector environment uses."""
+
+        metadata = {"render_modes": []}
+        render_mode = None
+        spec = None
+
+        @property
+        def unwrapped(self):
+            return self
+
+        def close(self):
+            pass
+
+        def __repr__(self):
+            return f"{type(self).__name__}(num_envs={self.num_envs})"
+
+
+class _AutoresetMode(enum.Enum):
+    """Gymnasium's gymnasium.vector.AutoresetMode (≥ 1.1), with its values, where Gymnasium is
+    not installed or older."""
+
+    NEXT_STEP = "NextStep"
+    SAME_STEP = "SameStep"
+    DISABLED = "Disabled"
+
+
+AutoresetMode = getattr(_gym_vector, "AutoresetMode", _AutoresetMode) if HAVE_GYMNASIUM else _AutoresetMode
 
 
 # Gymnasium's Cart-pole: cart 1 kg, a uniform pole of 0.1 kg and full length 1 m (half-length
@@ -206,6 +241,18 @@ def _as_model(model):
     raise InvalidArgument(f"model: expected an ipend.Model, a dict or a file path, got {type(model).__name__}")
 
 
+def _check_options(options, allowed):
+    """options is None or a dict whose keys are among `allowed` (a key that is not is refused:
+    a typo such as "lo" would otherwise be ignored)."""
+    if options is None:
+        return
+    if not isinstance(options, dict):
+        raise InvalidArgument(f"options: expected a dict, got {type(options).__name__}")
+    for key in options:
+        if key not in allowed:
+            raise InvalidArgument(f"options: unknown key {_shown(key)} (expected {', '.join(repr(a) for a in allowed)})")
+
+
 def _reset_bounds(options, low, high):
     """Gymnasium's classic-control convention: options may give "low" and "high"."""
     if options is None:
@@ -217,6 +264,21 @@ def _reset_bounds(options, low, high):
     if not (np.all(np.isfinite(low)) and np.all(np.isfinite(high)) and np.all(np.asarray(low) <= high)):
         raise InvalidArgument(f"options: need finite low <= high, got low {_shown(low)}, high {_shown(high)}")
     return low, high
+
+
+def _start_states(state, count, nz, name):
+    """Exact start states from options["state"]: (nz,) for every copy or (count, nz), finite;
+    a new (count, nz) float64 array."""
+    try:
+        z = np.array(state, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InvalidArgument(f"{name}: expected {nz} finite numbers (or ({count}, {nz})), got {_shown(state)}") from None
+    if z.shape == (nz,):
+        z = np.tile(z, (count, 1))
+    if z.shape != (count, nz) or not np.all(np.isfinite(z)):
+        shape = f"{nz} finite numbers" if count == 1 else f"{nz} or ({count}, {nz}) finite numbers"
+        raise InvalidArgument(f"{name}: expected {shape}, got {_shown(state)}")
+    return np.ascontiguousarray(z)
 
 
 def render_frame(points, x_threshold, width=600, height=400, reach=None):
@@ -275,12 +337,16 @@ class _CartPendulumBase:
             raise InvalidArgument(f"max_episode_steps: must be an integer >= 1 or None, got {_shown(max_episode_steps)}")
         if not (_is_real(reset_noise) and reset_noise >= 0 and math.isfinite(reset_noise)):
             raise InvalidArgument(f"reset_noise: must be >= 0 and finite, got {_shown(reset_noise)}")
-        self.dt, self.integrator, self.substeps = float(dt), integrator, substeps
+        # numpy integers and reals become Python ones (the C++ core takes those).
+        self.dt, self.integrator, self.substeps = float(dt), integrator, int(substeps)
         self.action_type, self.force_mag = action, float(force_mag)
         self.x_threshold = math.inf if x_threshold is None else float(x_threshold)
         self.theta_threshold = math.inf if theta_threshold is None else float(theta_threshold)
-        self.max_episode_steps = max_episode_steps
+        self.max_episode_steps = None if max_episode_steps is None else int(max_episode_steps)
         self.reset_noise = float(reset_noise)
+        # One frame per env step: render_fps = 1/dt (an int when it is one: 50 at dt = 0.02).
+        fps = 1.0 / self.dt
+        self.metadata = dict(type(self).metadata, render_fps=int(fps) if fps == int(fps) else fps)
         nv = self.model.nv
         self._q_up = np.ascontiguousarray(self.model.equilibrium("upright")["q"])
         self._start = np.concatenate([self.model.equilibrium(start)["q"], np.zeros(nv)])
@@ -310,6 +376,11 @@ class _CartPendulumBase:
         nz = 2 * self.model.nv
         return self._start + rng.uniform(low=low, high=high, size=(count, nz))
 
+    @staticmethod
+    def _check_render_mode(render_mode):
+        if render_mode not in (None, "rgb_array"):
+            raise InvalidArgument(f"render_mode: expected None or 'rgb_array', got {_shown(render_mode)}")
+
     def _step_rows(self, z, u, terminated, threads):
         _ipend._env_step(self.model, z, u, terminated, self.dt, self.substeps, self.integrator,
                          self.x_threshold, self.theta_threshold, self._q_up, threads)
@@ -338,8 +409,7 @@ class CartPendulum(_CartPendulumBase, Env):
                  start="upright", reset_noise=0.05, substeps=1, render_mode=None):
         self._setup(model, dt, integrator, substeps, action, force_mag, x_threshold,
                     theta_threshold, max_episode_steps, start, reset_noise)
-        if render_mode not in (None, "rgb_array"):
-            raise InvalidArgument(f"render_mode: expected None or 'rgb_array', got {_shown(render_mode)}")
+        self._check_render_mode(render_mode)
         self.render_mode = render_mode
         self.observation_space = self._single_obs
         self.action_space = self._single_action
@@ -348,6 +418,7 @@ class CartPendulum(_CartPendulumBase, Env):
         self._terminated = np.zeros(1, dtype=bool)
         self._elapsed = 0
         self._done = False
+        self._diverged_at = None
 
     @property
     def state(self):
@@ -355,16 +426,17 @@ class CartPendulum(_CartPendulumBase, Env):
         return None if self._z is None else self._z[0].copy()
 
     def reset(self, *, seed=None, options=None):
+        _check_options(options, ("state", "low", "high"))
         super().reset(seed=seed)
         if options is not None and "state" in options:
-            z = np.array(options["state"], dtype=np.float64).reshape(-1)
-            if z.shape != (2 * self.model.nv,) or not np.all(np.isfinite(z)):
-                raise InvalidArgument(f"options['state']: expected {2 * self.model.nv} finite numbers")
-            self._z = z.reshape(1, -1).copy()
+            if "low" in options or "high" in options:
+                raise InvalidArgument("options: 'state' is an exact start: it takes no 'low' or 'high'")
+            self._z = _start_states(options["state"], 1, 2 * self.model.nv, "options['state']")
         else:
             self._z = np.ascontiguousarray(self._sample_states(self.np_random, 1, options))
         self._elapsed = 0
         self._done = False
+        self._diverged_at = None
         return self._z[0].copy(), {}
 
     def step(self, action):
@@ -374,8 +446,18 @@ class CartPendulum(_CartPendulumBase, Env):
             u = self._u_discrete[int(action)]  # the common case without array checks
         else:
             u = self._inputs(action, 1)
-        self._step_rows(self._z, u, self._terminated, 1)
+        try:
+            self._step_rows(self._z, u, self._terminated, 1)
+        except InvalidArgument:
+            if not np.all(np.isfinite(self._z)):
+                since = "" if self._diverged_at is None else f" since step {self._diverged_at}"
+                raise InvalidArgument(
+                    f"step: the episode diverged (the state is no longer finite{since}): "
+                    "call reset() before stepping again") from None
+            raise
         self._elapsed += 1
+        if self._diverged_at is None and self._terminated[0] and not np.all(np.isfinite(self._z)):
+            self._diverged_at = self._elapsed
         terminated = bool(self._terminated[0])
         reward = 0.0 if self._done else 1.0
         self._done = self._done or terminated
@@ -410,8 +492,7 @@ class CartPoleV1(Env):
                          self.theta_threshold_radians * 2, np.finfo(np.float32).max], dtype=np.float32)
         self.action_space = Discrete(2)
         self.observation_space = Box(-high, high, dtype=np.float32)
-        if render_mode not in (None, "rgb_array"):
-            raise InvalidArgument(f"render_mode: expected None or 'rgb_array', got {_shown(render_mode)}")
+        _CartPendulumBase._check_render_mode(render_mode)
         self.render_mode = render_mode
         self.state = None
         self.steps_beyond_terminated = None
@@ -438,6 +519,7 @@ class CartPoleV1(Env):
         return np.array(self.state, dtype=np.float32), reward, bool(terminated), truncated, {}
 
     def reset(self, *, seed=None, options=None):
+        _check_options(options, ("low", "high"))
         super().reset(seed=seed)
         low, high = _reset_bounds(options, -0.05, 0.05)
         self.state = self.np_random.uniform(low=low, high=high, size=(4,))
@@ -454,29 +536,93 @@ class CartPoleV1(Env):
         return render_frame(points, self.x_threshold, reach=pole)
 
 
-class CartPendulumVector(_CartPendulumBase):
+# The model-file fields CartPendulumVector may randomize: numbers whose change leaves every flag
+# of the model (the code path of the SIMD step) as it is. Links count from 1, as θ_1 does.
+RANDOMIZABLE = ("gravity", "coulomb_velocity", "cart.mass", "cart.damping", "cart.coulomb",
+                "links.*.mass", "links.*.length", "links.*.com", "links.*.inertia", "links.*.damping",
+                "links.*.coulomb", "links.*.weight.mass", "links.*.weight.position")
+_LINK_FIELDS = tuple(k[len("links.*."):] for k in RANDOMIZABLE if k.startswith("links.*."))
+# Fields that choose the model's structure rather than its numbers.
+_STRUCTURAL = ("frame", "frame.reference", "frame.direction", "angles", "friction", "simplified", "input")
+
+
+def _randomized_fields(model, randomize):
+    """The (path, lo, hi) of every field `randomize` names, `*` expanded over the links (in link
+    order), in the dict's order; InvalidArgument naming the key or value that is wrong."""
+    if not isinstance(randomize, dict) or not randomize:
+        raise InvalidArgument(f"randomize: expected a non-empty dict of field path -> (lo, hi), got {_shown(randomize)}")
+    links = model.to_dict()["links"]
+    has_weight = [isinstance(l.get("weight"), dict) and l["weight"].get("shape", "none") != "none" for l in links]
+    can = ", ".join(RANDOMIZABLE)
+    out = []
+    for key, value in randomize.items():
+        if not isinstance(key, str):
+            raise InvalidArgument(f"randomize: a key must be a field path (str), got {_shown(key)}")
+        name = f"randomize[{key!r}]"
+        if key in _STRUCTURAL or key.split(".")[-1] in ("shape", "axis"):
+            raise InvalidArgument(f"randomize: {key!r} chooses the model's structure, not a number: it cannot be randomized (copies share it; randomizable: {can})")
+        parts = key.split(".", 2)
+        if len(parts) == 3 and parts[0] == "links" and parts[2] in _LINK_FIELDS:
+            if parts[1] == "*":
+                indices = [i for i in range(1, len(links) + 1) if not parts[2].startswith("weight.") or has_weight[i - 1]]
+                if not indices:
+                    raise InvalidArgument(f"randomize: {key!r}: no link of this model has a weight")
+            elif parts[1].isdigit() and 1 <= int(parts[1]) <= len(links) and str(int(parts[1])) == parts[1]:
+                indices = [int(parts[1])]
+                if parts[2].startswith("weight.") and not has_weight[indices[0] - 1]:
+                    raise InvalidArgument(f"randomize: {key!r}: link {indices[0]} has no weight")
+            else:
+                raise InvalidArgument(f"randomize: {key!r}: no such link (links count 1 ... {len(links)}, or *)")
+            paths = [f"links.{i}.{parts[2]}" for i in indices]
+        elif key in RANDOMIZABLE and not key.startswith("links."):
+            paths = [key]
+        else:
+            raise InvalidArgument(f"randomize: {key!r} is not a field that can be randomized (randomizable: {can})")
+        if not (isinstance(value, (tuple, list, np.ndarray)) and len(value) == 2 and all(_is_real(f) for f in value)):
+            raise InvalidArgument(f"{name}: expected a (lo, hi) pair of real factors, got {_shown(value)}")
+        lo, hi = float(value[0]), float(value[1])
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo > 0 and hi > 0):
+            raise InvalidArgument(f"{name}: the factors must be > 0 and finite, got ({_shown(value[0])}, {_shown(value[1])})")
+        if lo > hi:
+            raise InvalidArgument(f"{name}: need lo <= hi, got ({_shown(value[0])}, {_shown(value[1])})")
+        for path in paths:
+            if any(path == p for p, _, _ in out):
+                raise InvalidArgument(f"randomize: {path!r} is named twice (by {key!r} and an earlier key)")
+            out.append((path, lo, hi))
+    return out
+
+
+class CartPendulumVector(_CartPendulumBase, VectorEnv):
     """num_envs copies of CartPendulum (same options), stepped together by one C++ call without
     the GIL on `threads` cores (0: every core). Observations (num_envs, 2(n+1)) float64; actions
     (num_envs,) of 0/1, or (num_envs,) / (num_envs, 1) reals. Auto-reset as Gymnasium's vector
     environments (next-step mode): the step after a sub-environment terminated or was truncated
     resets it (its action is ignored) and returns its new start state with reward 0 and
-    terminated = truncated = False. reset(seed=s) seeds one generator for all copies.
+    terminated = truncated = False. reset(seed=s) seeds one generator for all copies;
+    reset(seed=[s_0, ..., s_{num_envs-1}]) gives copy i a generator of its own.
+
+    randomize={"links.*.mass": (0.8, 1.2), ...}: each copy's model is the base model with each
+    field times a factor drawn uniformly in [lo, hi] at each of its resets (autoresets too);
+    info["parameters"] gives every copy's values (docs/PYTHON.md, "Randomized models").
 
     Thread-safe: reset, step and render called from several threads take turns (a lock), each
     call whole, so the copies see a sequence of whole steps as from one thread."""
 
-    metadata = {"render_modes": ["rgb_array"], "autoreset_mode": "NextStep"}
+    metadata = {"render_modes": ["rgb_array"], "autoreset_mode": AutoresetMode.NEXT_STEP}
 
     def __init__(self, num_envs, model=None, dt=0.02, integrator="rk4", action="discrete",
                  force_mag=10.0, x_threshold=2.4, theta_threshold=12 * 2 * math.pi / 360,
                  max_episode_steps=500, start="upright", reset_noise=0.05, substeps=1, threads=0,
-                 render_mode=None):
+                 render_mode=None, randomize=None):
         if not _is_integer(num_envs, 1, 2**63 - 1):
             raise InvalidArgument(f"num_envs: must be an integer >= 1, got {_shown(num_envs)}")
         if not _is_integer(threads, 0, math.inf):
             raise InvalidArgument(f"threads: must be an integer >= 0 (0: every core), got {_shown(threads)}")
+        num_envs, threads = int(num_envs), int(threads)
         self._setup(model, dt, integrator, substeps, action, force_mag, x_threshold,
                     theta_threshold, max_episode_steps, start, reset_noise)
+        self._check_render_mode(render_mode)
+        self._fields = [] if randomize is None else _randomized_fields(self.model, randomize)
         self.num_envs = num_envs
         self.threads = threads
         self.render_mode = render_mode
@@ -491,8 +637,13 @@ class CartPendulumVector(_CartPendulumBase):
         self._core = _ipend._VectorEnvCore(
             self.model, num_envs, self.dt, self.substeps, self.integrator, action == "discrete",
             self.force_mag, self.x_threshold, self.theta_threshold, self._q_up,
-            0 if max_episode_steps is None else max_episode_steps, threads)
+            0 if self.max_episode_steps is None else self.max_episode_steps, threads)
+        if self._fields:
+            self._base_values = self._core.randomize([p for p, _, _ in self._fields])
+            self._lo = np.array([lo for _, lo, _ in self._fields])
+            self._hi = np.array([hi for _, _, hi in self._fields])
         self._rng = np.random.default_rng()
+        self._rngs = None  # one generator per copy after reset(seed=[...])
         self._started = False
         # One step reads the copies to reset, draws their start states and steps, the C++ part
         # without the GIL: a second thread in between would see a half-done step.
@@ -507,25 +658,97 @@ class CartPendulumVector(_CartPendulumBase):
         """The copies' states (num_envs, 2n+2), a copy."""
         return self._core.observations()
 
+    @property
+    def randomized_fields(self):
+        """The field paths randomize names, `*` expanded (the keys of info["parameters"])."""
+        return [p for p, _, _ in self._fields]
+
+    def _draw(self, rows, options):
+        """Start states (len(rows), 2n+2) and randomized values (len(rows), fields) or None for
+        the copies `rows` (in row order): each copy's state, then its factors, from its own
+        generator after reset(seed=[...]); else all states, then all factors, from np_random."""
+        count, nz, nf = len(rows), 2 * self.model.nv, len(self._fields)
+        low, high = _reset_bounds(options, -self.reset_noise, self.reset_noise)
+        exact = options is not None and "state" in options
+        if self._rngs is None:
+            states = None if exact else self._start + self._rng.uniform(low=low, high=high, size=(count, nz))
+            factors = self._lo + (self._hi - self._lo) * self._rng.random((count, nf)) if nf else None
+        else:
+            states = None if exact else np.empty((count, nz))
+            factors = np.empty((count, nf)) if nf else None
+            for k, i in enumerate(rows):
+                rng = self._rngs[i]
+                if not exact:
+                    states[k] = self._start + rng.uniform(low=low, high=high, size=nz)
+                if nf:
+                    factors[k] = self._lo + (self._hi - self._lo) * rng.random(nf)
+        with np.errstate(over="ignore"):  # an overflowing value is refused by the core
+            values = None if factors is None else self._base_values * factors
+        return states, values
+
+    def _info(self):
+        if not self._fields:
+            return {}
+        p = self._core.parameters()
+        return {"parameters": {path: p[f] for f, (path, _, _) in enumerate(self._fields)}}
+
+    def _seed(self, seed):
+        if seed is None:
+            return
+        if _is_integer(seed, 0, math.inf):
+            self._rng, self._rngs = np.random.default_rng(int(seed)), None
+            return
+        if isinstance(seed, (list, tuple, np.ndarray)) and len(seed) == self.num_envs and all(
+                s is None or _is_integer(s, 0, math.inf) for s in seed):
+            self._rngs = [np.random.default_rng(None if s is None else int(s)) for s in seed]
+            return
+        raise InvalidArgument(f"seed: expected None, an integer >= 0 or a list of {self.num_envs} of them (one per copy), got {_shown(seed)}")
+
     def reset(self, *, seed=None, options=None):
+        """Resets every copy (or those of options["reset_mask"]); options: "low"/"high" (the
+        noise bounds), "state" (an exact start: (2n+2,) or (num_envs, 2n+2)), "reset_mask"
+        ((num_envs,) bools)."""
+        _check_options(options, ("state", "reset_mask", "low", "high"))
+        nz = 2 * self.model.nv
         with self._lock:
-            if seed is not None:
-                self._rng = np.random.default_rng(seed)
-            obs = self._core.reset(self._sample_states(self._rng, self.num_envs, options))
+            rows = np.arange(self.num_envs)
+            if options is not None and "reset_mask" in options:
+                mask = options["reset_mask"]
+                if not (isinstance(mask, np.ndarray) and mask.dtype == np.bool_ and mask.shape == (self.num_envs,)):
+                    raise InvalidArgument(f"options['reset_mask']: expected a bool array of shape ({self.num_envs},), got {_shown(mask)}")
+                if not self._started and not mask.all():
+                    raise InvalidArgument("options['reset_mask']: the first reset resets every copy")
+                rows = np.flatnonzero(mask)
+            if options is not None and "state" in options:
+                if "low" in options or "high" in options:
+                    raise InvalidArgument("options: 'state' is an exact start: it takes no 'low' or 'high'")
+                exact = _start_states(options["state"], self.num_envs, nz, "options['state']")[rows]
+            self._seed(seed)
+            states, values = self._draw(rows, options)
+            if states is None:
+                states = exact
+            if values is not None:
+                self._core.set_parameters(rows, values)
+            if len(rows) == self.num_envs:
+                obs = self._core.reset(states)
+            else:
+                obs = self._core.reset_rows(rows, states)
             self._started = True
-        return obs, {}
+            return obs, self._info()
 
     def step(self, actions):
         """One C++ call steps every copy (the actions mapped to inputs, the physics, the
         termination and truncation flags, the rewards and the autoreset bookkeeping); only the
-        start states of the copies that reset are drawn here, from np_random."""
+        start states (and models) of the copies that reset are drawn here."""
         with self._lock:
             if not self._started:
                 raise InvalidArgument("step: call reset() before step()")
-            pending = self._core.pending
-            fresh = self._sample_states(self._rng, pending, None) if pending else None
-            obs, reward, terminated, truncated = self._core.step(actions, fresh)
-        return obs, reward, terminated, truncated, {}
+            fresh = values = None
+            if self._core.pending:
+                rows = self._core.pending_rows() if self._rngs is not None else range(self._core.pending)
+                fresh, values = self._draw(rows, None)
+            obs, reward, terminated, truncated = self._core.step(actions, fresh, values)
+            return obs, reward, terminated, truncated, self._info()
 
     def render(self):
         """The first sub-environment, as CartPendulum.render."""
@@ -536,5 +759,35 @@ class CartPendulumVector(_CartPendulumBase):
         reach = float(np.sum(self.model.lengths))
         return render_frame(self._points(z), min(self.x_threshold, 10 * reach), reach=reach)
 
-    def close(self):
+    def close(self, **kwargs):
         pass
+
+
+def _register():
+    """Gymnasium ids for the environments (gymnasium.make("ipend/CartPole-v1"), ...), when
+    Gymnasium is importable; ids already registered are left alone."""
+    if not HAVE_GYMNASIUM:
+        return
+    registry = getattr(_gym, "registry", {})
+    double = {"gravity": 9.81, "frame": {"reference": "top", "direction": "cw"},
+              "cart": {"mass": 1.5, "damping": 0.5},
+              "links": [{"mass": 0.5, "length": 0.5, "damping": 0.05},
+                        {"mass": 0.75, "length": 0.75, "damping": 0.05}]}  # examples/models/double.json
+    ids = (
+        ("ipend/CartPole-v1", "CartPoleV1", None, {}),
+        ("ipend/CartPendulum-v0", "CartPendulum", "CartPendulumVector", {}),
+        ("ipend/DoublePendulum-v0", "CartPendulum", "CartPendulumVector", {"model": double}),
+        ("ipend/DoublePendulumSwingup-v0", "CartPendulum", "CartPendulumVector",
+         {"model": double, "start": "downward", "theta_threshold": None, "x_threshold": 2.4}),
+    )
+    for env_id, entry, vector_entry, kwargs in ids:
+        if env_id in registry:
+            continue
+        extra = {} if vector_entry is None else {"vector_entry_point": f"ipend.envs:{vector_entry}"}
+        try:
+            _gym.register(id=env_id, entry_point=f"ipend.envs:{entry}", kwargs=kwargs, **extra)
+        except TypeError:  # a Gymnasium without vector entry points (< 1.0)
+            _gym.register(id=env_id, entry_point=f"ipend.envs:{entry}", kwargs=kwargs)
+
+
+_register()

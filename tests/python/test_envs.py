@@ -266,3 +266,172 @@ def test_render_draws_the_state():
         assert np.all(ys <= 205) and ys.mean() < 180, "the link rises from the rail (5 px wide)"
         assert np.sign(xs.mean() - cx.mean()) == side
         assert cx.mean() > 300, "x = 0.5 m is right of the centre"
+
+
+def test_vector_env_per_copy_seeds():
+    """reset(seed=[s_0, ...]) gives copy i its own generator: its start state is the start
+    equilibrium plus default_rng(s_i).uniform(-0.05, 0.05, 2n+2), whatever the other seeds."""
+    vec = envs.CartPendulumVector(3, model=DOUBLE)
+    obs, _ = vec.reset(seed=[10, 11, 12])
+    for i, s in enumerate((10, 11, 12)):
+        assert np.array_equal(obs[i], np.zeros(6) + np.random.default_rng(s).uniform(-0.05, 0.05, 6))
+    assert np.array_equal(obs[1], envs.CartPendulum(model=DOUBLE).reset(seed=11)[0]), "a CartPendulum's start"
+    other, _ = vec.reset(seed=[10, 99, 12])
+    assert np.array_equal(other[[0, 2]], obs[[0, 2]]) and not np.array_equal(other[1], obs[1])
+    one, _ = vec.reset(seed=10)  # an integer seeds one generator for every copy again
+    assert np.array_equal(one, np.random.default_rng(10).uniform(-0.05, 0.05, (3, 6)))
+    for bad in ([1, 2], [1, 2, "x"], 1.5, -1):
+        with pytest.raises(ipend.InvalidArgument, match=r"^seed: expected None, an integer >= 0 or a list of 3"):
+            vec.reset(seed=bad)
+
+
+def test_vector_env_reset_mask_and_state_options():
+    free = dict(model=DOUBLE, x_threshold=None, theta_threshold=None, max_episode_steps=4)
+    vec = envs.CartPendulumVector(4, **free)
+    start = np.arange(24, dtype=float).reshape(4, 6) / 100
+    obs, _ = vec.reset(options={"state": start})
+    assert np.array_equal(obs, start)
+    obs, _ = vec.reset(options={"state": start[2]})  # one state for every copy
+    assert np.array_equal(obs, np.tile(start[2], (4, 1)))
+    stepped = vec.step(np.ones(4, dtype=int))[0]
+    mask = np.array([False, True, False, True])
+    obs, _ = vec.reset(seed=0, options={"reset_mask": mask, "state": start})
+    assert np.array_equal(obs[mask], start[mask]) and np.array_equal(obs[~mask], stepped[~mask])
+    # The copies reset by the mask count their steps from 0: they truncate one step later.
+    flags = [vec.step(np.ones(4, dtype=int))[3] for _ in range(4)]
+    assert list(flags[2]) == [True, False, True, False] and list(flags[3]) == [False, True, False, True]
+    with pytest.raises(ipend.InvalidArgument, match=r"^options\['reset_mask'\]: expected a bool array of shape \(4,\)"):
+        vec.reset(options={"reset_mask": [True, False, True, False]})
+    with pytest.raises(ipend.InvalidArgument, match=r"^options\['state'\]: expected 6 or \(4, 6\) finite numbers"):
+        vec.reset(options={"state": np.zeros((3, 6))})
+    fresh = envs.CartPendulumVector(4, **free)
+    with pytest.raises(ipend.InvalidArgument, match=r"^options\['reset_mask'\]: the first reset resets every copy"):
+        fresh.reset(options={"reset_mask": mask})
+
+
+def test_unknown_reset_options_are_refused():
+    for env, allowed in ((envs.CartPendulum(model=DOUBLE), "'state', 'low', 'high'"),
+                         (envs.CartPoleV1(), "'low', 'high'"),
+                         (envs.CartPendulumVector(2, model=DOUBLE), "'state', 'reset_mask', 'low', 'high'")):
+        with pytest.raises(ipend.InvalidArgument, match=rf"^options: unknown key 'lo' \(expected {allowed}\)"):
+            env.reset(options={"lo": 1})
+    with pytest.raises(ipend.InvalidArgument, match="^options: 'state' is an exact start"):
+        envs.CartPendulum(model=DOUBLE).reset(options={"state": np.zeros(6), "low": -1})
+
+
+def test_vector_env_metadata_uses_the_autoreset_mode_enum():
+    mode = envs.CartPendulumVector(2, model=DOUBLE).metadata["autoreset_mode"]
+    assert mode is envs.AutoresetMode.NEXT_STEP and mode.value == "NextStep"
+    if envs.HAVE_GYMNASIUM and hasattr(envs._gym_vector, "AutoresetMode"):
+        assert mode is envs._gym_vector.AutoresetMode.NEXT_STEP
+
+
+def test_gymnasium_path_with_a_stand_in_module(monkeypatch):
+    """Gymnasium is not in Debian: a stand-in `gymnasium` module (Env, spaces, vector.VectorEnv,
+    vector.AutoresetMode, register) checks that envs.py derives from its classes, uses its enum
+    and registers the ids whose entry points make working environments."""
+    import enum
+    import importlib
+    import sys
+    import types
+
+    gym = types.ModuleType("gymnasium")
+    spaces = types.ModuleType("gymnasium.spaces")
+    vector = types.ModuleType("gymnasium.vector")
+
+    class StandInEnv(envs.Env):
+        pass
+
+    class StandInVectorEnv(envs.VectorEnv):
+        pass
+
+    class StandInMode(enum.Enum):
+        NEXT_STEP = "NextStep"
+        SAME_STEP = "SameStep"
+        DISABLED = "Disabled"
+
+    registered = {}
+    gym.Env, gym.registry, gym.spaces, gym.vector = StandInEnv, {}, spaces, vector
+    gym.register = lambda id, entry_point, kwargs, **extra: registered.__setitem__(id, (entry_point, kwargs, extra))
+    spaces.Box, spaces.Discrete, spaces.MultiDiscrete = envs.Box, envs.Discrete, envs.MultiDiscrete
+    vector.VectorEnv, vector.AutoresetMode = StandInVectorEnv, StandInMode
+    for name, module in (("gymnasium", gym), ("gymnasium.spaces", spaces), ("gymnasium.vector", vector)):
+        monkeypatch.setitem(sys.modules, name, module)
+    try:
+        stand_in = importlib.reload(envs)
+        assert stand_in.HAVE_GYMNASIUM
+        assert issubclass(stand_in.CartPendulum, StandInEnv) and issubclass(stand_in.CartPoleV1, StandInEnv)
+        assert issubclass(stand_in.CartPendulumVector, StandInVectorEnv)
+        assert stand_in.CartPendulumVector(2, model=DOUBLE).metadata["autoreset_mode"] is StandInMode.NEXT_STEP
+        assert sorted(registered) == ["ipend/CartPendulum-v0", "ipend/CartPole-v1", "ipend/DoublePendulum-v0",
+                                      "ipend/DoublePendulumSwingup-v0"]
+        for env_id, (entry, kwargs, extra) in registered.items():
+            module, name = entry.split(":")
+            env = getattr(importlib.import_module(module), name)(**kwargs)
+            obs, _ = env.reset(seed=0)
+            assert env.step(env.action_space.sample())[0].shape == obs.shape, env_id
+            if extra:
+                module, name = extra["vector_entry_point"].split(":")
+                vec = getattr(importlib.import_module(module), name)(3, **kwargs)
+                assert vec.reset(seed=0)[0].shape == (3,) + obs.shape
+        swing = stand_in.CartPendulum(**registered["ipend/DoublePendulumSwingup-v0"][1])
+        z, _ = swing.reset(seed=0)
+        assert abs(z[1] - math.pi) < 0.06 and abs(z[2] - math.pi) < 0.06, "it starts hanging down"
+    finally:
+        monkeypatch.undo()
+        importlib.reload(envs)
+    assert not envs.HAVE_GYMNASIUM or "gymnasium" in sys.modules
+
+
+def test_gymnasium_make_when_installed():
+    gym = pytest.importorskip("gymnasium")
+    env = gym.make("ipend/CartPole-v1")
+    env.reset(seed=0)
+    vec = envs.CartPendulumVector(2, model=DOUBLE)
+    assert isinstance(vec, gym.vector.VectorEnv)
+
+
+def test_numpy_integer_arguments():
+    env = envs.CartPendulum(model=DOUBLE, max_episode_steps=np.int64(3), substeps=np.int32(2),
+                            x_threshold=None, theta_threshold=None)
+    env.reset(seed=0)
+    assert [env.step(1)[3] for _ in range(3)] == [False, False, True]
+    vec = envs.CartPendulumVector(np.int64(4), model=DOUBLE, max_episode_steps=np.int64(2),
+                                  threads=np.int64(1), x_threshold=None, theta_threshold=None)
+    assert vec.num_envs == 4 and type(vec.num_envs) is int
+    vec.reset(seed=np.int64(1))
+    assert [bool(vec.step(np.ones(4, dtype=int))[3].all()) for _ in range(2)] == [False, True]
+
+
+def test_environment_argument_messages():
+    for make in (lambda **k: envs.CartPendulum(model=DOUBLE, **k), lambda **k: envs.CartPendulumVector(2, model=DOUBLE, **k)):
+        with pytest.raises(ipend.InvalidArgument, match="^reset_noise: must be >= 0 and finite, got None"):
+            make(reset_noise=None)
+        with pytest.raises(ipend.InvalidArgument, match="^render_mode: expected None or 'rgb_array', got 'human'"):
+            make(render_mode="human")
+        assert make(dt=0.01).metadata["render_fps"] == 100 and make().metadata["render_fps"] == 50
+        assert make(dt=0.03).metadata["render_fps"] == pytest.approx(100 / 3)
+    assert envs.CartPendulum.metadata["render_fps"] == 50, "the class's metadata is left alone"
+    vec = envs.CartPendulumVector(3, model=DOUBLE)
+    assert "object at" not in repr(vec.action_space) and "2" in repr(vec.action_space)
+
+
+def test_a_diverged_episode_says_so():
+    """θ̇ = 1e200 overflows in one step: the state is no longer finite, the step terminates; the
+    next step says the episode diverged (not `row 0: z[0]: must be finite`)."""
+    env = envs.CartPendulum(model=DOUBLE)
+    env.reset(options={"state": [0, 0, 0, 0, 1e200, 0]})
+    obs, _, terminated, _, _ = env.step(1)
+    assert terminated and not np.all(np.isfinite(obs))
+    with pytest.raises(ipend.InvalidArgument,
+                       match=r"^step: the episode diverged \(the state is no longer finite since step 1\): call reset\(\)"):
+        env.step(1)
+    env.reset(seed=0)
+    assert np.all(np.isfinite(env.step(1)[0])), "reset() recovers"
+    # In the vector env the diverged copy terminates and resets at the next step, as any other.
+    vec = envs.CartPendulumVector(3, model=DOUBLE)
+    vec.reset(options={"state": np.array([[0, 0, 0, 0, 1e200, 0], [0] * 6, [0] * 6], dtype=float)})
+    obs, _, te, _, _ = vec.step(np.ones(3, dtype=int))
+    assert list(te) == [True, False, False] and not np.all(np.isfinite(obs[0]))
+    obs, reward, te, _, _ = vec.step(np.ones(3, dtype=int))
+    assert np.all(np.abs(obs[0]) <= 0.05) and reward[0] == 0.0 and not te.any()

@@ -38,12 +38,23 @@ IPEND_ALWAYS_INLINE Rate coulomb_shape(const Model<ModelScalar, N>& model, const
   return Rate(tanh(Rate(rate / model.coulomb_velocity())));
 }
 
+/// Q(ω) = δ ω + c tanh(ω / v_c) from the coefficients δ, c, v_c (Coulomb: whether c may be
+/// nonzero; without it, Q = δ ω exactly): friction_force's law for callers that hold the
+/// coefficients themselves, e.g. one set per SIMD lane (closed_form.hpp's LaneConstants).
+template <typename Coefficient, typename Rate>
+IPEND_ALWAYS_INLINE Rate friction_law(bool coulomb, const Coefficient& delta, const Coefficient& c,
+                                      const Coefficient& v_c, const Rate& rate) {
+  using std::tanh;
+  if (!coulomb) return Rate(delta * rate);
+  return Rate(delta * rate + c * Rate(tanh(Rate(rate / v_c))));
+}
+
 /// Q_j(ω) = δ_j ω + c_j tanh(ω / v_c): joint j's friction force at its rate ω (opposing it in the
 /// equations).
 template <typename ModelScalar, int N, typename Rate>
 IPEND_ALWAYS_INLINE Rate friction_force(const Model<ModelScalar, N>& model, int j, const Rate& rate) {
-  if (!model.has_coulomb()) return Rate(model.damping()(j) * rate);
-  return Rate(model.damping()(j) * rate + model.coulomb()(j) * coulomb_shape(model, rate));
+  return friction_law(model.has_coulomb(), model.damping()(j), model.coulomb()(j),
+                      model.coulomb_velocity(), rate);
 }
 
 /// ∂Q_j/∂ω at ω: δ_j + (c_j / v_c) (1 − tanh²(ω / v_c)).
