@@ -95,7 +95,7 @@ def read_plan(path, model, u_max):
         with open(p, "rb") as f:
             text = f.read().decode("utf-8")
     except OSError as e:
-        raise InvalidArgument(f"{p}: cannot open ({e.strerror})") from None
+        raise InvalidArgument(f"{p}: cannot open: {e.strerror}") from None
     except UnicodeDecodeError:
         raise InvalidArgument(f"{p}: not UTF-8 text") from None
     return _ipend._read_plan(text, model.links, float(u_max), p)
@@ -490,12 +490,21 @@ def csv_text(table):
 
 def _write_atomically(path, data):
     """Writes data (bytes) to path through a temporary file in the same folder, renamed over it:
-    no partial file is left on an error."""
+    no partial file is left on an error. A device or FIFO (/dev/null, /dev/stdout, a pipe) is
+    written into instead: a file renamed over it would replace the device itself (as root)."""
+    try:
+        special = os.path.exists(path) and not os.path.isfile(path) and not os.path.isdir(path)
+        if special:
+            with open(path, "wb") as f:
+                f.write(data)
+            return
+    except OSError as e:
+        raise InvalidArgument(f"{path}: cannot write: {e.strerror}") from None
     folder = os.path.dirname(os.path.abspath(path))
     try:
         fd, tmp = tempfile.mkstemp(prefix=".ipend-sweep-", dir=folder)
     except OSError as e:
-        raise InvalidArgument(f"{path}: cannot write ({e.strerror})") from None
+        raise InvalidArgument(f"{path}: cannot write: {e.strerror}") from None
     try:
         umask = os.umask(0)
         os.umask(umask)
@@ -508,7 +517,7 @@ def _write_atomically(path, data):
             os.unlink(tmp)
         except OSError:
             pass
-        raise InvalidArgument(f"{path}: cannot write ({e.strerror})") from None
+        raise InvalidArgument(f"{path}: cannot write: {e.strerror}") from None
 
 
 def write_csv(table, path):
@@ -656,8 +665,9 @@ def _main(args, ipend):
     for path in (args.output, args.plot):
         if path is not None:
             folder = os.path.dirname(os.path.abspath(path))
-            if os.path.isdir(path) or not os.access(folder, os.W_OK):
-                raise InvalidArgument(f"{path}: cannot write (not a writable file path)")
+            special = os.path.exists(path) and not os.path.isfile(path) and not os.path.isdir(path)
+            if os.path.isdir(path) or not os.access(path if special else folder, os.W_OK):
+                raise InvalidArgument(f"{path}: cannot write: not a writable file path")
     s = Sweep(model, controller, grid=args.grid, vary=args.vary, samples=args.samples, seed=args.seed,
               t_end=args.t_end, tol=args.tol, rail=math.inf if args.rail is None else args.rail, step=args.h)
 
@@ -675,7 +685,7 @@ def _main(args, ipend):
             sys.stdout.write(csv_text(table))
             sys.stdout.flush()
         except OSError as e:
-            raise InvalidArgument(f"standard output: cannot write ({e.strerror})") from None
+            raise InvalidArgument(f"standard output: cannot write: {e.strerror}") from None
     if args.plot:
         write_plot(table, s.grid_names, args.plot, os.path.basename(args.model))
     if args.report:

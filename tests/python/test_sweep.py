@@ -284,3 +284,21 @@ def test_api_arguments_of_the_wrong_type_are_refused():
         sw.Sweep(model, c, vary=["cart.mass=uniform:0.9:1.1"], samples=0)
     with pytest.raises(ipend.InvalidArgument, match="tol: must be >= 0 and finite, got -1"):
         sw.Sweep(model, c, tol=-1.0)
+
+
+def test_an_output_that_is_a_fifo_is_written_into_and_stays_a_fifo(tmp_path):
+    # A file renamed over /dev/null (as root) would replace the device: a FIFO stands in for it.
+    import stat
+    import threading
+    fifo = str(tmp_path / "pipe")
+    os.mkfifo(fifo)
+    got = []
+    reader = threading.Thread(target=lambda: got.append(open(fifo).read()), daemon=True)
+    reader.start()
+    r = cli(SINGLE, *LQR, "--grid", "theta1=-0.1:0.1:3", "--t-end", "0.5", "-o", fifo)
+    reader.join(timeout=30)
+    assert r.returncode == 0, r.stderr
+    assert stat.S_ISFIFO(os.stat(fifo).st_mode)
+    assert got and got[0].splitlines()[0] == "theta1,success,peak_u,peak_x,final_error"
+    assert len(got[0].splitlines()) == 4
+    assert sorted(os.listdir(tmp_path)) == ["pipe"]  # no scratch file left beside it
