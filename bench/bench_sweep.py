@@ -73,15 +73,16 @@ def main():
     print(f"scaling efficiency, 1 -> 2 Dask workers: {100 * efficiency:.1f} % (target >= 85 %)")
     print(f"per-task overhead: Dask {1e3 * overhead['dask']:.2f} ms, in-process pool "
           f"{1e3 * overhead['in-process']:.3f} ms (tasks of one point of 1 ms)")
-    # 10^6 points, 100 workers, tasks of ~100 ms: compute / (workers x efficiency) + the tasks'
-    # overhead, which the scheduler pays one task at a time (its dispatch rate bounds the sweep).
+    # 10^6 points, 100 workers, tasks of ~100 ms. The measured per-task overhead (one worker, a
+    # round trip of a task with no work) is paid by the workers in parallel when the scheduler
+    # keeps up, and at worst serially by the scheduler: the two bounds.
     points, workers = 1e6, 100
-    tasks = points / task_points
-    compute = points * per_point / (workers * efficiency)
-    dispatch = tasks * overhead["dask"]
-    print(f"projection, 10^6 points on 100 workers: {tasks:.0f} tasks; {compute:.0f} s of compute per "
-          f"worker at this efficiency, {dispatch:.1f} s of task overhead at the scheduler: "
-          f"~{max(compute, dispatch) + min(compute, dispatch) / workers:.0f} s")
+    tasks = math.ceil(points / task_points)
+    parallel = (points * per_point + tasks * overhead["dask"]) / (workers * efficiency)
+    serial = points * per_point / (workers * efficiency) + tasks * overhead["dask"]
+    print(f"projection, 10^6 points on 100 workers: {tasks} tasks of {task_points} points; "
+          f"{parallel:.1f} s with the task overhead spread over the workers, {serial:.1f} s if the "
+          f"scheduler paid all of it in series")
     return 0
 
 

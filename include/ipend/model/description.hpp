@@ -223,6 +223,17 @@ inline void positive(const std::string& field, double x) {
 inline void nonnegative(const std::string& field, double x) {
   require(std::isfinite(x) && x >= 0.0, field, ">= 0", x);
 }
+/// positive and nonnegative with the field's name made by name() only when the check fails:
+/// validate() runs at every model construction (a randomized vector env builds one per reset),
+/// and building the names cost more than the checks.
+template <typename Name>
+void positive_named(const Name& name, double x) {
+  if (!(std::isfinite(x) && x > 0.0)) positive(name(), x);
+}
+template <typename Name>
+void nonnegative_named(const Name& name, double x) {
+  if (!(std::isfinite(x) && x >= 0.0)) nonnegative(name(), x);
+}
 }  // namespace detail
 
 /// Throws InvalidArgument naming the first non-physical field of a weight; `wt` is its path.
@@ -266,21 +277,21 @@ inline void validate(const Description& d) {
   if (d.links.empty()) fail("links", "must hold at least 1 link, got 0");
   for (std::size_t i = 0; i < d.links.size(); ++i) {
     const LinkSpec& l = d.links[i];
-    const std::string at = "links[" + std::to_string(i) + "]";
-    positive(at + ".mass", l.mass);
-    positive(at + ".length", l.length);
-    if (l.com) nonnegative(at + ".com", *l.com);
-    if (l.inertia) nonnegative(at + ".inertia", *l.inertia);
-    nonnegative(at + ".damping", l.damping);
-    nonnegative(at + ".coulomb", l.coulomb);
+    const auto at = [i](const char* field) { return "links[" + std::to_string(i) + "]" + field; };
+    positive_named([&] { return at(".mass"); }, l.mass);
+    positive_named([&] { return at(".length"); }, l.length);
+    if (l.com) nonnegative_named([&] { return at(".com"); }, *l.com);
+    if (l.inertia) nonnegative_named([&] { return at(".inertia"); }, *l.inertia);
+    nonnegative_named([&] { return at(".damping"); }, l.damping);
+    nonnegative_named([&] { return at(".coulomb"); }, l.coulomb);
     const WeightSpec& w = l.weight;
-    if (w.shape != Shape::none) validate_weight(at + ".weight", w);
+    if (w.shape != Shape::none) validate_weight(at(".weight"), w);
     const double c = l.com_or_default(),
                  J = l.inertia_or_default();
     const bool weighted = w.shape != Shape::none && w.mass > 0.0 &&
                           (w.position.value_or(l.length) > 0.0 || weight_inertia(w) > 0.0);
     if (J == 0.0 && c == 0.0 && !weighted)
-      fail(at,
+      fail(at(""),
            "has no moment of inertia about its pivot (com 0 and inertia 0): its angle has no "
            "dynamics");
   }
