@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <fstream>
 #include <ipend/control/trajectory_optimization.hpp>
+#include <ipend/io/plan_csv.hpp>
 
 #include "control_common.hpp"
 #include "swingup_examples.hpp"
