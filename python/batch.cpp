@@ -186,45 +186,10 @@ std::vector<double> env_inputs(py::handle actions, bool discrete, double force_m
   return u;
 }
 
-/// The number at a model-file field path of d (CartPendulumVector's `randomize`: "gravity",
-/// "coulomb_velocity", "cart.mass|damping|coulomb", "links.K.mass|length|com|inertia|damping|
-/// coulomb|weight.mass|weight.position", K counted from 1), com, inertia and weight.position
-/// made explicit from their defaults; null for any other path. Only numbers that leave every
-/// flag of the model as it is (envs.py checks the paths first, with its own messages).
-double* randomized_field(Description& d, const std::string& path) {
-  if (path == "gravity") return &d.gravity;
-  if (path == "coulomb_velocity") return &d.coulomb_velocity;
-  if (path == "cart.mass") return &d.cart.mass;
-  if (path == "cart.damping") return &d.cart.damping;
-  if (path == "cart.coulomb") return &d.cart.coulomb;
-  if (path.rfind("links.", 0) != 0) return nullptr;
-  const std::size_t dot = path.find('.', 6);
-  if (dot == std::string::npos || dot == 6 || dot > 12) return nullptr;
-  const std::string index = path.substr(6, dot - 6), name = path.substr(dot + 1);
-  if (index.find_first_not_of("0123456789") != std::string::npos) return nullptr;
-  const std::size_t i = static_cast<std::size_t>(std::stoul(index));
-  if (i < 1 || i > d.links.size()) return nullptr;
-  LinkSpec& l = d.links[i - 1];
-  if (name == "mass") return &l.mass;
-  if (name == "length") return &l.length;
-  if (name == "damping") return &l.damping;
-  if (name == "coulomb") return &l.coulomb;
-  if (name == "com") {
-    l.com = l.com_or_default();
-    return &*l.com;
-  }
-  if (name == "inertia") {
-    l.inertia = l.inertia_or_default();
-    return &*l.inertia;
-  }
-  if (l.weight.shape == Shape::none) return nullptr;
-  if (name == "weight.mass") return &l.weight.mass;
-  if (name == "weight.position") {
-    if (!l.weight.position) l.weight.position = l.length;
-    return &*l.weight.position;
-  }
-  return nullptr;
-}
+/// The number at a model-file field path of d (CartPendulumVector's `randomize`):
+/// number_field's, every one of which leaves the model's flags as they are (envs.py checks the
+/// paths first, with its own messages).
+double* randomized_field(Description& d, const std::string& path) { return number_field(d, path); }
 
 /// A randomized_field path resolved once: which number, of which link (0 for the others).
 struct FieldRef {

@@ -111,38 +111,12 @@ inline std::vector<std::string> fit_field_kinds() {
           "links.*.coulomb", "links.*.weight.mass", "links.*.weight.position"};
 }
 
-/// The field at `path` of d (com and inertia made explicit from their defaults), or null.
+/// The field at `path` of d (com and inertia made explicit from their defaults), or null: the
+/// fields number_field reads but coulomb_velocity and the lengths, which are not fitted.
 inline double* field_pointer(Description& d, const std::string& path) {
-  if (path == "gravity") return &d.gravity;
-  if (path == "cart.mass") return &d.cart.mass;
-  if (path == "cart.damping") return &d.cart.damping;
-  if (path == "cart.coulomb") return &d.cart.coulomb;
-  if (path.rfind("links.", 0) != 0) return nullptr;
-  const std::size_t dot = path.find('.', 6);
-  if (dot == std::string::npos || dot == 6) return nullptr;
-  const std::string index = path.substr(6, dot - 6), name = path.substr(dot + 1);
-  if (index.find_first_not_of("0123456789") != std::string::npos || index.size() > 6) return nullptr;
-  const std::size_t i = static_cast<std::size_t>(std::stoul(index));
-  if (i < 1 || i > d.links.size()) return nullptr;
-  LinkSpec& l = d.links[i - 1];
-  if (name == "mass") return &l.mass;
-  if (name == "damping") return &l.damping;
-  if (name == "coulomb") return &l.coulomb;
-  if (name == "com") {
-    l.com = l.com_or_default();
-    return &*l.com;
-  }
-  if (name == "inertia") {
-    l.inertia = l.inertia_or_default();
-    return &*l.inertia;
-  }
-  if (l.weight.shape == Shape::none) return nullptr;
-  if (name == "weight.mass") return &l.weight.mass;
-  if (name == "weight.position") {
-    if (!l.weight.position) l.weight.position = l.length;
-    return &*l.weight.position;
-  }
-  return nullptr;
+  if (path == "coulomb_velocity") return nullptr;
+  if (path.size() > 7 && path.compare(path.size() - 7, 7, ".length") == 0) return nullptr;
+  return number_field(d, path);
 }
 
 /// The lower bound of a field: the CoG is free (the model checks it), every other field ≥ 0.

@@ -266,6 +266,47 @@ inline void validate_weight(const std::string& wt, const WeightSpec& w) {
   }
 }
 
+/// The number at the model-file path `path` of d (docs/MODEL_FILES.md): "gravity",
+/// "coulomb_velocity", "cart.mass", "cart.damping", "cart.coulomb", "links.K.mass", ".length",
+/// ".com", ".inertia", ".damping", ".coulomb", ".weight.mass", ".weight.position" (links count
+/// from 1; the weight's fields only for a link with a weight), with com, inertia and
+/// weight.position made explicit from their defaults; null for any other path. The one reader
+/// of field paths: identification's fitted fields and the randomized environments' are subsets.
+inline double* number_field(Description& d, const std::string& path) {
+  if (path == "gravity") return &d.gravity;
+  if (path == "coulomb_velocity") return &d.coulomb_velocity;
+  if (path == "cart.mass") return &d.cart.mass;
+  if (path == "cart.damping") return &d.cart.damping;
+  if (path == "cart.coulomb") return &d.cart.coulomb;
+  if (path.rfind("links.", 0) != 0) return nullptr;
+  const std::size_t dot = path.find('.', 6);
+  if (dot == std::string::npos || dot == 6) return nullptr;
+  const std::string index = path.substr(6, dot - 6), name = path.substr(dot + 1);
+  if (index.find_first_not_of("0123456789") != std::string::npos || index.size() > 6) return nullptr;
+  const std::size_t i = static_cast<std::size_t>(std::stoul(index));
+  if (i < 1 || i > d.links.size()) return nullptr;
+  LinkSpec& l = d.links[i - 1];
+  if (name == "mass") return &l.mass;
+  if (name == "length") return &l.length;
+  if (name == "damping") return &l.damping;
+  if (name == "coulomb") return &l.coulomb;
+  if (name == "com") {
+    l.com = l.com_or_default();
+    return &*l.com;
+  }
+  if (name == "inertia") {
+    l.inertia = l.inertia_or_default();
+    return &*l.inertia;
+  }
+  if (l.weight.shape == Shape::none) return nullptr;
+  if (name == "weight.mass") return &l.weight.mass;
+  if (name == "weight.position") {
+    if (!l.weight.position) l.weight.position = l.length;
+    return &*l.weight.position;
+  }
+  return nullptr;
+}
+
 /// Throws InvalidArgument naming the first non-physical field of d (docs/MODEL.md §7).
 inline void validate(const Description& d) {
   using namespace detail;
