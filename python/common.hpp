@@ -9,6 +9,7 @@
 #include <pybind11/pybind11.h>
 
 #include <cstring>
+#include <ipend/control/plan.hpp>
 #include <ipend/ipend.hpp>
 #include <ipend/integration/step.hpp>
 #include <limits>
@@ -294,6 +295,20 @@ inline bool method_is_rk4(py::handle method) {
   if (s != "rk4" && s != "euler")
     fail("method", "unknown value '" + s + "' (expected one of rk4, euler)");
   return s == "rk4";
+}
+
+/// A plan's rows as arrays: t0, dt, u_max, maneuver_rows, z (rows, 2n+2), u (rows,),
+/// K (rows, 2n+2): what ipend.read_plan gives and Model.plan_trajectory's dict starts with.
+inline py::dict plan_arrays(const Plan& plan) {
+  py::dict d;
+  d["t0"] = plan.t0;
+  d["dt"] = plan.dt;
+  d["u_max"] = plan.u_max;
+  d["maneuver_rows"] = plan.maneuver_rows;
+  d["z"] = matrix_out(plan.z.transpose());
+  d["u"] = vector_out(plan.u.data(), plan.u.size());
+  d["K"] = matrix_out(plan.K);
+  return d;
 }
 
 void bind_batch(py::module_& m, py::class_<PyModel>& model);

@@ -83,14 +83,7 @@ py::dict rank_test_out(const RankTest<double>& r) {
 /// A plan as the dict ipend.read_plan gives too (t0, dt, u_max, maneuver_rows, z (rows, 2n+2),
 /// u (rows,), K (rows, 2n+2)), plus the optimizer's report.
 py::dict plan_dict(const Plan& plan) {
-  py::dict d;
-  d["t0"] = plan.t0;
-  d["dt"] = plan.dt;
-  d["u_max"] = plan.u_max;
-  d["maneuver_rows"] = plan.maneuver_rows;
-  d["z"] = matrix_out(plan.z.transpose());
-  d["u"] = vector_out(plan.u.data(), plan.u.size());
-  d["K"] = matrix_out(plan.K);
+  py::dict d = plan_arrays(plan);
   const TrajectoryResult& r = plan.optimization;
   d["cost"] = r.cost;
   d["iterations"] = r.iterations;
@@ -98,6 +91,20 @@ py::dict plan_dict(const Plan& plan) {
   d["converged"] = r.converged;
   d["final_state_error"] = r.final_state_error;
   d["constraint_violation"] = r.constraint_violation;
+  // The multi-start's report (docs/SWINGUP.md): every start in order, and the plan's.
+  py::list starts;
+  for (const StartReport& st : plan.starts) {
+    py::dict e;
+    e["name"] = st.name;
+    e["converged"] = st.converged;
+    e["over_budget"] = st.over_budget;
+    e["iterations"] = st.iterations;
+    e["cost"] = st.cost;
+    e["final_state_error"] = st.final_state_error;
+    starts.append(e);
+  }
+  d["starts"] = starts;
+  d["winning_start"] = plan.winning_start;
   return d;
 }
 
@@ -619,7 +626,9 @@ PYBIND11_MODULE(_ipend, m) {
            "iLQR, TVLQR gains, then hold [s] of LQR at the target. The plan as ipend.read_plan "
            "gives it: t0, dt, u_max, maneuver_rows, z (rows, 2n+2), u (rows,), K (rows, 2n+2) "
            "(u = clip(u_k - K_k (z - z_k), +-u_max)); and the optimizer's report: cost, "
-           "iterations, outer_iterations, converged, final_state_error, constraint_violation. "
+           "iterations, outer_iterations, converged, final_state_error, constraint_violation; "
+           "starts (the multi-start's, each a dict name, converged, over_budget, iterations, "
+           "cost, final_state_error) and winning_start (the plan's index in starts). "
            "Raises ipend.TrajectoryError when no motion is found. Releases the GIL.\n"
            "Example: ipend.models.load('quanser_ip02').plan_trajectory(3.0, 0.02, 8.6, x_max=0.35)");
 

@@ -18,20 +18,6 @@ namespace {
 
 using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-/// The plan's rows as arrays: t0, dt, u_max, maneuver_rows, z (rows, 2n+2), u (rows,),
-/// K (rows, 2n+2).
-py::dict plan_out(const Plan& plan) {
-  py::dict d;
-  d["t0"] = plan.t0;
-  d["dt"] = plan.dt;
-  d["u_max"] = plan.u_max;
-  d["maneuver_rows"] = plan.maneuver_rows;
-  d["z"] = matrix_out(plan.z.transpose());
-  d["u"] = vector_out(plan.u.data(), plan.u.size());
-  d["K"] = matrix_out(plan.K);
-  return d;
-}
-
 py::dict closed_loops_py(const PyModel& p, py::handle z0, py::handle t0, py::handle dt,
                          py::handle u_max, py::handle plan_z, py::handle plan_u,
                          py::handle plan_k, py::handle target, py::handle t_end,
@@ -112,7 +98,7 @@ void bind_sweep(py::module_& m) {
           py::gil_scoped_release release;
           plan = read_plan(in, n, um, s);
         }
-        return plan_out(plan);
+        return plan_arrays(plan);
       },
       py::arg("text"), py::arg("links"), py::arg("u_max"), py::arg("source"),
       "The plan file's text (io/plan_csv.hpp) as a dict t0, dt, u_max, maneuver_rows, z, u, K.");

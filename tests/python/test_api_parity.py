@@ -37,6 +37,12 @@ def test_plan_trajectory_swings_the_quanser_pendulum_up():
     assert np.max(np.abs(plan["z"][:m + 1, 0])) <= (1 - margin) * x_max + 1e-6
     for k in range(0, m, 7):
         assert np.allclose(model.step(plan["z"][k], plan["u"][k], dt), plan["z"][k + 1], rtol=0, atol=1e-9)
+    # The multi-start's report: every start, the plan's the least-effort converged one.
+    starts = plan["starts"]
+    assert [s["name"] for s in starts][:2] == ["zero input", "smooth path"]
+    best = starts[plan["winning_start"]]
+    assert best["converged"] and best["cost"] == plan["cost"]
+    assert all(s["cost"] >= plan["cost"] for s in starts if s["converged"])
 
 
 def test_a_plan_has_the_form_read_plan_gives(tmp_path):
