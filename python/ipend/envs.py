@@ -313,11 +313,52 @@ def render_frame(points, x_threshold, width=600, height=400, reach=None):
     return img
 
 
+TASK_DEFAULT = type("TaskDefault", (), {"__repr__": lambda self: "TASK_DEFAULT"})()
+"""The default of theta_threshold: 12° for task="balance", None (no limit) for "swingup"."""
+
+_GAUSSIAN_SCALE = math.sqrt(-2.0 * math.log(0.1))  # tolerance(): 0.1 at the margin
+
+
+def _tolerance_gaussian(x, margin):
+    """dm_control's rewards.tolerance(x, bounds=(0, 0), margin, sigmoid="gaussian",
+    value_at_margin=0.1): exp(-½ (s x/margin)²) with s = sqrt(-2 ln 0.1), 1 at x = 0."""
+    return np.exp(-0.5 * (_GAUSSIAN_SCALE * x / margin) ** 2)
+
+
+def swingup_reward(z, u, q_up, force_mag):
+    """The swing-up task's reward in [0, 1] of states z (B, 2n+2) after inputs u (B,), the
+    dm_control cartpole "smooth" reward for every link (Tassa et al. 2018):
+
+        upright · centered · small_control · small_velocity, with
+        upright        = mean_i (1 + cos(θ_i − θ_i,up)) / 2       (1 upright, 0 hanging)
+        centered       = (1 + tol(x, 2 m)) / 2
+        small_control  = (4 + max(0, 1 − (u / force_mag)²)) / 5
+        small_velocity = (1 + min_i tol(θ̇_i, 5 rad/s)) / 2,
+
+    tol(x, m) = exp(−½ (s x / m)²), s = sqrt(−2 ln 0.1) (0.1 at the margin m). θ are the model's
+    angle coordinates and θ_up the upright equilibrium's; a state that is not finite gets 0."""
+    z = np.asarray(z, dtype=np.float64)
+    n = len(q_up) - 1
+    x, th, thd = z[:, 0], z[:, 1:n + 1], z[:, n + 2:]
+    upright = np.mean((1.0 + np.cos(th - np.asarray(q_up)[1:])) / 2.0, axis=1)
+    centered = (1.0 + _tolerance_gaussian(x, 2.0)) / 2.0
+    small_control = (4.0 + np.maximum(0.0, 1.0 - (np.asarray(u, dtype=np.float64) / force_mag) ** 2)) / 5.0
+    small_velocity = (1.0 + np.min(_tolerance_gaussian(thd, 5.0), axis=1)) / 2.0
+    r = upright * centered * small_control * small_velocity
+    return np.where(np.all(np.isfinite(z), axis=1), r, 0.0)
+
+
 class _CartPendulumBase:
     """What CartPendulum and CartPendulumVector share: the model, the step and its options."""
 
     def _setup(self, model, dt, integrator, substeps, action, force_mag, x_threshold,
-               theta_threshold, max_episode_steps, start, reset_noise):
+               theta_threshold, max_episode_steps, start, reset_noise, task="balance", reward_fn=None):
+        self._setup_task(task, reward_fn)
+        # The task's defaults: balance from upright within 12°; swing up from hanging, no angle limit.
+        if start is None:
+            start = "downward" if task == "swingup" else "upright"
+        if theta_threshold is TASK_DEFAULT:
+            theta_threshold = None if task == "swingup" else 12 * 2 * math.pi / 360
         self.model = _as_model(model)
         if not (isinstance(integrator, str) and integrator in ("rk4", "euler")):
             raise InvalidArgument(f"integrator: unknown value {_shown(integrator)} (expected one of rk4, euler)")
@@ -355,6 +396,25 @@ class _CartPendulumBase:
             self._single_action = Discrete(2)
         else:
             self._single_action = Box(-self.force_mag, self.force_mag, shape=(1,), dtype=np.float32)
+
+    def _setup_task(self, task, reward_fn):
+        if not (isinstance(task, str) and task in ("balance", "swingup")):
+            raise InvalidArgument(f"task: unknown value {_shown(task)} (expected one of balance, swingup)")
+        if reward_fn is not None and not callable(reward_fn):
+            raise InvalidArgument(f"reward_fn: expected a callable reward_fn(z, u) or None, got {_shown(reward_fn)}")
+        self.task, self.reward_fn = task, reward_fn
+
+    def _rewards(self, z, u):
+        """The reward of each row of z (B, 2n+2), the states after the step, under the inputs u
+        (B,): reward_fn(z, u) when given, else the task's (swingup_reward, or 1 for balance)."""
+        if self.reward_fn is not None:
+            r = np.asarray(self.reward_fn(z, u), dtype=np.float64).reshape(-1)
+            if r.shape != (z.shape[0],) or not np.all(np.isfinite(r)):
+                raise InvalidArgument(f"reward_fn: must return {z.shape[0]} finite number(s), got {_shown(r)}")
+            return r
+        if self.task == "balance":
+            return np.ones(z.shape[0])
+        return swingup_reward(z, u, self._q_up, self.force_mag)
 
     def _inputs(self, actions, count):
         """The model inputs u (count,) for the actions: ∓force_mag for 0/1, or the continuous
@@ -395,9 +455,13 @@ class CartPendulum(_CartPendulumBase, Env):
     Observation z = (x, θ_1..θ_n, ẋ, θ̇_1..θ̇_n), float64, in the model's frame. Action: 0/1 for
     u = −/+force_mag ("discrete"), or u in [−force_mag, force_mag] ("continuous", clipped); u is
     the cart force, or the cart acceleration for `input: acceleration` models. Each step
-    integrates dt (in `substeps` steps of the integrator). Reward 1 per step; terminated when
+    integrates dt (in `substeps` steps of the integrator). Reward: task="balance" 1 per step,
+    task="swingup" swingup_reward in [0, 1] (upright · centered · small control · small
+    velocity), or reward_fn(z, u) (z (1, 2n+2) after the step, u (1,) the input); terminated when
     |x| > x_threshold or a link is more than theta_threshold from upright (None: no limit),
-    or the state is no longer finite; truncated after max_episode_steps (None: never). Reset:
+    or the state is no longer finite; truncated after max_episode_steps (None: never). The task
+    sets the defaults of start and theta_threshold: balance from "upright" within 12°, swingup
+    from "downward" with no angle limit. Reset:
     the `start` equilibrium ("upright", "downward", "up-down", ...) plus uniform noise in
     ±reset_noise on every state (options "low"/"high" override the bounds).
     """
@@ -405,10 +469,11 @@ class CartPendulum(_CartPendulumBase, Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
 
     def __init__(self, model=None, dt=0.02, integrator="rk4", action="discrete", force_mag=10.0,
-                 x_threshold=2.4, theta_threshold=12 * 2 * math.pi / 360, max_episode_steps=500,
-                 start="upright", reset_noise=0.05, substeps=1, render_mode=None):
+                 x_threshold=2.4, theta_threshold=TASK_DEFAULT, max_episode_steps=500,
+                 start=None, reset_noise=0.05, substeps=1, render_mode=None, task="balance",
+                 reward_fn=None):
         self._setup(model, dt, integrator, substeps, action, force_mag, x_threshold,
-                    theta_threshold, max_episode_steps, start, reset_noise)
+                    theta_threshold, max_episode_steps, start, reset_noise, task, reward_fn)
         self._check_render_mode(render_mode)
         self.render_mode = render_mode
         self.observation_space = self._single_obs
@@ -459,7 +524,7 @@ class CartPendulum(_CartPendulumBase, Env):
         if self._diverged_at is None and self._terminated[0] and not np.all(np.isfinite(self._z)):
             self._diverged_at = self._elapsed
         terminated = bool(self._terminated[0])
-        reward = 0.0 if self._done else 1.0
+        reward = 0.0 if self._done else float(self._rewards(self._z, u)[0])
         self._done = self._done or terminated
         truncated = self.max_episode_steps is not None and self._elapsed >= self.max_episode_steps
         return self._z[0].copy(), reward, terminated, bool(truncated), {"u": float(u[0])}
@@ -601,6 +666,9 @@ class CartPendulumVector(_CartPendulumBase, VectorEnv):
     terminated = truncated = False. reset(seed=s) seeds one generator for all copies;
     reset(seed=[s_0, ..., s_{num_envs-1}]) gives copy i a generator of its own.
 
+    task and reward_fn as CartPendulum's (reward_fn(z, u) with z (num_envs, 2n+2) after the step
+    and u (num_envs,) the inputs; the copies that reset at a step get 0).
+
     randomize={"links.*.mass": (0.8, 1.2), ...}: each copy's model is the base model with each
     field times a factor drawn uniformly in [lo, hi] at each of its resets (autoresets too);
     info["parameters"] gives every copy's values (docs/PYTHON.md, "Randomized models").
@@ -611,16 +679,16 @@ class CartPendulumVector(_CartPendulumBase, VectorEnv):
     metadata = {"render_modes": ["rgb_array"], "autoreset_mode": AutoresetMode.NEXT_STEP}
 
     def __init__(self, num_envs, model=None, dt=0.02, integrator="rk4", action="discrete",
-                 force_mag=10.0, x_threshold=2.4, theta_threshold=12 * 2 * math.pi / 360,
-                 max_episode_steps=500, start="upright", reset_noise=0.05, substeps=1, threads=0,
-                 render_mode=None, randomize=None):
+                 force_mag=10.0, x_threshold=2.4, theta_threshold=TASK_DEFAULT,
+                 max_episode_steps=500, start=None, reset_noise=0.05, substeps=1, threads=0,
+                 render_mode=None, randomize=None, task="balance", reward_fn=None):
         if not _is_integer(num_envs, 1, 2**63 - 1):
             raise InvalidArgument(f"num_envs: must be an integer >= 1, got {_shown(num_envs)}")
         if not _is_integer(threads, 0, math.inf):
             raise InvalidArgument(f"threads: must be an integer >= 0 (0: every core), got {_shown(threads)}")
         num_envs, threads = int(num_envs), int(threads)
         self._setup(model, dt, integrator, substeps, action, force_mag, x_threshold,
-                    theta_threshold, max_episode_steps, start, reset_noise)
+                    theta_threshold, max_episode_steps, start, reset_noise, task, reward_fn)
         self._check_render_mode(render_mode)
         self._fields = [] if randomize is None else _randomized_fields(self.model, randomize)
         self.num_envs = num_envs
@@ -748,6 +816,10 @@ class CartPendulumVector(_CartPendulumBase, VectorEnv):
                 rows = self._core.pending_rows() if self._rngs is not None else range(self._core.pending)
                 fresh, values = self._draw(rows, None)
             obs, reward, terminated, truncated = self._core.step(actions, fresh, values)
+            if self.task != "balance" or self.reward_fn is not None:
+                # The core gives 1 per step and 0 to the copies that reset at this step.
+                reward = np.where(reward == 0.0, 0.0,
+                                  self._rewards(obs, self._inputs(actions, self.num_envs)))
             return obs, reward, terminated, truncated, self._info()
 
     def render(self):
@@ -778,7 +850,7 @@ def _register():
         ("ipend/CartPendulum-v0", "CartPendulum", "CartPendulumVector", {}),
         ("ipend/DoublePendulum-v0", "CartPendulum", "CartPendulumVector", {"model": double}),
         ("ipend/DoublePendulumSwingup-v0", "CartPendulum", "CartPendulumVector",
-         {"model": double, "start": "downward", "theta_threshold": None, "x_threshold": 2.4}),
+         {"model": double, "task": "swingup", "x_threshold": 2.4}),
     )
     for env_id, entry, vector_entry, kwargs in ids:
         if env_id in registry:

@@ -377,6 +377,7 @@ def test_gymnasium_path_with_a_stand_in_module(monkeypatch):
         swing = stand_in.CartPendulum(**registered["ipend/DoublePendulumSwingup-v0"][1])
         z, _ = swing.reset(seed=0)
         assert abs(z[1] - math.pi) < 0.06 and abs(z[2] - math.pi) < 0.06, "it starts hanging down"
+        assert swing.task == "swingup" and swing.theta_threshold == math.inf
     finally:
         monkeypatch.undo()
         importlib.reload(envs)

@@ -512,7 +512,7 @@ def test_environment_errors_are_one_line():
                              ({"substeps": 1.5}, "substeps"), ({"x_threshold": "a"}, "x_threshold"),
                              ({"theta_threshold": np.ones(40)}, "theta_threshold"),
                              ({"reset_noise": "a"}, "reset_noise"), ({"integrator": np.zeros(30)}, "integrator"),
-                             ({"action": None}, "action"), ({"start": None}, "start"),
+                             ({"action": None}, "action"), ({"start": 3}, "start"),
                              ({"max_episode_steps": 2**63}, "max_episode_steps")):
         for make in (lambda: envs.CartPendulum(model=double, **kwargs),
                      lambda: envs.CartPendulumVector(2, model=double, **kwargs)):
