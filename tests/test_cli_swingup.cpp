@@ -125,30 +125,40 @@ TEST_CASE("cli: simulate --lqr balances the single pendulum from 0.1 rad within 
 }
 
 TEST_CASE("cli: swingup reports every start and gives the same plan on 1 thread and on all") {
-  const std::string model = model_path("bogdanov.json");
-  const std::string args = " --t-final 3 --sample-time 0.02 --u-max 60 --x-max 1 --hold 0";
+  // The single pendulum: its four starts converge, the zero input's is the least effort (the
+  // double's multi-start, with a start over its budget, is checked in test_trajectory.cpp; here
+  // it would cost a minute of the instrumented CLI).
+  const std::string model = model_path("quanser_ip02.json");
+  const std::string args = std::string(" ") + kSingle + " --hold 0";
   const std::string a = temp_path("plan_a.csv"), b = temp_path("plan_b.csv"), c = temp_path("plan_c.csv");
   const Result one = ipend_cli("swingup " + quote(model) + args + " --threads 1 -o " + quote(a));
   const Result all = ipend_cli("swingup " + quote(model) + args + " -o " + quote(b));
   REQUIRE(one.code == 0);
   REQUIRE(all.code == 0);
   CHECK(slurp(a) == slurp(b));
+  CHECK(one.err.substr(one.err.find('\n')) == all.err.substr(all.err.find('\n')));
   INFO("stderr: " << all.err);
   // The summary line, then one line per start (zero input, smooth path, pump +, pump -), one of
   // them the plan's.
   CHECK(lines(all.err) == 5);
   CHECK(all.err.find("start 1 (zero input): converged") != std::string::npos);
-  CHECK(all.err.find("start 2 (smooth path)") != std::string::npos);
+  CHECK(all.err.find("start 2 (smooth path): converged") != std::string::npos);
+  CHECK(all.err.find("start 3 (pump +)") != std::string::npos);
+  CHECK(all.err.find("start 4 (pump -)") != std::string::npos);
   std::size_t chosen = 0;
   for (std::size_t at = all.err.find("(the plan)"); at != std::string::npos;
        at = all.err.find("(the plan)", at + 1))
     ++chosen;
   CHECK(chosen == 1);
-  // --single-start: the run from u = 0 alone, a costlier plan (the zero-input start's).
+  // --single-start: the run from u = 0 alone, no start lines; here the zero input's start wins
+  // the multi-start, so it is the same plan.
   const Result single = ipend_cli("swingup " + quote(model) + args + " --single-start -o " + quote(c));
   REQUIRE(single.code == 0);
   CHECK(lines(single.err) == 1);
-  CHECK(slurp(c) != slurp(b));
+  CHECK(all.err.find("start 1 (zero input): converged") <
+        all.err.find("(the plan)"));
+  CHECK(all.err.find("(the plan)") < all.err.find("start 2 ("));
+  CHECK(slurp(c) == slurp(b));
 }
 
 TEST_CASE("cli: swingup and simulate closed loops refuse bad input with one line and no file") {

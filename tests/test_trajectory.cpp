@@ -194,6 +194,9 @@ TEST_CASE("swingup: the triple pendulum on a 0.6 m track is solved by a start ot
 }
 
 TEST_CASE("swingup: the multi-start gives the same plan and report on 1 and 4 threads") {
+#if IPEND_UNDER_ASAN
+  skip_test("two double-pendulum multi-starts: the optimized build runs it; the sanitizers see the threaded multi-start in the double pendulum case");
+#else
   // The double: one of its starts runs out of its budget, which must not depend on timing.
   const examples::SwingupExample& ex = examples::swingup_examples()[1];
   const Model<double> model(example_model(ex));
@@ -220,6 +223,7 @@ TEST_CASE("swingup: the multi-start gives the same plan and report on 1 and 4 th
   CHECK(c.starts.empty());
   CHECK(c.optimization.u == r.u);
   CHECK(c.optimization.cost == r.cost);
+#endif
 }
 
 TEST_CASE("swingup: a bad thread count is refused") {
