@@ -56,18 +56,18 @@ endif()
 # in parallel) and linked into our own programs, which declare them extern (a minute of compile
 # time per including file otherwise).
 if(IPEND_BUILD_CLI OR IPEND_BUILD_EXAMPLES OR IPEND_BUILD_TESTS OR IPEND_BUILD_BENCHMARKS)
-  # identify_instances.cpp first: the linker keeps the first copy of each inline function (Eigen's
-  # kernels are in every object), and in the Debug build it alone is -O1: listed after the -O0
-  # control instances, its fits ran on their -O0 Eigen products, 5 times slower under the
-  # sanitizers (test_identify.cpp: 126 s against 26 s).
-  add_library(ipend_control_instances OBJECT src/identify_instances.cpp src/control_instances.cpp
-                                             src/linearize_instances.cpp)
+  # identify_instances.cpp and trajectory_instances.cpp first: the linker keeps the first copy of
+  # each inline function (Eigen's kernels are in every object), and in the Debug build those two
+  # alone are -O1: listed after the -O0 control instances, the fits ran on their -O0 Eigen
+  # products, 5 times slower under the sanitizers (test_identify.cpp: 126 s against 26 s).
+  add_library(ipend_control_instances OBJECT src/identify_instances.cpp src/trajectory_instances.cpp
+                                             src/control_instances.cpp src/linearize_instances.cpp)
   target_link_libraries(ipend_control_instances PUBLIC ipend::ipend PRIVATE ipend_project_options)
   target_compile_definitions(ipend_control_instances INTERFACE IPEND_EXTERN_CONTROL IPEND_EXTERN_IDENTIFY)
   # The identification tests run it over 60 000 samples: 5 min under the sanitizers at -O0.
   if(CMAKE_BUILD_TYPE STREQUAL "Debug")
-    set_source_files_properties(src/identify_instances.cpp TARGET_DIRECTORY ipend_control_instances
-                                PROPERTIES COMPILE_OPTIONS -O1)
+    set_source_files_properties(src/identify_instances.cpp src/trajectory_instances.cpp
+                                TARGET_DIRECTORY ipend_control_instances PROPERTIES COMPILE_OPTIONS -O1)
   endif()
 endif()
 

@@ -41,7 +41,8 @@ endif()
 if(NOT TARGET ipend_control_instances)
   find_package(Boost 1.74 REQUIRED)
   find_package(nlohmann_json 3.10 REQUIRED)
-  add_library(ipend_control_instances OBJECT ${PROJECT_SOURCE_DIR}/src/control_instances.cpp
+  add_library(ipend_control_instances OBJECT ${PROJECT_SOURCE_DIR}/src/trajectory_instances.cpp
+                                             ${PROJECT_SOURCE_DIR}/src/control_instances.cpp
                                              ${PROJECT_SOURCE_DIR}/src/linearize_instances.cpp
                                              ${PROJECT_SOURCE_DIR}/src/identify_instances.cpp)
   target_link_libraries(ipend_control_instances PUBLIC ipend::ipend PRIVATE ipend_project_options)

@@ -780,4 +780,22 @@ Plan plan_trajectory(const Model<double, N>& model, const TrajectoryProblem& p,
   return best;
 }
 
+/// The double instantiations ipend's own programs share (src/control_instances.cpp, declared
+/// extern where IPEND_EXTERN_CONTROL is defined, as lqr.hpp's): the optimizer on the RK4 step,
+/// the plan and the multi-start, for run-time link counts and the one-link twin.
+#define IPEND_TRAJECTORY_INSTANCES(PREFIX)                                                        \
+  PREFIX TrajectoryResult optimize_trajectory<Rk4Discretization<Eigen::Dynamic>>(                 \
+      Rk4Discretization<Eigen::Dynamic>&, int, const TrajectoryProblem&,                          \
+      const TrajectoryOptions&);                                                                  \
+  PREFIX TrajectoryResult optimize_trajectory<Rk4Discretization<1>>(                              \
+      Rk4Discretization<1>&, int, const TrajectoryProblem&, const TrajectoryOptions&);            \
+  PREFIX Plan plan_trajectory<Eigen::Dynamic>(const Model<double, Eigen::Dynamic>&,               \
+                                              const TrajectoryProblem&, const TrajectoryOptions&, \
+                                              double);                                            \
+  PREFIX Plan plan_trajectory<1>(const Model<double, 1>&, const TrajectoryProblem&,               \
+                                 const TrajectoryOptions&, double);
+#ifdef IPEND_EXTERN_CONTROL
+IPEND_TRAJECTORY_INSTANCES(extern template)
+#endif
+
 }  // namespace ipend
