@@ -50,7 +50,10 @@ target_link_libraries(ipend_tests PRIVATE ${IPEND_TESTS_AT_O1_LIBRARY} ipend::ip
 target_compile_definitions(ipend_tests PRIVATE IPEND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(TARGET ipend)
   target_compile_definitions(ipend_tests PRIVATE IPEND_CLI="$<TARGET_FILE:ipend>")
-  add_dependencies(ipend_tests ipend)
+  # The tests run the CLI: its binary is a dependency of their link step, not a target
+  # dependency (add_dependencies held every test source's compilation until the CLI was linked,
+  # so the longest test objects started last: ~15 s of one idle core per build).
+  set_property(TARGET ipend_tests APPEND PROPERTY LINK_DEPENDS $<TARGET_FILE:ipend>)
 endif()
 # Eigen (with autodiff), doctest and nlohmann/json are parsed once for all test sources.
 target_precompile_headers(ipend_tests PRIVATE <Eigen/Dense> <unsupported/Eigen/AutoDiff> <doctest/doctest.h>
@@ -166,7 +169,7 @@ if(NOT TARGET quickstart)
   target_link_libraries(quickstart PRIVATE ipend::ipend ipend_project_options)
 endif()
 target_compile_definitions(ipend_tests PRIVATE IPEND_QUICKSTART="$<TARGET_FILE:quickstart>")
-add_dependencies(ipend_tests quickstart)
+set_property(TARGET ipend_tests APPEND PROPERTY LINK_DEPENDS $<TARGET_FILE:quickstart>)
 
 if(IPEND_MUJOCO_INCLUDE_DIR AND IPEND_MUJOCO_LIBRARY)
   target_include_directories(ipend_tests SYSTEM PRIVATE ${IPEND_MUJOCO_INCLUDE_DIR})
