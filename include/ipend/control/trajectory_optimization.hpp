@@ -706,8 +706,11 @@ Plan plan_trajectory(const Model<double, N>& model, const TrajectoryProblem& p,
     const auto worker = [&] {
       Rk4Discretization<N> own(model, p.dt);
       for (std::size_t i = next++; i < last; i = next++) {
+        // The caller's keep_going holds for every start; starts 2.. also stop at the budget.
         const std::function<bool(int)> keep =
-            i == 0 ? std::function<bool(int)>() : [&budget](int it) { return it < budget.load(); };
+            i == 0 ? o.keep_going : [&budget, &o](int it) {
+              return it < budget.load() && (!o.keep_going || o.keep_going(it));
+            };
         try {
           results[i] = detail::run_start(own, model.links(), p, o, specs[i], omega, keep);
         } catch (...) {
