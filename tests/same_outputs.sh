@@ -138,7 +138,7 @@ add "ipend swingup m/cartpole_gymnasium.json --t-final 2 --sample-time 0.02 --u-
 # More inputs and closed loops on the paper's double pendulum, and error paths with numbers.
 add "ipend eval m/double.json --states - --derivatives <<< '[{\"q\": [0, 0.1, 0.2], \"v\": [0, 1, -1], \"force\": 2}, {\"q\": [0.3, 3, -3]}]'"
 add "ipend simulate m/double_sphere.json --t-end 30 --pulse 0.2,0,0.1 --rtol 1e-10 --atol 1e-12 -q -o fig6.csv"
-add "ipend simulate m/bogdanov.json --t-end 30 --q0 0,0.3,-0.2 -q -o /dev/null --report --stepper dopri5 --rtol 1e-12 --atol 1e-12"
+add "ipend simulate m/bogdanov.json --t-end 30 --q0 0,0.3,-0.2 -q -o long.csv --report --stepper dopri5 --rtol 1e-12 --atol 1e-12"
 add "ipend simulate m/double.json --lqr --at downward --q0 0,2.8,-2.9 --q-diag 1,10,10,1,1,1 --r 2 --sample-time 0.005 --t-end 5"
 add "ipend simulate m/double.json --lqr --at up-down --q0 0,0.05,3.1 --t-end 3 -q"
 add "ipend simulate m/single.json --t-end 5 --pulse 2,0,0.5 --rail 0.3"
