@@ -43,8 +43,7 @@ py::dict closed_loops_py(const PyModel& p, py::handle z0, py::handle t0, py::han
   c.tol = scalar_arg("tol", tol);
   c.rail = scalar_arg("rail", rail);
   c.target = Eigen::Map<const Eigen::VectorXd>(ta.data(), nz);
-  check_plan(plan, p.model.links());
-  check_loop_criteria(c, plan.t0, nz);
+  // ClosedLoops::run checks the plan and the criteria (check_plan, check_loop_criteria).
   std::vector<LoopOutcome> out(static_cast<std::size_t>(rows));
   {
     py::gil_scoped_release release;

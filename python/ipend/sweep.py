@@ -21,6 +21,7 @@ or the order tasks finish.
 
 import argparse
 import concurrent.futures as _futures
+import json
 import math
 import os
 import subprocess
@@ -224,23 +225,13 @@ def _factors(vary, seed, sample):
 
 
 def _sample_model(base, vary, factors, sample):
-    d = _copy(base)
+    d = json.loads(json.dumps(base))
     for (path, _, _, _), f in zip(vary, factors):
         _set(d, path, _get(base, path) * f)
     try:
-        return _ipend.Model._from_json(_dumps(d))
+        return _ipend.Model._from_json(json.dumps(d, allow_nan=False))
     except InvalidArgument as e:
         raise InvalidArgument(f"vary: sample {sample}: the drawn model is not physical: {e}") from None
-
-
-def _copy(d):
-    import json
-    return json.loads(json.dumps(d))
-
-
-def _dumps(d):
-    import json
-    return json.dumps(d, allow_nan=False)
 
 
 def _run_task(task):
@@ -285,7 +276,7 @@ class Sweep:
         self.model = model
         self.controller = controller
         self.links = model.links
-        self._base = _ipend_json_dict(model)
+        self._base = json.loads(model._to_json())
         for name, specs in (("grid", grid), ("vary", vary)):
             if isinstance(specs, str) or not all(isinstance(x, str) for x in specs):
                 raise InvalidArgument(f"{name}: expected a list of strings like "
@@ -353,7 +344,7 @@ class Sweep:
         """The task arguments of _run_task, points_per_task points each (the last ones fewer)."""
         c = self.controller
         plan = {k: c[k] for k in ("t0", "dt", "u_max", "z", "u", "K")}
-        model_json = _ipend_json(self.model)
+        model_json = self.model._to_json()
         samples = list(range(self.samples))
         return [(model_json, self._base, plan, c["target"], c["start"], self.offsets, self.grid_index,
                  samples, self.vary, self.seed, self.criteria, b, min(self.points, b + points_per_task))
@@ -410,15 +401,6 @@ class Sweep:
         for c in RESULT_COLUMNS:
             table[c] = np.concatenate([r[1][c] for r in results])
         return table
-
-
-def _ipend_json(model):
-    return model._to_json()
-
-
-def _ipend_json_dict(model):
-    import json
-    return json.loads(model._to_json())
 
 
 def _run_dask(tasks, done, local_cluster, scheduler, timeout):
