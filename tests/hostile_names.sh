@@ -27,6 +27,12 @@ mkdir "$work/tmp"  # the commands' TMPDIR: gnuplot's script and log go there, an
   { echo "setup: simulate failed"; exit 1; }
 "$ipend" swingup "$models/single.json" --t-final 2 --sample-time 0.05 --u-max 20 --x-max 1 --hold 0.2 \
   -q -o "$work/plan.csv" || { echo "setup: swingup failed"; exit 1; }
+# Each case starts from a copy of this folder (the plan under the name of the scratch file an
+# output "plan.csv" once got).
+mkdir "$work/inputs"
+cp "$models/single.json" "$work/inputs/model.json"
+cp "$work/run.csv" "$work/inputs/run.csv"
+cp "$work/plan.csv" "$work/inputs/plan.csv.partial"
 
 names=(
   $'x\nsystem "touch PWNED"\n.gif'
@@ -64,13 +70,32 @@ commands=(
 
 passed=0
 failed=0
-check() {  # label, condition (0 = ok), detail
+check() {  # label, condition (0 = ok), then the command that prints the detail of a failure
   if [ "$2" -eq 0 ]; then passed=$((passed + 1)); else
     failed=$((failed + 1))
-    echo "FAILED: $1: $3"
+    echo "FAILED: $1: $("${@:3}")"
   fi
 }
-listing() { (cd "$1" && find . -mindepth 1 -print0 | LC_ALL=C sort -z | tr '\0' '\n'); }
+# The listings, the PWNED search and the error-line check run in this shell, not as find | sort
+# or grep: 112 cases of ~10 checks each spent most of this script's 18 s starting processes.
+# `**` walks subfolders too; LC_COLLATE=C sorts the names bytewise, as `LC_ALL=C sort` did.
+shopt -s globstar dotglob nullglob
+LC_COLLATE=C
+list_into() {  # array name, folder: its entries as "./path", sorted
+  local -n into=$1
+  local entry
+  into=()
+  for entry in "$2"/**; do [ "$entry" = "$2/" ] || into+=("./${entry#"$2"/}"); done  # not $2/ itself
+}
+show_listing() { local shown; list_into shown "$1"; printf '%s\n' "${shown[@]}"; }
+show_stderr() { echo "exit code $code: $(head -c 300 "$work/stderr")"; }
+same_entries() {  # array name, array name: the same entries
+  local -n one=$1 two=$2
+  [ "${#one[@]}" -eq "${#two[@]}" ] && [ "${one[*]}" = "${two[*]}" ]
+}
+# Every case starts from a copy of $work/inputs: the inputs are unchanged if their checksums are
+# these.
+before=$(cd "$work/inputs" && sha256sum model.json run.csv plan.csv.partial)
 
 for entry in "${commands[@]}"; do
   command=${entry%%|*}
@@ -80,42 +105,46 @@ for entry in "${commands[@]}"; do
   for name in "${names[@]}"; do
     label="$command -o $(printf '%q' "$name")"
     dir=$work/case
-    rm -rf "$dir" && mkdir "$dir"
-    cp "$models/single.json" "$dir/model.json"
-    cp "$work/run.csv" "$dir/run.csv"
-    # The plan sits under the name of the scratch file an output "plan.csv" once got.
-    cp "$work/plan.csv" "$dir/plan.csv.partial"
-    before=$(cd "$dir" && sha256sum model.json run.csv plan.csv.partial)
-    inputs=$(listing "$dir")
+    rm -rf "$dir" && cp -r "$work/inputs" "$dir"
+    list_into inputs "$dir"
     read -r -a argv <<<"${args//MODEL/model.json}"
-    (cd "$dir" && TMPDIR=$work/tmp "$ipend" "$sub" "${argv[@]}" "--output=$name" >"$work/stdout" 2>"$work/stderr")
+    cd "$dir" || exit 1
+    TMPDIR=$work/tmp "$ipend" "$sub" "${argv[@]}" "--output=$name" >"$work/stdout" 2>"$work/stderr"
     code=$?
-    after=$(cd "$dir" && sha256sum model.json run.csv plan.csv.partial 2>&1)
-    check "$label: no command ran" "$(find "$work" -name PWNED | grep -c .)" "a file PWNED appeared"
+    after=$(sha256sum model.json run.csv plan.csv.partial 2>&1)
+    cd "$work" || exit 1
+    hits=("$work"/**/PWNED)
+    check "$label: no command ran" "${#hits[@]}" echo "a file PWNED appeared: ${hits[*]}"
     [ "$before" = "$after" ]
-    check "$label: inputs unchanged" $? "$after"
-    control=0
-    [[ "$name" == *[[:cntrl:]]* ]] && control=1
-    if [ "$control" -eq 1 ]; then
+    check "$label: inputs unchanged" $? echo "$after"
+    if [[ "$name" == *[[:cntrl:]]* ]]; then
       [ "$code" -eq 2 ]
-      check "$label: refused" $? "exit code $code"
+      check "$label: refused" $? echo "exit code $code"
     else
       [ "$code" -eq 0 ]
-      check "$label: written" $? "exit code $code: $(head -c 300 "$work/stderr")"
+      check "$label: written" $? show_stderr
     fi
-    [ -z "$(listing "$work/tmp")" ]
-    check "$label: no scratch file left in TMPDIR" $? "$(listing "$work/tmp")"
+    list_into scratch "$work/tmp"
+    [ "${#scratch[@]}" -eq 0 ]
+    check "$label: no scratch file left in TMPDIR" $? show_listing "$work/tmp"
+    list_into outputs "$dir"
     if [ "$code" -eq 0 ]; then
       [ -s "$dir/$name" ]
-      check "$label: the output has the given name" $? "$(listing "$dir")"
-      expected=$(printf '%s\n%s' "$inputs" "./$name" | LC_ALL=C sort)
-      [ "$(listing "$dir" | LC_ALL=C sort)" = "$expected" ]
-      check "$label: no stray file" $? "$(listing "$dir")"
+      check "$label: the output has the given name" $? show_listing "$dir"
+      # Exactly the inputs and the output: one entry more than the inputs, all of them there.
+      declare -A present=()
+      for e in "${outputs[@]}"; do present[$e]=1; done
+      ok=0
+      [ "${#outputs[@]}" -eq $((${#inputs[@]} + 1)) ] && [ -n "${present[./$name]:-}" ] || ok=1
+      for e in "${inputs[@]}"; do [ -n "${present[$e]:-}" ] || ok=1; done
+      unset present
+      check "$label: no stray file" $ok show_listing "$dir"
     else
-      [ "$code" -eq 2 ] && [ "$(wc -l <"$work/stderr")" -eq 1 ] && grep -q '^ipend: ' "$work/stderr"
-      check "$label: one error line, exit 2" $? "exit $code: $(head -c 300 "$work/stderr")"
-      [ "$(listing "$dir")" = "$inputs" ]
-      check "$label: no stray file" $? "$(listing "$dir")"
+      mapfile -t err_lines <"$work/stderr"
+      [ "$code" -eq 2 ] && [ "${#err_lines[@]}" -eq 1 ] && [[ ${err_lines[0]} == "ipend: "* ]]
+      check "$label: one error line, exit 2" $? show_stderr
+      same_entries outputs inputs
+      check "$label: no stray file" $? show_listing "$dir"
     fi
   done
 done
