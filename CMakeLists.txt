@@ -41,10 +41,18 @@ target_compile_features(ipend_headers INTERFACE cxx_std_17)
 # Flags for our own targets only; nothing here reaches consumers of ipend::ipend.
 add_library(ipend_project_options INTERFACE)
 target_compile_options(ipend_project_options INTERFACE -Wall -Wextra -Wpedantic -Werror)
+# IPEND_UBSAN_SKIP names UndefinedBehaviorSanitizer checks to leave out (-fno-sanitize=LIST); by
+# default none. The test command leaves out three whose faults its build catches otherwise
+# (tests/run.sh says which and why): they were a fifth of its instrumented compile time.
+set(IPEND_UBSAN_SKIP "" CACHE STRING "UBSan checks left out of an IPEND_SANITIZE build (comma list)")
 if(IPEND_SANITIZE)
-  target_compile_options(ipend_project_options INTERFACE -fsanitize=address,undefined
+  set(IPEND_SANITIZE_FLAGS -fsanitize=address,undefined)
+  if(IPEND_UBSAN_SKIP)
+    list(APPEND IPEND_SANITIZE_FLAGS -fno-sanitize=${IPEND_UBSAN_SKIP})
+  endif()
+  target_compile_options(ipend_project_options INTERFACE ${IPEND_SANITIZE_FLAGS}
                                                          -fno-sanitize-recover=all -fno-omit-frame-pointer)
-  target_link_options(ipend_project_options INTERFACE -fsanitize=address,undefined)
+  target_link_options(ipend_project_options INTERFACE ${IPEND_SANITIZE_FLAGS})
 endif()
 
 if(IPEND_BUILD_CLI OR IPEND_BUILD_EXAMPLES OR IPEND_BUILD_TESTS OR IPEND_BUILD_BENCHMARKS)

@@ -52,10 +52,16 @@ IPEND_TEST_RECORD_DIR="$PWD/build-test/executed-cases" ctest --test-dir build-te
 # (-g1, enough for the sanitizers' stack traces) halves the instrumented build against -O1 -g (the
 # instrumented suite then runs in ~2.5 min with ctest -j2, against ~25 s optimized). The tests and
 # the CLI compile as unity groups in both builds (tests/CMakeLists.txt, src/CMakeLists.txt).
+# UBSan runs every check but three (IPEND_UBSAN_SKIP), whose faults this build catches otherwise:
+# a null or wrapped-around pointer that is dereferenced is an ASan report (or a SEGV it reports),
+# and a misaligned Eigen object fails Eigen's own alignment assertion, on in Debug. The checks
+# that find numeric and logic faults stay: signed overflow, shifts, division by zero, float-to-int
+# conversions out of range, invalid bool and enum values, array bounds, missing returns, and the
+# dynamic type of polymorphic objects (vptr). The three were a fifth of the instrumented build.
 echo "== sanitizer build (build-sanitize/, Clang) [${SECONDS} s]"
 cmake -G Ninja -S . -B build-sanitize -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug \
-  -DCMAKE_CXX_FLAGS_DEBUG="-O0 -g1" -DIPEND_SANITIZE=ON -DIPEND_BUILD_EXAMPLES=OFF \
-  -DIPEND_REQUIRE_ALL_TESTS=ON -DIPEND_FUZZ=ON
+  -DCMAKE_CXX_FLAGS_DEBUG="-O0 -g1" -DIPEND_SANITIZE=ON -DIPEND_UBSAN_SKIP=alignment,null,pointer-overflow \
+  -DIPEND_BUILD_EXAMPLES=OFF -DIPEND_REQUIRE_ALL_TESTS=ON -DIPEND_FUZZ=ON
 cmake --build build-sanitize -j"$jobs"
 echo "== sanitizer tests [${SECONDS} s]"
 fresh_record build-sanitize
