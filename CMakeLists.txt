@@ -43,7 +43,7 @@ add_library(ipend_project_options INTERFACE)
 target_compile_options(ipend_project_options INTERFACE -Wall -Wextra -Wpedantic -Werror)
 # IPEND_UBSAN_SKIP names UndefinedBehaviorSanitizer checks to leave out (-fno-sanitize=LIST); by
 # default none. The test command leaves out three whose faults its build catches otherwise
-# (tests/run.sh says which and why): they were a fifth of its instrumented compile time.
+# (tests/run.sh says which and why): they cost a quarter of its instrumented build time.
 set(IPEND_UBSAN_SKIP "" CACHE STRING "UBSan checks left out of an IPEND_SANITIZE build (comma list)")
 if(IPEND_SANITIZE)
   set(IPEND_SANITIZE_FLAGS -fsanitize=address,undefined)
