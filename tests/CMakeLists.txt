@@ -180,20 +180,11 @@ endif()
 # `ipend equations` through the external tools: the LaTeX compiles with pdflatex (texlive), the
 # Octave function runs in Octave and agrees with `ipend eval` (both from cmake/install-deps.sh).
 # In a build of your own without them these tests (and test_equations.cpp's Octave case) report
-# "skipped" (exit 77), never a silent pass; the test command requires both.
+# "skipped" (exit 77), never a silent pass; the test command requires them, and this test fails
+# without them (a test, not a configure check: the test command installs them while its first
+# build compiles, tests/run.sh).
 if(IPEND_REQUIRE_ALL_TESTS)
-  foreach(tool pdflatex octave-cli)
-    find_program(IPEND_HAVE_${tool} ${tool})
-    if(NOT IPEND_HAVE_${tool})
-      message(FATAL_ERROR "IPEND_REQUIRE_ALL_TESTS: ${tool} not found; run cmake/install-deps.sh")
-    endif()
-  endforeach()
-  # test_place.cpp and test_kalman.cpp compare with Octave's control package (octave-control).
-  execute_process(COMMAND ${IPEND_HAVE_octave-cli} --no-window-system --quiet --eval "pkg load control"
-                  RESULT_VARIABLE rc OUTPUT_QUIET ERROR_QUIET)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "IPEND_REQUIRE_ALL_TESTS: Octave has no control package; run cmake/install-deps.sh")
-  endif()
+  add_test(NAME required_tools_installed COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/required_tools.sh)
 endif()
 if(TARGET ipend)
   # Hostile output names (newlines, quotes, $(...), a leading '-', .partial/.tmp, an input named
