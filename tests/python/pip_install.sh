@@ -2,7 +2,8 @@
 # SPDX-License-Identifier: MIT
 # `pip install --no-build-isolation .` into a temporary venv that sees Debian's numpy and
 # setuptools (PEP 668 forbids installing into the system Python), then imports the installed
-# package outside the source tree and runs a forward-dynamics call and a CartPoleV1 episode.
+# package outside the source tree and runs a forward-dynamics call, loads a shipped model file
+# (ipend.models) and runs a CartPoleV1 episode.
 # Not part of tests/run.sh: it compiles the extension a second time (314 s on the loaded 2-core VM).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
@@ -24,6 +25,10 @@ m = ipend.Model.from_file(sys.argv[1])
 qdd = m.forward_dynamics(np.array([0.0, 0.1, -0.05]), np.zeros(3), 1.0)
 M = m.mass_matrix(np.array([0.0, 0.1, -0.05]))
 assert np.allclose(M @ qdd + m.bias_forces(np.array([0.0, 0.1, -0.05]), np.zeros(3)), [1, 0, 0])
+# The example model files ship as package data: the installed copy reads its own.
+assert "double" in ipend.models.names(), ipend.models.names()
+assert ipend.models.path("double").startswith(sys.prefix), ipend.models.path("double")
+assert np.array_equal(ipend.models.load("double").mass_matrix(np.array([0.0, 0.1, -0.05])), M)
 env = envs.CartPoleV1()
 env.reset(seed=0)
 steps = 0
