@@ -186,12 +186,9 @@ std::vector<double> env_inputs(py::handle actions, bool discrete, double force_m
   return u;
 }
 
-/// The number at a model-file field path of d (CartPendulumVector's `randomize`):
-/// number_field's, every one of which leaves the model's flags as they are (envs.py checks the
-/// paths first, with its own messages).
-double* randomized_field(Description& d, const std::string& path) { return number_field(d, path); }
-
-/// A randomized_field path resolved once: which number, of which link (0 for the others).
+/// A path of CartPendulumVector's `randomize` resolved once: which number, of which link (0 for
+/// the others). The paths are number_field's (model/description.hpp), every one of which leaves
+/// the model's flags as they are (envs.py checks the paths first, with its own messages).
 struct FieldRef {
   enum Kind {
     gravity,
@@ -211,10 +208,10 @@ struct FieldRef {
   std::size_t link = 0;
 };
 
-/// The FieldRef of a path randomized_field accepts.
+/// The FieldRef of a path number_field accepts.
 FieldRef resolve_field(const Description& d, const std::string& path) {
   Description probe = d;
-  const double* p = randomized_field(probe, path);
+  const double* p = number_field(probe, path);
   if (!p) fail("randomize", "'" + path + "' is not a field that can be randomized");
   static const std::pair<const char*, FieldRef::Kind> top[] = {
       {"gravity", FieldRef::gravity},
@@ -378,14 +375,14 @@ class VectorEnvCore {
   }
 
   /// Each copy gets a model of its own, the base model with the numbers at `fields` (paths of
-  /// randomized_field) replaced by set_parameters. Returns the base model's values of the
+  /// number_field) replaced by set_parameters. Returns the base model's values of the
   /// fields (the factors multiply these). Every copy starts with the base model.
   py::array_t<double> randomize(const std::vector<std::string>& fields) {
     const Description& base = model_.model.description();
     std::vector<double> values;
     for (const std::string& f : fields) {
       Description d = base;
-      const double* p = randomized_field(d, f);
+      const double* p = number_field(d, f);
       if (!p) fail("randomize", "'" + f + "' is not a field that can be randomized");
       values.push_back(*p);
     }

@@ -783,7 +783,7 @@ Plan plan_trajectory(const Model<double, N>& model, const TrajectoryProblem& p,
   return best;
 }
 
-/// The double instantiations ipend's own programs share (src/control_instances.cpp, declared
+/// The double instantiations ipend's own programs share (src/trajectory_instances.cpp, declared
 /// extern where IPEND_EXTERN_CONTROL is defined, as lqr.hpp's): the optimizer on the RK4 step,
 /// the plan and the multi-start, for run-time link counts and the one-link twin.
 #define IPEND_TRAJECTORY_INSTANCES(PREFIX)                                                        \
